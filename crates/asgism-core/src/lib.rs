@@ -1,0 +1,33 @@
+//! # asgism-core
+//!
+//! The mathematics of the seed paper (Vargas, Meda, Poznyak, "ASG Version of Integral
+//! Sliding Mode Robust Controller for AV Nonholonomic 2D Models Avoiding Obstacles"),
+//! without I/O and without heap allocation:
+//!
+//! * [`vehicle`] — the differential-drive model of section 4: `Λ(q)` (12), `S(q)` (24),
+//!   `M`, `V` (22), `D`, `V̄` (29) and the reduced dynamics (28);
+//! * [`obstacle`] — the obstacle shapes of section 8.1 with exact clearances;
+//! * [`cost`] — the penalty cost (33)/(49) and its subgradient (50)–(51);
+//! * [`output`] — sliding outputs (full state, look-ahead point);
+//! * [`control`] — the ASG-ISM law (36), (43)–(45);
+//! * [`disturbance`], [`plant`] — what the plant knows and the controller does not.
+//!
+//! Units are SI and radians throughout.
+#![no_std]
+
+pub mod control;
+pub mod cost;
+pub mod disturbance;
+pub mod obstacle;
+pub mod output;
+pub mod plant;
+pub mod vehicle;
+
+pub use control::asg_ism::{AsgIsm, AsgIsmParams, Switching};
+pub use control::{ControlError, Controller, Diagnostics};
+pub use cost::{Cost, Penalty, PenaltyCost, Subgradient};
+pub use disturbance::{Disturbance, DisturbanceModel};
+pub use obstacle::{Obstacle, Polygon};
+pub use output::{FullState, LookAhead, SlidingOutput};
+pub use plant::Plant;
+pub use vehicle::{DiffDriveParams, State, StateVector};

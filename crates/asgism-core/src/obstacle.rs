@@ -1,0 +1,451 @@
+//! Obstacle shapes of the seed paper, section 8.1, eqs. (34), (49).
+//!
+//! Every shape carries the paper's constraint function `g` whose forbidden area is
+//! `g ≤ 0` (eq. (34)), the margin `χ` being part of `g` exactly as printed in (49).
+//! For the penalty (33) each shape exposes a *level* `h(p) ≥ 0`, zero on the forbidden
+//! area and growing outside it:
+//!
+//! * ellipse and circle: `h = [g]_+` with `g = (p − c)ᵀA(p − c) − 1 + χ`;
+//! * convex polygon: `h = κ = Σ_i [g_i]_+²` with `g_i = n_iᵀp − b_i + χ`, the paper's
+//!   triangle construction.
+//!
+//! [`Obstacle::signed_distance`] is the exact Euclidean distance from a point to the
+//! boundary of the forbidden area, negative inside; it is used by metrics, never by a
+//! controller.
+
+use libm::{fabs, sqrt};
+use nalgebra::{Matrix2, Vector2};
+
+/// Largest number of half-planes of a [`Obstacle::Polygon`] (no allocation in the core).
+pub const MAX_HALF_PLANES: usize = 8;
+
+/// A convex obstacle in the plane (positions in m, matrices in m⁻²).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Obstacle {
+    /// Ellipse `g(p) = (p − c)ᵀA(p − c) − 1 + χ`, `A` symmetric positive definite (eq. (49)).
+    Ellipse {
+        /// Centre `c` (m).
+        center: Vector2<f64>,
+        /// Shape matrix `A` (m⁻²), symmetric positive definite.
+        a: Matrix2<f64>,
+        /// Margin `χ` (dimensionless), `0 ≤ χ < 1`.
+        chi: f64,
+    },
+    /// Circle: the ellipse with `A = I / r²`.
+    Circle {
+        /// Centre `c` (m).
+        center: Vector2<f64>,
+        /// Radius `r` (m), positive.
+        radius: f64,
+        /// Margin `χ` (dimensionless), `0 ≤ χ < 1`.
+        chi: f64,
+    },
+    /// Convex polygon `{p : n_iᵀp ≤ b_i}`, with `g_i = n_iᵀp − b_i + χ` and
+    /// `κ = Σ [g_i]_+²` as the paper's triangle (section 8.1).
+    Polygon(Polygon),
+}
+
+/// A convex polygon given by half-planes, with its vertices precomputed for exact
+/// distances and drawing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Polygon {
+    /// Outward normals `n_i` (not necessarily unit: the paper's `g_1` has `|n| = √2`).
+    pub normals: [Vector2<f64>; MAX_HALF_PLANES],
+    /// Offsets `b_i` (m·|n_i|).
+    pub offsets: [f64; MAX_HALF_PLANES],
+    /// Number of half-planes in use.
+    pub len: usize,
+    /// Margin `χ`.
+    pub chi: f64,
+    /// Vertices of the forbidden area `{g_i ≤ 0 ∀i}`, counter-clockwise.
+    pub vertices: [Vector2<f64>; MAX_HALF_PLANES],
+    /// Number of vertices.
+    pub n_vertices: usize,
+}
+
+/// Why a polygon could not be built.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PolygonError {
+    /// Fewer than 3 or more than [`MAX_HALF_PLANES`] half-planes.
+    Count,
+    /// A normal is zero or not finite.
+    BadNormal,
+    /// The half-planes do not bound a polygon with non-empty interior.
+    Unbounded,
+}
+
+impl Polygon {
+    /// Builds a polygon from half-planes `n_iᵀp ≤ b_i` with margin `χ`.
+    ///
+    /// The vertices of `{n_iᵀp ≤ b_i − χ}` are found by intersecting every pair of
+    /// boundary lines and keeping the feasible points.
+    pub fn from_half_planes(planes: &[(Vector2<f64>, f64)], chi: f64) -> Result<Self, PolygonError> {
+        if planes.len() < 3 || planes.len() > MAX_HALF_PLANES {
+            return Err(PolygonError::Count);
+        }
+        let mut normals = [Vector2::zeros(); MAX_HALF_PLANES];
+        let mut offsets = [0.0; MAX_HALF_PLANES];
+        for (i, (n, b)) in planes.iter().enumerate() {
+            if !(n.norm() > 0.0) || !n.iter().all(|v| v.is_finite()) || !b.is_finite() {
+                return Err(PolygonError::BadNormal);
+            }
+            normals[i] = *n;
+            offsets[i] = *b;
+        }
+        let len = planes.len();
+        let mut vertices = [Vector2::zeros(); MAX_HALF_PLANES];
+        let mut n_vertices = 0;
+        let mut candidates = [Vector2::zeros(); MAX_HALF_PLANES * MAX_HALF_PLANES];
+        let mut n_cand = 0;
+        for i in 0..len {
+            for j in (i + 1)..len {
+                let m = Matrix2::new(normals[i].x, normals[i].y, normals[j].x, normals[j].y);
+                let det = m.determinant();
+                if fabs(det) < 1e-12 * normals[i].norm() * normals[j].norm() {
+                    continue;
+                }
+                let rhs = Vector2::new(offsets[i] - chi, offsets[j] - chi);
+                let p = Vector2::new(
+                    (rhs.x * m[(1, 1)] - m[(0, 1)] * rhs.y) / det,
+                    (m[(0, 0)] * rhs.y - rhs.x * m[(1, 0)]) / det,
+                );
+                let feasible = (0..len).all(|k| {
+                    normals[k].dot(&p) - offsets[k] + chi <= 1e-9 * (1.0 + fabs(offsets[k]))
+                });
+                let dup = candidates[..n_cand].iter().any(|c: &Vector2<f64>| (c - p).norm() < 1e-9);
+                if feasible && !dup {
+                    candidates[n_cand] = p;
+                    n_cand += 1;
+                }
+            }
+        }
+        if !(3..=MAX_HALF_PLANES).contains(&n_cand) {
+            return Err(PolygonError::Unbounded);
+        }
+        // Order counter-clockwise around the centroid (insertion sort by angle).
+        let mut centroid = Vector2::zeros();
+        for c in &candidates[..n_cand] {
+            centroid += c;
+        }
+        centroid /= n_cand as f64;
+        let mut angles = [0.0; MAX_HALF_PLANES * MAX_HALF_PLANES];
+        for k in 0..n_cand {
+            let d = candidates[k] - centroid;
+            angles[k] = libm::atan2(d.y, d.x);
+        }
+        for k in 1..n_cand {
+            let mut j = k;
+            while j > 0 && angles[j - 1] > angles[j] {
+                angles.swap(j - 1, j);
+                candidates.swap(j - 1, j);
+                j -= 1;
+            }
+        }
+        // A polygon with empty interior (all vertices collinear) is rejected.
+        let mut area2 = 0.0;
+        for k in 0..n_cand {
+            let a = candidates[k];
+            let b = candidates[(k + 1) % n_cand];
+            area2 += a.x * b.y - a.y * b.x;
+        }
+        if !(area2 > 1e-12) {
+            return Err(PolygonError::Unbounded);
+        }
+        vertices[..n_cand].copy_from_slice(&candidates[..n_cand]);
+        n_vertices = n_vertices.max(n_cand);
+        Ok(Polygon { normals, offsets, len, chi, vertices, n_vertices })
+    }
+
+    /// Half-planes in use, as `(n_i, b_i)`.
+    pub fn half_planes(&self) -> impl Iterator<Item = (Vector2<f64>, f64)> + '_ {
+        (0..self.len).map(move |i| (self.normals[i], self.offsets[i]))
+    }
+
+    /// Vertices of the forbidden area, counter-clockwise.
+    pub fn vertex_slice(&self) -> &[Vector2<f64>] {
+        &self.vertices[..self.n_vertices]
+    }
+}
+
+impl Obstacle {
+    /// The paper's constraint `g(p)`; for a polygon, the largest `g_i(p)`.
+    pub fn g(&self, p: &Vector2<f64>) -> f64 {
+        match self {
+            Obstacle::Ellipse { center, a, chi } => {
+                let e = p - center;
+                e.dot(&(a * e)) - 1.0 + chi
+            }
+            Obstacle::Circle { center, radius, chi } => {
+                let e = p - center;
+                e.norm_squared() / (radius * radius) - 1.0 + chi
+            }
+            Obstacle::Polygon(poly) => poly
+                .half_planes()
+                .map(|(n, b)| n.dot(p) - b + poly.chi)
+                .fold(f64::NEG_INFINITY, f64::max),
+        }
+    }
+
+    /// Penalty level `h(p) ≥ 0` and its gradient `∇h(p)` (one element of the
+    /// subdifferential; at `h = 0` the zero vector, the choice of eq. (51) whose
+    /// indicator `χ̄(g)` vanishes for `g ≤ 0`).
+    #[inline]
+    pub fn level_and_gradient(&self, p: &Vector2<f64>) -> (f64, Vector2<f64>) {
+        match self {
+            Obstacle::Ellipse { center, a, chi } => {
+                let e = p - center;
+                let ae = a * e;
+                let g = e.dot(&ae) - 1.0 + chi;
+                if g > 0.0 {
+                    (g, 2.0 * ae)
+                } else {
+                    (0.0, Vector2::zeros())
+                }
+            }
+            Obstacle::Circle { center, radius, chi } => {
+                let e = p - center;
+                let inv = 1.0 / (radius * radius);
+                let g = e.norm_squared() * inv - 1.0 + chi;
+                if g > 0.0 {
+                    (g, 2.0 * inv * e)
+                } else {
+                    (0.0, Vector2::zeros())
+                }
+            }
+            Obstacle::Polygon(poly) => {
+                let mut kappa = 0.0;
+                let mut grad = Vector2::zeros();
+                for i in 0..poly.len {
+                    let gi = poly.normals[i].dot(p) - poly.offsets[i] + poly.chi;
+                    if gi > 0.0 {
+                        kappa += gi * gi;
+                        grad += 2.0 * gi * poly.normals[i];
+                    }
+                }
+                (kappa, grad)
+            }
+        }
+    }
+
+    /// Penalty level `h(p)` alone (see [`Obstacle::level_and_gradient`]).
+    pub fn level(&self, p: &Vector2<f64>) -> f64 {
+        self.level_and_gradient(p).0
+    }
+
+    /// Exact signed Euclidean distance (m) from `p` to the boundary of the forbidden
+    /// area `{g ≤ 0}`: positive outside, negative inside.
+    pub fn signed_distance(&self, p: &Vector2<f64>) -> f64 {
+        match self {
+            Obstacle::Ellipse { center, a, chi } => ellipse_signed_distance(p - center, a, 1.0 - chi),
+            Obstacle::Circle { center, radius, chi } => {
+                (p - center).norm() - radius * sqrt(1.0 - chi)
+            }
+            Obstacle::Polygon(poly) => polygon_signed_distance(p, poly),
+        }
+    }
+}
+
+/// Signed distance from `e` (relative to the centre) to the ellipse `eᵀAe = level`.
+fn ellipse_signed_distance(e: Vector2<f64>, a: &Matrix2<f64>, level: f64) -> f64 {
+    // Eigen-decomposition of the symmetric 2×2 A: A = Q diag(λ0, λ1) Qᵀ, λ0 ≤ λ1.
+    let (p, q, r) = (a[(0, 0)], a[(0, 1)], a[(1, 1)]);
+    let mean = 0.5 * (p + r);
+    let rad = sqrt(0.25 * (p - r) * (p - r) + q * q);
+    let l0 = mean - rad; // smaller eigenvalue: major axis
+    let l1 = mean + rad;
+    let v0 = if fabs(q) > 1e-300 {
+        Vector2::new(q, l0 - p).normalize()
+    } else if p <= r {
+        Vector2::new(1.0, 0.0)
+    } else {
+        Vector2::new(0.0, 1.0)
+    };
+    let v1 = Vector2::new(-v0.y, v0.x);
+    // Semi-axes e0 ≥ e1.
+    let e0 = sqrt(level / l0);
+    let e1 = sqrt(level / l1);
+    let y0 = fabs(e.dot(&v0));
+    let y1 = fabs(e.dot(&v1));
+    let inside = e.dot(&(a * e)) < level;
+    let d = distance_point_ellipse(e0, e1, y0, y1);
+    if inside {
+        -d
+    } else {
+        d
+    }
+}
+
+/// Distance from `(y0, y1)` (first quadrant) to the ellipse with semi-axes `e0 ≥ e1`
+/// (D. Eberly, "Distance from a point to an ellipse", bisection on the Lagrange
+/// parameter).
+fn distance_point_ellipse(e0: f64, e1: f64, y0: f64, y1: f64) -> f64 {
+    if y1 > 0.0 {
+        if y0 > 0.0 {
+            let z0 = y0 / e0;
+            let z1 = y1 / e1;
+            let g = z0 * z0 + z1 * z1 - 1.0;
+            if g != 0.0 {
+                let r0 = (e0 / e1) * (e0 / e1);
+                let sbar = root_bisect(r0, z0, z1, g);
+                let x0 = r0 * y0 / (sbar + r0);
+                let x1 = y1 / (sbar + 1.0);
+                sqrt((x0 - y0) * (x0 - y0) + (x1 - y1) * (x1 - y1))
+            } else {
+                0.0
+            }
+        } else {
+            fabs(y1 - e1)
+        }
+    } else {
+        let numer0 = e0 * y0;
+        let denom0 = e0 * e0 - e1 * e1;
+        if numer0 < denom0 {
+            let xde0 = numer0 / denom0;
+            let x0 = e0 * xde0;
+            let x1 = e1 * sqrt((1.0 - xde0 * xde0).max(0.0));
+            sqrt((x0 - y0) * (x0 - y0) + x1 * x1)
+        } else {
+            fabs(y0 - e0)
+        }
+    }
+}
+
+fn root_bisect(r0: f64, z0: f64, z1: f64, g: f64) -> f64 {
+    let n0 = r0 * z0;
+    let mut s0 = z1 - 1.0;
+    let mut s1 = if g < 0.0 { 0.0 } else { sqrt(n0 * n0 + z1 * z1) - 1.0 };
+    let mut s = 0.0;
+    for _ in 0..200 {
+        s = 0.5 * (s0 + s1);
+        if s == s0 || s == s1 {
+            break;
+        }
+        let ratio0 = n0 / (s + r0);
+        let ratio1 = z1 / (s + 1.0);
+        let gs = ratio0 * ratio0 + ratio1 * ratio1 - 1.0;
+        if gs > 0.0 {
+            s0 = s;
+        } else if gs < 0.0 {
+            s1 = s;
+        } else {
+            break;
+        }
+    }
+    s
+}
+
+fn polygon_signed_distance(p: &Vector2<f64>, poly: &Polygon) -> f64 {
+    let inside = poly
+        .half_planes()
+        .all(|(n, b)| n.dot(p) - b + poly.chi <= 0.0);
+    if inside {
+        // Distance to the nearest supporting line.
+        let d = poly
+            .half_planes()
+            .map(|(n, b)| (b - poly.chi - n.dot(p)) / n.norm())
+            .fold(f64::INFINITY, f64::min);
+        -d
+    } else {
+        let v = poly.vertex_slice();
+        let mut best = f64::INFINITY;
+        for k in 0..v.len() {
+            let a = v[k];
+            let b = v[(k + 1) % v.len()];
+            let ab = b - a;
+            let t = ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
+            best = best.min((p - (a + t * ab)).norm());
+        }
+        best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn paper_triangle() -> Obstacle {
+        Obstacle::Polygon(
+            Polygon::from_half_planes(
+                &[
+                    (Vector2::new(-1.0, -1.0), -5.0),
+                    (Vector2::new(1.0, 0.0), 4.0),
+                    (Vector2::new(0.0, 1.0), 9.0),
+                ],
+                0.0,
+            )
+            .unwrap(),
+        )
+    }
+
+    #[test]
+    fn triangle_vertices_are_the_papers() {
+        let Obstacle::Polygon(p) = paper_triangle() else { unreachable!() };
+        let v = p.vertex_slice();
+        assert_eq!(v.len(), 3);
+        for want in [Vector2::new(4.0, 1.0), Vector2::new(4.0, 9.0), Vector2::new(-4.0, 9.0)] {
+            assert!(v.iter().any(|x| (x - want).norm() < 1e-12), "missing vertex {want:?}");
+        }
+    }
+
+    #[test]
+    fn circle_distance_is_exact() {
+        let c = Obstacle::Circle { center: Vector2::new(1.0, 2.0), radius: 2.0, chi: 0.0 };
+        assert_relative_eq!(c.signed_distance(&Vector2::new(4.0, 6.0)), 3.0, epsilon = 1e-12);
+        assert_relative_eq!(c.signed_distance(&Vector2::new(1.0, 2.5)), -1.5, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn ellipse_distance_matches_circle_and_axis() {
+        let e = Obstacle::Ellipse { center: Vector2::zeros(), a: Matrix2::identity() * 0.25, chi: 0.0 };
+        assert_relative_eq!(e.signed_distance(&Vector2::new(3.0, 4.0)), 3.0, epsilon = 1e-9);
+        let e = Obstacle::Ellipse { center: Vector2::zeros(), a: Matrix2::new(1.0 / 9.0, 0.0, 0.0, 1.0), chi: 0.0 };
+        assert_relative_eq!(e.signed_distance(&Vector2::new(0.0, 3.0)), 2.0, epsilon = 1e-9);
+        assert_relative_eq!(e.signed_distance(&Vector2::new(5.0, 0.0)), 2.0, epsilon = 1e-9);
+        assert_relative_eq!(e.signed_distance(&Vector2::new(0.0, 0.0)), -1.0, epsilon = 1e-9);
+    }
+
+    #[test]
+    fn ellipse_distance_is_minimum_over_boundary_samples() {
+        // A rotated ellipse (the paper's A_1): compare with a dense boundary sampling.
+        let a = Matrix2::new(0.3, 0.4, 0.4, 0.9);
+        let e = Obstacle::Ellipse { center: Vector2::new(0.5, -0.2), a, chi: 0.01 };
+        let l = a.symmetric_eigen();
+        for p in [Vector2::new(3.0, 4.0), Vector2::new(-4.0, 1.0), Vector2::new(0.7, 0.1), Vector2::new(-2.0, -3.0)] {
+            let mut best = f64::INFINITY;
+            for k in 0..200_000 {
+                let t = k as f64 / 200_000.0 * core::f64::consts::TAU;
+                let u = Vector2::new(libm::cos(t), libm::sin(t));
+                // Boundary point: e with eᵀAe = 1 − χ.
+                let mut x = Vector2::zeros();
+                for i in 0..2 {
+                    let v = l.eigenvectors.column(i);
+                    x += v * (u[i] * sqrt(0.99 / l.eigenvalues[i]));
+                }
+                best = best.min((p - Vector2::new(0.5, -0.2) - x).norm());
+            }
+            let d = e.signed_distance(&p);
+            assert_relative_eq!(d.abs(), best, epsilon = 1e-4);
+            assert_eq!(d < 0.0, e.g(&p) < 0.0);
+        }
+    }
+
+    #[test]
+    fn polygon_distance_inside_and_outside() {
+        let t = paper_triangle();
+        assert_relative_eq!(t.signed_distance(&Vector2::new(5.0, 5.0)), 1.0, epsilon = 1e-12);
+        assert_relative_eq!(t.signed_distance(&Vector2::new(5.0, 10.0)), 2f64.sqrt(), epsilon = 1e-12);
+        assert_relative_eq!(t.signed_distance(&Vector2::new(3.0, 8.0)), -1.0, epsilon = 1e-12);
+        assert!(t.level(&Vector2::new(3.0, 8.0)) == 0.0);
+        assert_relative_eq!(t.level(&Vector2::new(5.0, 10.0)), 2.0, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn unbounded_polygon_rejected() {
+        let r = Polygon::from_half_planes(
+            &[(Vector2::new(1.0, 0.0), 1.0), (Vector2::new(0.0, 1.0), 1.0), (Vector2::new(1.0, 1.0), 3.0)],
+            0.0,
+        );
+        assert_eq!(r, Err(PolygonError::Unbounded));
+    }
+}
