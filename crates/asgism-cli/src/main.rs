@@ -1,1 +1,77 @@
-fn main() {}
+//! `asgism`: run the seed paper's ASG-ISM controller on scenario files, write
+//! trajectories, summaries and figures.
+//!
+//! Exit status: 0 ok, 2 bad input, 3 numerical failure.
+
+mod cmd;
+mod output;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// ASG-ISM control of a nonholonomic differential-drive vehicle avoiding obstacles
+/// (Vargas, Meda, Poznyak): simulate, check, compare.
+#[derive(Parser, Debug)]
+#[command(name = "asgism", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run a scenario and write trajectory.csv, summary.json and the paper's figures.
+    Run(cmd::run::RunArgs),
+    /// Print the built-in paper scenario as TOML, ready to copy and edit.
+    Scenario,
+}
+
+/// Bad input from the user: exit status 2.
+#[derive(Debug)]
+pub struct UserError(pub String);
+
+impl std::fmt::Display for UserError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for UserError {}
+
+/// A numerical failure of a run (the outputs were written): exit status 3.
+#[derive(Debug)]
+pub struct NumericalFailure(pub String);
+
+impl std::fmt::Display for NumericalFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for NumericalFailure {}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run(args) => cmd::run::main(args),
+        Command::Scenario => {
+            print!("{}", asgism_sim::scenario::PAPER_TOML);
+            Ok(())
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            if let Some(u) = e.downcast_ref::<UserError>() {
+                eprintln!("error: {u}");
+                ExitCode::from(2)
+            } else if let Some(n) = e.downcast_ref::<NumericalFailure>() {
+                eprintln!("error: {n}");
+                ExitCode::from(3)
+            } else {
+                eprintln!("error: {e:#}");
+                ExitCode::from(1)
+            }
+        }
+    }
+}

@@ -1,0 +1,75 @@
+//! `asgism run`: one scenario, end to end.
+
+use super::common::{load_scenario, progress_bar};
+use crate::output::{write_atomic, write_string};
+use crate::{NumericalFailure, UserError};
+use anyhow::{Context, Result};
+use asgism_sim::{run, RunOptions};
+use clap::Args;
+use std::path::PathBuf;
+
+/// Arguments of `asgism run`.
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    /// Scenario file (TOML). Without it, the built-in paper example (`asgism scenario`).
+    pub scenario: Option<PathBuf>,
+    /// Output directory [default: out/<scenario name>].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Override a scenario field by its dotted path, e.g. `--set controller.output=look-ahead`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+    /// Do not draw the figures.
+    #[arg(long)]
+    pub no_figures: bool,
+}
+
+/// Runs the subcommand.
+pub fn main(args: RunArgs) -> Result<()> {
+    let sc = load_scenario(args.scenario.as_deref(), &args.sets)?;
+    let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&sc.name));
+    if dir.exists() && !dir.is_dir() {
+        return Err(UserError(format!("--out {}: exists and is not a directory", dir.display())).into());
+    }
+    let scenario_toml = toml::to_string(&sc.file).context("cannot serialise the scenario")?;
+
+    let pb = progress_bar((sc.sim.duration * 1000.0).round() as u64, "simulating");
+    let mut on_progress = |t: f64| pb.set_position((t * 1000.0) as u64);
+    let result = run(&sc, RunOptions { progress: Some(&mut on_progress), ..RunOptions::default() });
+    pb.finish_and_clear();
+
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    write_atomic(&dir.join("trajectory.csv"), |w| result.recording.write_csv(w))?;
+    let json = serde_json::to_string_pretty(&result.summary)? + "\n";
+    write_string(&dir.join("summary.json"), &json)?;
+    write_string(&dir.join("scenario.toml"), &scenario_toml)?;
+    if !args.no_figures {
+        let title = format!("{} ({})", sc.name, sc.controller.label());
+        asgism_plot::paper_figures(&result.recording, &sc.scene, &title, &dir)
+            .with_context(|| format!("cannot draw the figures into {}", dir.display()))?;
+    }
+    let s = &result.summary;
+    println!(
+        "{}: {} — status {}, final distance {:.3} m, reached {}, min clearance {:.3} m, time in obstacles {:.2} s, max |τ| {:.2} N m",
+        sc.name,
+        sc.controller.label(),
+        s.status,
+        s.final_distance,
+        s.reached,
+        s.min_clearance,
+        s.time_in_obstacles,
+        s.max_abs_torque
+    );
+    println!("wrote {}", dir.display());
+    if result.status.is_failure() {
+        return Err(NumericalFailure(format!(
+            "{}: the run ended with status `{}` at t = {:.4} s (see {})",
+            sc.name,
+            s.status,
+            s.failure_time.unwrap_or(f64::NAN),
+            dir.join("summary.json").display()
+        ))
+        .into());
+    }
+    Ok(())
+}

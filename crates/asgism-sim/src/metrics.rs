@@ -1,0 +1,172 @@
+//! Metrics accumulated at every integration step, and the run summary.
+
+use crate::scene::Scene;
+use crate::simulation::{Observer, RunStatus, Step};
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+use std::ops::ControlFlow;
+
+/// Accumulates the metrics of `summary.json` over every step.
+#[derive(Clone, Debug)]
+pub struct Metrics<'a> {
+    scene: &'a Scene,
+    /// Stop the run once the goal is reached.
+    pub stop_at_goal: bool,
+    last_t: f64,
+    final_distance: f64,
+    entered_goal: Option<f64>,
+    min_clearance: f64,
+    per_obstacle: Vec<f64>,
+    time_in_obstacles: f64,
+    max_abs_torque: f64,
+    control_effort: f64,
+    total_variation: f64,
+    prev_tau: Option<Vector2<f64>>,
+    final_cost: f64,
+    max_norm_s: f64,
+    final_norm_s: f64,
+    updates: u64,
+    update_ns: u64,
+    steps: u64,
+}
+
+impl<'a> Metrics<'a> {
+    /// Metrics against a scene.
+    pub fn new(scene: &'a Scene) -> Self {
+        Metrics {
+            scene,
+            stop_at_goal: false,
+            last_t: 0.0,
+            final_distance: f64::NAN,
+            entered_goal: None,
+            min_clearance: f64::INFINITY,
+            per_obstacle: vec![f64::INFINITY; scene.penalties.len()],
+            time_in_obstacles: 0.0,
+            max_abs_torque: 0.0,
+            control_effort: 0.0,
+            total_variation: 0.0,
+            prev_tau: None,
+            final_cost: f64::NAN,
+            max_norm_s: 0.0,
+            final_norm_s: f64::NAN,
+            updates: 0,
+            update_ns: 0,
+            steps: 0,
+        }
+    }
+
+    /// The summary of the run that ended with `status`.
+    pub fn summary(&self, status: &RunStatus) -> Summary {
+        let reached = self.final_distance <= self.scene.goal_tolerance && !status.is_failure();
+        Summary {
+            status: status.name().to_string(),
+            failure_time: status.time().filter(|_| status.is_failure()),
+            duration: self.last_t,
+            final_distance: self.final_distance,
+            reached,
+            time_to_goal: if reached { self.entered_goal } else { None },
+            min_clearance: self.min_clearance,
+            min_clearance_per_obstacle: self.per_obstacle.clone(),
+            time_in_obstacles: self.time_in_obstacles,
+            collided: self.min_clearance < 0.0,
+            max_abs_torque: self.max_abs_torque,
+            control_effort: self.control_effort,
+            chattering: if self.last_t > 0.0 { self.total_variation / self.last_t } else { 0.0 },
+            final_cost: self.final_cost,
+            max_norm_s: self.max_norm_s,
+            final_norm_s: self.final_norm_s,
+            control_updates: self.updates,
+            mean_update_ns: if self.updates > 0 { self.update_ns as f64 / self.updates as f64 } else { 0.0 },
+        }
+    }
+}
+
+impl Observer for Metrics<'_> {
+    fn on_step(&mut self, step: &Step) -> ControlFlow<()> {
+        let p = Vector2::new(step.state.q[0], step.state.q[1]);
+        self.last_t = step.t;
+        self.final_distance = (p - self.scene.goal).norm();
+        if self.final_distance <= self.scene.goal_tolerance {
+            if self.entered_goal.is_none() {
+                self.entered_goal = Some(step.t);
+            }
+        } else {
+            self.entered_goal = None;
+        }
+        let mut clearance = f64::INFINITY;
+        for (k, pen) in self.scene.penalties.iter().enumerate() {
+            let c = pen.obstacle.signed_distance(&p) - self.scene.footprint_radius;
+            self.per_obstacle[k] = self.per_obstacle[k].min(c);
+            clearance = clearance.min(c);
+        }
+        self.min_clearance = self.min_clearance.min(clearance);
+        if clearance < 0.0 {
+            self.time_in_obstacles += step.dt;
+        }
+        let tau = step.tau;
+        self.max_abs_torque = self.max_abs_torque.max(tau.x.abs()).max(tau.y.abs());
+        self.control_effort += tau.norm_squared() * step.dt;
+        if step.control_update {
+            if let Some(prev) = self.prev_tau {
+                self.total_variation += (tau - prev).abs().sum();
+            }
+            self.prev_tau = Some(tau);
+            self.updates += 1;
+            self.update_ns += step.update_ns;
+        }
+        let d = &step.diag;
+        let ns = d.s[..d.n].iter().map(|v| v * v).sum::<f64>().sqrt();
+        self.max_norm_s = self.max_norm_s.max(ns);
+        self.final_norm_s = ns;
+        self.final_cost = d.cost;
+        if step.dt > 0.0 {
+            self.steps += 1;
+        }
+        if self.stop_at_goal && self.entered_goal.is_some() {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    }
+}
+
+/// The contents of `summary.json` (SI units).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// How the run ended: `completed`, `stopped`, `non_finite`, `diverged`, `singular`, `control_failed`.
+    pub status: String,
+    /// Time of a numerical failure (s), if any.
+    pub failure_time: Option<f64>,
+    /// Simulated time (s).
+    pub duration: f64,
+    /// Distance from the axle midpoint to the goal at the end (m).
+    pub final_distance: f64,
+    /// Whether the run ended within the goal tolerance (and without a failure).
+    pub reached: bool,
+    /// Time from which the axle midpoint stayed within the goal tolerance to the end (s).
+    pub time_to_goal: Option<f64>,
+    /// Minimum signed clearance of the footprint over the run (m; negative = inside an obstacle).
+    pub min_clearance: f64,
+    /// Minimum signed clearance per obstacle (m), in scenario order.
+    pub min_clearance_per_obstacle: Vec<f64>,
+    /// Time with the footprint overlapping an obstacle (s).
+    pub time_in_obstacles: f64,
+    /// Whether the footprint ever overlapped an obstacle.
+    pub collided: bool,
+    /// Peak `|τ_i|` (N m).
+    pub max_abs_torque: f64,
+    /// `∫‖τ‖² dt` (N² m² s).
+    pub control_effort: f64,
+    /// Total variation of `τ` per second, `Σ|Δτ|/T` (N m/s): a chattering measure.
+    pub chattering: f64,
+    /// Cost `F(δ)` at the last control update.
+    pub final_cost: f64,
+    /// `sup_t ‖s_t‖` over the run.
+    pub max_norm_s: f64,
+    /// `‖s_t‖` at the end.
+    pub final_norm_s: f64,
+    /// Number of control updates.
+    pub control_updates: u64,
+    /// Mean wall-clock time of a control update (ns); not deterministic.
+    pub mean_update_ns: f64,
+}

@@ -1,0 +1,344 @@
+//! The scenario file format (TOML). Every field has a default: the seed paper's example.
+//!
+//! See `scenarios/paper.toml` for the documented file; units are SI and radians.
+
+use serde::{Deserialize, Serialize};
+
+/// A whole scenario file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// Name (used for the default output directory `out/<name>`).
+    #[serde(default = "default_name")]
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// Nominal vehicle parameters: what the controller believes (and, unless `[plant]`
+    /// overrides them, the plant too).
+    #[serde(default)]
+    pub vehicle: VehicleFile,
+    /// True plant parameters where they differ from `[vehicle]` (absent keys = nominal).
+    #[serde(default)]
+    pub plant: PlantFile,
+    /// The unknown force `F̄` acting on the plant.
+    #[serde(default)]
+    pub disturbance: DisturbanceFile,
+    /// Start pose (at rest).
+    #[serde(default)]
+    pub start: StartFile,
+    /// Goal.
+    #[serde(default)]
+    pub goal: GoalFile,
+    /// Cost (33) weights and obstacle defaults.
+    #[serde(default)]
+    pub cost: CostFile,
+    /// Obstacles (each a penalty term of (33)).
+    #[serde(default = "default_obstacles")]
+    pub obstacles: Vec<ObstacleFile>,
+    /// Controller.
+    #[serde(default)]
+    pub controller: ControllerFile,
+    /// Simulation timing.
+    #[serde(default)]
+    pub simulation: SimulationFile,
+}
+
+fn default_name() -> String {
+    "paper".into()
+}
+
+impl Default for ScenarioFile {
+    fn default() -> Self {
+        ScenarioFile {
+            name: default_name(),
+            description: String::new(),
+            vehicle: VehicleFile::default(),
+            plant: PlantFile::default(),
+            disturbance: DisturbanceFile::default(),
+            start: StartFile::default(),
+            goal: GoalFile::default(),
+            cost: CostFile::default(),
+            obstacles: default_obstacles(),
+            controller: ControllerFile::default(),
+            simulation: SimulationFile::default(),
+        }
+    }
+}
+
+/// `[vehicle]`: nominal physical parameters (Pioneer 3-DX-like defaults).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct VehicleFile {
+    /// Platform mass (kg). Default 16.
+    pub m_c: f64,
+    /// Mass of each wheel with motor (kg). Default 1.5.
+    pub m_w: f64,
+    /// Platform yaw inertia about C (kg m²). Default 0.1307.
+    pub i_c: f64,
+    /// Wheel inertia about its axle (kg m²). Default 0.04.
+    pub i_w: f64,
+    /// Wheel inertia about a diameter (kg m²). Default 0.02.
+    pub i_m: f64,
+    /// Axle midpoint to centre of mass (m). Default 0.04451.
+    pub d: f64,
+    /// Half track width (m). Default 0.1655.
+    pub l: f64,
+    /// Wheel radius (m). Default 0.0975.
+    pub r: f64,
+}
+
+impl Default for VehicleFile {
+    fn default() -> Self {
+        let p = asgism_core::DiffDriveParams::default();
+        VehicleFile { m_c: p.m_c, m_w: p.m_w, i_c: p.i_c, i_w: p.i_w, i_m: p.i_m, d: p.d, l: p.l, r: p.r }
+    }
+}
+
+/// `[plant]`: true parameters that differ from the nominal ones.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlantFile {
+    /// True platform mass (kg). Default: nominal.
+    pub m_c: Option<f64>,
+    /// True wheel mass (kg). Default: nominal.
+    pub m_w: Option<f64>,
+    /// True platform inertia (kg m²). Default: nominal.
+    pub i_c: Option<f64>,
+    /// True wheel axle inertia (kg m²). Default: nominal.
+    pub i_w: Option<f64>,
+    /// True wheel diameter inertia (kg m²). Default: nominal.
+    pub i_m: Option<f64>,
+    /// True axle-to-C distance (m). Default: nominal.
+    pub d: Option<f64>,
+    /// True half track (m). Default: nominal.
+    pub l: Option<f64>,
+    /// True wheel radius (m). Default: nominal.
+    pub r: Option<f64>,
+}
+
+/// `[disturbance]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DisturbanceFile {
+    /// `none`, `viscous` (the paper's `−gain·Θ q̇`) or `sinusoidal`. Default `viscous`.
+    pub kind: String,
+    /// Viscous gain (N m s). Default 0.1 (section 8.1).
+    pub gain: f64,
+    /// The 2×5 matrix `Θ`. Default the paper's `[[1,1,0,1,1],[3,2,0,2,2]]`.
+    pub theta: [[f64; 5]; 2],
+    /// Sinusoidal amplitude per wheel (N m). Default `[0.5, 0.5]`.
+    pub amplitude: [f64; 2],
+    /// Sinusoidal frequency (Hz). Default 0.5.
+    pub frequency: f64,
+    /// Sinusoidal phase per wheel (rad). Default `[0, 0]`.
+    pub phase: [f64; 2],
+}
+
+impl Default for DisturbanceFile {
+    fn default() -> Self {
+        DisturbanceFile {
+            kind: "viscous".into(),
+            gain: 0.1,
+            theta: [[1.0, 1.0, 0.0, 1.0, 1.0], [3.0, 2.0, 0.0, 2.0, 2.0]],
+            amplitude: [0.5, 0.5],
+            frequency: 0.5,
+            phase: [0.0, 0.0],
+        }
+    }
+}
+
+/// `[start]`: initial pose, at rest (eq. (52)).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StartFile {
+    /// x (m). Default −8.
+    pub x: f64,
+    /// y (m). Default −5.
+    pub y: f64,
+    /// Heading θ (rad). Default 0.
+    pub heading: f64,
+}
+
+impl Default for StartFile {
+    fn default() -> Self {
+        StartFile { x: -8.0, y: -5.0, heading: 0.0 }
+    }
+}
+
+/// `[goal]` (eq. (53)).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GoalFile {
+    /// x* (m). Default 8.
+    pub x: f64,
+    /// y* (m). Default 13.
+    pub y: f64,
+    /// Target heading θ* used by the full-state output (rad). Default 0.
+    pub heading: f64,
+    /// Distance counted as reached (m). Default 0.25.
+    pub tolerance: f64,
+}
+
+impl Default for GoalFile {
+    fn default() -> Self {
+        GoalFile { x: 8.0, y: 13.0, heading: 0.0, tolerance: 0.25 }
+    }
+}
+
+/// `[cost]`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CostFile {
+    /// Weights `f_i` of `|δ_i|`, i = 1..5 (the look-ahead output uses the first two).
+    /// Default `[1, 1, 0, 0, 0]` (eq. (49)).
+    pub weights: [f64; 5],
+    /// Default margin `χ` for obstacles (dimensionless). Default 0.01.
+    pub chi: f64,
+    /// Default penalty offset `ε` for obstacles. Default 0.5 (`ε_0`).
+    pub eps: f64,
+    /// Default penalty weight `μ` for obstacles. Default 1.
+    pub mu: f64,
+}
+
+impl Default for CostFile {
+    fn default() -> Self {
+        CostFile { weights: [1.0, 1.0, 0.0, 0.0, 0.0], chi: 0.01, eps: 0.5, mu: 1.0 }
+    }
+}
+
+/// `[[obstacles]]`: one obstacle and its penalty term.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleFile {
+    /// `ellipse`, `circle` or `polygon`.
+    pub kind: String,
+    /// Centre (m), for ellipses and circles.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub center: Option<[f64; 2]>,
+    /// Ellipse matrix `A` (m⁻²), symmetric positive definite.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub a: Option<[[f64; 2]; 2]>,
+    /// Circle radius (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    /// Polygon half-planes `[n_x, n_y, b]`: the obstacle is `{n_x x + n_y y ≤ b}`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub half_planes: Option<Vec<[f64; 3]>>,
+    /// Penalty weight `μ`. Default `cost.mu`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mu: Option<f64>,
+    /// Penalty offset `ε`. Default `cost.eps`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub eps: Option<f64>,
+    /// Margin `χ`. Default `cost.chi`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub chi: Option<f64>,
+}
+
+/// The paper's three obstacles (section 8.1).
+pub fn default_obstacles() -> Vec<ObstacleFile> {
+    let e = |c: [f64; 2], a: [[f64; 2]; 2]| ObstacleFile {
+        kind: "ellipse".into(),
+        center: Some(c),
+        a: Some(a),
+        radius: None,
+        half_planes: None,
+        mu: None,
+        eps: None,
+        chi: None,
+    };
+    vec![
+        e([0.0, 0.0], [[0.3, 0.4], [0.4, 0.9]]),
+        e([14.0, 7.0], [[0.9, 0.0], [0.0, 0.3]]),
+        ObstacleFile {
+            kind: "polygon".into(),
+            center: None,
+            a: None,
+            radius: None,
+            half_planes: Some(vec![[-1.0, -1.0, -5.0], [1.0, 0.0, 4.0], [0.0, 1.0, 9.0]]),
+            mu: None,
+            eps: None,
+            chi: None,
+        },
+    ]
+}
+
+/// `[controller]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControllerFile {
+    /// Control law. Default `asg-ism`.
+    pub kind: String,
+    /// Sliding output: `full-state` (the paper) or `look-ahead`. Default `full-state`.
+    pub output: String,
+    /// Look-ahead distance `ℓ` (m). Default 0.3.
+    pub lookahead: f64,
+    /// `θ` of eq. (36) (s). Default 0.1.
+    pub theta: f64,
+    /// Pseudo-inverse regularisation `ρ ≥ 0`. Default: 0.01 for `full-state`, 0 for
+    /// `look-ahead` (see `scenarios/paper.toml`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rho: Option<f64>,
+    /// Reaching margin `ρ₀`. Default 1.
+    pub rho0: f64,
+    /// Disturbance bound `F⁺`. Default 10 (see `scenarios/paper.toml`).
+    pub f_plus: f64,
+    /// `sign` (as printed) or `saturation`. Default `sign`.
+    pub switching: String,
+    /// Boundary-layer width for `saturation` (units of `s`). Default 0.05.
+    pub boundary_layer: f64,
+}
+
+impl Default for ControllerFile {
+    fn default() -> Self {
+        ControllerFile {
+            kind: "asg-ism".into(),
+            output: "full-state".into(),
+            lookahead: 0.3,
+            theta: 0.1,
+            rho: None,
+            rho0: 1.0,
+            f_plus: 10.0,
+            switching: "sign".into(),
+            boundary_layer: 0.05,
+        }
+    }
+}
+
+/// `[simulation]`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimulationFile {
+    /// Horizon (s). Default 60.
+    pub duration: f64,
+    /// Integration step (s). Default 0.001.
+    pub dt: f64,
+    /// Control period (s), a whole multiple of `dt`. Default 0.001.
+    pub control_period: f64,
+    /// Recording period of `trajectory.csv` (s), a whole multiple of `dt`. Default 0.01.
+    pub record_period: f64,
+    /// A state component beyond this magnitude ends the run as `diverged`. Default 1e6.
+    pub divergence_bound: f64,
+    /// Actuator saturation `|τ_i|` (N m); 0 = none. Default 0.
+    pub torque_limit: f64,
+    /// Radius of the vehicle footprint disc for clearances (m). Default 0 (a point).
+    pub footprint_radius: f64,
+    /// End the run once the goal tolerance is entered. Default false.
+    pub stop_at_goal: bool,
+}
+
+impl Default for SimulationFile {
+    fn default() -> Self {
+        SimulationFile {
+            duration: 60.0,
+            dt: 0.001,
+            control_period: 0.001,
+            record_period: 0.01,
+            divergence_bound: 1e6,
+            torque_limit: 0.0,
+            footprint_radius: 0.0,
+            stop_at_goal: false,
+        }
+    }
+}

@@ -1,0 +1,507 @@
+//! Scenarios: parse (TOML) → override (`--set`) → validate → build.
+//!
+//! Errors are one line naming the file, the field and the value.
+
+pub mod file;
+
+use crate::scene::Scene;
+use crate::simulation::SimConfig;
+use asgism_core::obstacle::{Polygon, PolygonError};
+use asgism_core::{AsgIsmParams, DiffDriveParams, Disturbance, Obstacle, Penalty, Switching};
+use file::ScenarioFile;
+use nalgebra::{Matrix2, SMatrix, Vector2};
+use std::fmt::Display;
+
+/// The seed paper's example (section 8), as shipped in `scenarios/paper.toml`.
+pub const PAPER_TOML: &str = include_str!("../../../../scenarios/paper.toml");
+
+/// A scenario that could not be loaded. Every message is one line.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("{file}: cannot read the file: {reason}")]
+    Read {
+        /// File name.
+        file: String,
+        /// OS reason.
+        reason: String,
+    },
+    /// TOML syntax, an unknown field or a wrong type.
+    #[error("{file}:{line}:{column}: {field}: {message}")]
+    Parse {
+        /// File name.
+        file: String,
+        /// 1-based line (0 if unknown).
+        line: usize,
+        /// 1-based column (0 if unknown).
+        column: usize,
+        /// Dotted path of the field (`.` for the whole document).
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A field has a value outside its valid range.
+    #[error("{file}: {field} = {value}: {message}")]
+    Invalid {
+        /// File name (or `--set` when the value came from an override).
+        file: String,
+        /// Dotted path of the field.
+        field: String,
+        /// The offending value.
+        value: String,
+        /// The valid range or the reason.
+        message: String,
+    },
+    /// A `--set KEY=VALUE` that does not apply.
+    #[error("--set {key}={value}: {message}")]
+    Override {
+        /// The dotted path given.
+        key: String,
+        /// The value given.
+        value: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+fn one_line(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+fn line_col(src: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(src.len());
+    let before = &src[..offset];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rsplit('\n').next().map(|l| l.chars().count()).unwrap_or(0) + 1;
+    (line, col)
+}
+
+/// The controller a scenario asks for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ControllerSpec {
+    /// ASG-ISM (section 7) on an output.
+    AsgIsm {
+        /// Which output.
+        output: OutputSpec,
+        /// Law parameters.
+        params: AsgIsmParams,
+    },
+}
+
+/// Sliding output choice.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum OutputSpec {
+    /// `h(q) = q` (the paper).
+    FullState,
+    /// The point `ℓ` ahead of the axle.
+    LookAhead(f64),
+}
+
+impl ControllerSpec {
+    /// Look-ahead distance of the output point (0 for the axle midpoint).
+    pub fn output_lookahead(&self) -> f64 {
+        match self {
+            ControllerSpec::AsgIsm { output: OutputSpec::LookAhead(l), .. } => *l,
+            _ => 0.0,
+        }
+    }
+    /// Dimension of the sliding variable.
+    pub fn sliding_dim(&self) -> usize {
+        match self {
+            ControllerSpec::AsgIsm { output: OutputSpec::FullState, .. } => 5,
+            ControllerSpec::AsgIsm { output: OutputSpec::LookAhead(_), .. } => 2,
+        }
+    }
+    /// A short label, e.g. `asg-ism/full-state`.
+    pub fn label(&self) -> String {
+        match self {
+            ControllerSpec::AsgIsm { output: OutputSpec::FullState, .. } => "asg-ism/full-state".into(),
+            ControllerSpec::AsgIsm { output: OutputSpec::LookAhead(_), .. } => "asg-ism/look-ahead".into(),
+        }
+    }
+}
+
+/// A validated scenario, ready to build and run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scenario {
+    /// Name.
+    pub name: String,
+    /// The effective file (after overrides), as written next to the results.
+    pub file: ScenarioFile,
+    /// Nominal model (the controller's).
+    pub nominal: DiffDriveParams,
+    /// True plant parameters.
+    pub plant: DiffDriveParams,
+    /// Disturbance acting on the plant.
+    pub disturbance: Disturbance,
+    /// Start, goal and obstacles.
+    pub scene: Scene,
+    /// Cost weights `f_1..f_5`.
+    pub weights: [f64; 5],
+    /// Target heading for the full-state output (rad).
+    pub goal_heading: f64,
+    /// Controller.
+    pub controller: ControllerSpec,
+    /// Timing.
+    pub sim: SimConfig,
+    /// Record one step in this many.
+    pub record_every: usize,
+    /// Stop once the goal is reached.
+    pub stop_at_goal: bool,
+}
+
+/// Loads a scenario file, applies `--set` overrides and validates it.
+pub fn load(path: &std::path::Path, overrides: &[(String, String)]) -> Result<Scenario, ScenarioError> {
+    let file = path.display().to_string();
+    let src = std::fs::read_to_string(path).map_err(|e| ScenarioError::Read { file: file.clone(), reason: e.to_string() })?;
+    from_str(&src, &file, overrides)
+}
+
+/// Parses, overrides and validates scenario text; `file` names it in messages.
+pub fn from_str(src: &str, file: &str, overrides: &[(String, String)]) -> Result<Scenario, ScenarioError> {
+    let parsed = parse_file(src, file)?;
+    let effective = if overrides.is_empty() { parsed } else { apply_overrides(src, file, overrides)? };
+    let origin = if overrides.is_empty() { file.to_string() } else { format!("{file} (with --set)") };
+    validate(effective, &origin)
+}
+
+/// The built-in paper scenario.
+pub fn paper() -> Scenario {
+    from_str(PAPER_TOML, "built-in paper scenario", &[]).expect("the built-in scenario is valid")
+}
+
+fn parse_file(src: &str, file: &str) -> Result<ScenarioFile, ScenarioError> {
+    let de = toml::de::Deserializer::parse(src).map_err(|e| toml_error(src, file, ".", &e))?;
+    serde_path_to_error::deserialize::<_, ScenarioFile>(de).map_err(|e| {
+        let field = e.path().to_string();
+        toml_error(src, file, &field, e.inner())
+    })
+}
+
+fn toml_error(src: &str, file: &str, field: &str, e: &toml::de::Error) -> ScenarioError {
+    let (line, column) = e.span().map(|s| line_col(src, s.start)).unwrap_or((0, 0));
+    ScenarioError::Parse {
+        file: file.into(),
+        line,
+        column,
+        field: if field.is_empty() { ".".into() } else { field.into() },
+        message: one_line(e.message()),
+    }
+}
+
+/// Parses a `--set` value: a TOML value if it parses as one, else a bare string.
+fn parse_value(v: &str) -> toml::Value {
+    match toml::from_str::<toml::Table>(&format!("v = {v}")) {
+        Ok(mut t) => t.remove("v").unwrap_or_else(|| toml::Value::String(v.into())),
+        Err(_) => toml::Value::String(v.into()),
+    }
+}
+
+fn apply_overrides(src: &str, file: &str, overrides: &[(String, String)]) -> Result<ScenarioFile, ScenarioError> {
+    let mut root: toml::Table = toml::from_str(src).map_err(|e| toml_error(src, file, ".", &e))?;
+    for (key, value) in overrides {
+        let err = |message: String| ScenarioError::Override { key: key.clone(), value: value.clone(), message };
+        let segs: Vec<&str> = key.split('.').collect();
+        if segs.iter().any(|s| s.is_empty()) {
+            return Err(err("empty path segment".into()));
+        }
+        set_path(&mut root, &segs, parse_value(value)).map_err(err)?;
+    }
+    let doc = toml::Value::Table(root);
+    serde_path_to_error::deserialize::<_, ScenarioFile>(doc).map_err(|e| {
+        let field = e.path().to_string();
+        let hit = overrides.iter().find(|(k, _)| field.starts_with(k.as_str()) || k.starts_with(&field));
+        match hit {
+            Some((k, v)) => ScenarioError::Override { key: k.clone(), value: v.clone(), message: one_line(&e.inner().to_string()) },
+            None => ScenarioError::Parse { file: file.into(), line: 0, column: 0, field, message: one_line(e.inner().message()) },
+        }
+    })
+}
+
+fn set_path(root: &mut toml::Table, segs: &[&str], value: toml::Value) -> Result<(), String> {
+    let mut doc = toml::Value::Table(std::mem::take(root));
+    let r = set_in(&mut doc, segs, value);
+    if let toml::Value::Table(t) = doc {
+        *root = t;
+    }
+    r
+}
+
+/// Sets `segs` (table keys or array indices) below `node`, creating missing tables.
+fn set_in(node: &mut toml::Value, segs: &[&str], value: toml::Value) -> Result<(), String> {
+    let (seg, rest) = segs.split_first().expect("non-empty path");
+    let child = match node {
+        toml::Value::Table(t) => {
+            if rest.is_empty() {
+                t.insert(seg.to_string(), value);
+                return Ok(());
+            }
+            t.entry(seg.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()))
+        }
+        toml::Value::Array(a) => {
+            let k: usize = seg.parse().map_err(|_| format!("`{seg}` is not an array index"))?;
+            let n = a.len();
+            let slot = a.get_mut(k).ok_or_else(|| format!("index {k} is out of range (the array has {n} entries)"))?;
+            if rest.is_empty() {
+                *slot = value;
+                return Ok(());
+            }
+            slot
+        }
+        _ => return Err(format!("cannot set `{seg}` inside a value that is not a table or array")),
+    };
+    set_in(child, rest, value)
+}
+
+struct Check<'a> {
+    file: &'a str,
+}
+
+impl Check<'_> {
+    fn fail(&self, field: &str, value: impl Display, message: &str) -> ScenarioError {
+        ScenarioError::Invalid { file: self.file.into(), field: field.into(), value: value.to_string(), message: message.into() }
+    }
+    fn positive(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(self.fail(field, v, "must be a finite number > 0"))
+        }
+    }
+    fn non_negative(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
+        if v.is_finite() && v >= 0.0 {
+            Ok(v)
+        } else {
+            Err(self.fail(field, v, "must be a finite number ≥ 0"))
+        }
+    }
+    fn finite(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(self.fail(field, v, "must be finite"))
+        }
+    }
+    fn margin(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
+        if v.is_finite() && (0.0..1.0).contains(&v) {
+            Ok(v)
+        } else {
+            Err(self.fail(field, v, "must be in [0, 1)"))
+        }
+    }
+    fn one_of<'s>(&self, field: &str, v: &'s str, options: &[&str]) -> Result<&'s str, ScenarioError> {
+        if options.contains(&v) {
+            Ok(v)
+        } else {
+            Err(self.fail(field, format!("\"{v}\""), &format!("must be one of {}", options.join(", "))))
+        }
+    }
+    fn multiple_of(&self, field: &str, v: f64, dt: f64) -> Result<usize, ScenarioError> {
+        let r = v / dt;
+        if v.is_finite() && v >= dt * (1.0 - 1e-9) && (r - r.round()).abs() <= 1e-6 * r.max(1.0) {
+            Ok(r.round() as usize)
+        } else {
+            Err(self.fail(field, v, &format!("must be a whole multiple of simulation.dt = {dt}")))
+        }
+    }
+}
+
+fn vehicle_params(c: &Check, prefix: &str, v: &file::VehicleFile) -> Result<DiffDriveParams, ScenarioError> {
+    let f = |n: &str| format!("{prefix}.{n}");
+    Ok(DiffDriveParams {
+        m_c: c.positive(&f("m_c"), v.m_c)?,
+        m_w: c.positive(&f("m_w"), v.m_w)?,
+        i_c: c.positive(&f("i_c"), v.i_c)?,
+        i_w: c.positive(&f("i_w"), v.i_w)?,
+        i_m: c.positive(&f("i_m"), v.i_m)?,
+        d: c.finite(&f("d"), v.d)?,
+        l: c.positive(&f("l"), v.l)?,
+        r: c.positive(&f("r"), v.r)?,
+    })
+}
+
+fn obstacle(c: &Check, i: usize, o: &file::ObstacleFile, cost: &file::CostFile) -> Result<Penalty, ScenarioError> {
+    let f = |n: &str| format!("obstacles[{i}].{n}");
+    let kind = c.one_of(&f("kind"), &o.kind, &["ellipse", "circle", "polygon"])?;
+    let chi = c.margin(&f("chi"), o.chi.unwrap_or(cost.chi))?;
+    let mu = c.non_negative(&f("mu"), o.mu.unwrap_or(cost.mu))?;
+    let eps = c.positive(&f("eps"), o.eps.unwrap_or(cost.eps))?;
+    let unused = |name: &str, present: bool| {
+        if present {
+            Err(c.fail(&f(name), "(set)", &format!("is not used by a {kind}")))
+        } else {
+            Ok(())
+        }
+    };
+    let need = |name: &str| c.fail(&f(name), "(missing)", &format!("is required for a {kind}"));
+    let center = |cen: Option<[f64; 2]>| -> Result<Vector2<f64>, ScenarioError> {
+        let cen = cen.ok_or_else(|| need("center"))?;
+        for (k, v) in cen.iter().enumerate() {
+            c.finite(&format!("obstacles[{i}].center[{k}]"), *v)?;
+        }
+        Ok(Vector2::new(cen[0], cen[1]))
+    };
+    let shape = match kind {
+        "ellipse" => {
+            unused("radius", o.radius.is_some())?;
+            unused("half_planes", o.half_planes.is_some())?;
+            let cen = center(o.center)?;
+            let a = o.a.ok_or_else(|| need("a"))?;
+            let m = Matrix2::new(a[0][0], a[0][1], a[1][0], a[1][1]);
+            let shown = format!("[[{}, {}], [{}, {}]]", a[0][0], a[0][1], a[1][0], a[1][1]);
+            if !m.iter().all(|v| v.is_finite()) {
+                return Err(c.fail(&f("a"), shown, "must be finite"));
+            }
+            if (m[(0, 1)] - m[(1, 0)]).abs() > 1e-12 * (1.0 + m.abs().max()) {
+                return Err(c.fail(&f("a"), shown, "must be symmetric"));
+            }
+            if !(m[(0, 0)] > 0.0 && m.determinant() > 0.0) {
+                return Err(c.fail(&f("a"), shown, "must be positive definite"));
+            }
+            Obstacle::Ellipse { center: cen, a: m, chi }
+        }
+        "circle" => {
+            unused("a", o.a.is_some())?;
+            unused("half_planes", o.half_planes.is_some())?;
+            let cen = center(o.center)?;
+            let r = c.positive(&f("radius"), o.radius.ok_or_else(|| need("radius"))?)?;
+            Obstacle::Circle { center: cen, radius: r, chi }
+        }
+        _ => {
+            unused("center", o.center.is_some())?;
+            unused("a", o.a.is_some())?;
+            unused("radius", o.radius.is_some())?;
+            let hp = o.half_planes.as_ref().ok_or_else(|| need("half_planes"))?;
+            let shown = format!("{hp:?}");
+            let planes: Vec<(Vector2<f64>, f64)> = hp.iter().map(|h| (Vector2::new(h[0], h[1]), h[2])).collect();
+            let poly = Polygon::from_half_planes(&planes, chi).map_err(|e| {
+                let why = match e {
+                    PolygonError::Count => format!("needs 3 to {} half-planes", asgism_core::obstacle::MAX_HALF_PLANES),
+                    PolygonError::BadNormal => "every normal must be finite and non-zero".into(),
+                    PolygonError::Unbounded => "the half-planes must bound a convex polygon with an interior".into(),
+                };
+                c.fail(&f("half_planes"), &shown, &why)
+            })?;
+            Obstacle::Polygon(poly)
+        }
+    };
+    Ok(Penalty { obstacle: shape, mu, eps })
+}
+
+/// Validates a parsed file; `file` names it in messages.
+pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> {
+    let c = Check { file };
+    let nominal = vehicle_params(&c, "vehicle", &f.vehicle)?;
+    let p = &f.plant;
+    let v = &f.vehicle;
+    let plant_file = file::VehicleFile {
+        m_c: p.m_c.unwrap_or(v.m_c),
+        m_w: p.m_w.unwrap_or(v.m_w),
+        i_c: p.i_c.unwrap_or(v.i_c),
+        i_w: p.i_w.unwrap_or(v.i_w),
+        i_m: p.i_m.unwrap_or(v.i_m),
+        d: p.d.unwrap_or(v.d),
+        l: p.l.unwrap_or(v.l),
+        r: p.r.unwrap_or(v.r),
+    };
+    let plant = vehicle_params(&c, "plant", &plant_file)?;
+
+    let d = &f.disturbance;
+    let disturbance = match c.one_of("disturbance.kind", &d.kind, &["none", "viscous", "sinusoidal"])? {
+        "none" => Disturbance::None,
+        "viscous" => {
+            c.finite("disturbance.gain", d.gain)?;
+            for (r, row) in d.theta.iter().enumerate() {
+                for (k, x) in row.iter().enumerate() {
+                    c.finite(&format!("disturbance.theta[{r}][{k}]"), *x)?;
+                }
+            }
+            let t = SMatrix::<f64, 2, 5>::from_fn(|r, k| d.theta[r][k]);
+            Disturbance::Viscous { gain: d.gain, theta: t }
+        }
+        _ => {
+            for k in 0..2 {
+                c.finite(&format!("disturbance.amplitude[{k}]"), d.amplitude[k])?;
+                c.finite(&format!("disturbance.phase[{k}]"), d.phase[k])?;
+            }
+            c.non_negative("disturbance.frequency", d.frequency)?;
+            Disturbance::Sinusoidal {
+                amplitude: Vector2::new(d.amplitude[0], d.amplitude[1]),
+                frequency: d.frequency,
+                phase: Vector2::new(d.phase[0], d.phase[1]),
+            }
+        }
+    };
+
+    let start = Vector2::new(c.finite("start.x", f.start.x)?, c.finite("start.y", f.start.y)?);
+    let heading = c.finite("start.heading", f.start.heading)?;
+    let goal = Vector2::new(c.finite("goal.x", f.goal.x)?, c.finite("goal.y", f.goal.y)?);
+    let goal_heading = c.finite("goal.heading", f.goal.heading)?;
+    let tol = c.positive("goal.tolerance", f.goal.tolerance)?;
+
+    for (k, w) in f.cost.weights.iter().enumerate() {
+        c.non_negative(&format!("cost.weights[{k}]"), *w)?;
+    }
+    c.margin("cost.chi", f.cost.chi)?;
+    c.positive("cost.eps", f.cost.eps)?;
+    c.non_negative("cost.mu", f.cost.mu)?;
+    let penalties = f.obstacles.iter().enumerate().map(|(i, o)| obstacle(&c, i, o, &f.cost)).collect::<Result<Vec<_>, _>>()?;
+
+    let cf = &f.controller;
+    c.one_of("controller.kind", &cf.kind, &["asg-ism"])?;
+    let output = match c.one_of("controller.output", &cf.output, &["full-state", "look-ahead"])? {
+        "full-state" => OutputSpec::FullState,
+        _ => OutputSpec::LookAhead(c.finite("controller.lookahead", cf.lookahead)?),
+    };
+    let switching = match c.one_of("controller.switching", &cf.switching, &["sign", "saturation"])? {
+        "sign" => Switching::Sign,
+        _ => Switching::Saturation { width: c.positive("controller.boundary_layer", cf.boundary_layer)? },
+    };
+    let params = AsgIsmParams {
+        theta: c.positive("controller.theta", cf.theta)?,
+        rho: c.non_negative(
+            "controller.rho",
+            cf.rho.unwrap_or(match output {
+                OutputSpec::FullState => 0.01,
+                OutputSpec::LookAhead(_) => 0.0,
+            }),
+        )?,
+        rho0: c.non_negative("controller.rho0", cf.rho0)?,
+        f_plus: c.non_negative("controller.f_plus", cf.f_plus)?,
+        switching,
+    };
+
+    let s = &f.simulation;
+    let duration = c.positive("simulation.duration", s.duration)?;
+    let dt = c.positive("simulation.dt", s.dt)?;
+    if duration / dt > 1e9 {
+        return Err(c.fail("simulation.dt", dt, &format!("gives more than 1e9 steps over simulation.duration = {duration}")));
+    }
+    let steps_per_control = c.multiple_of("simulation.control_period", s.control_period, dt)?;
+    let record_every = c.multiple_of("simulation.record_period", s.record_period, dt)?;
+    let divergence_bound = c.positive("simulation.divergence_bound", s.divergence_bound)?;
+    let limit = c.non_negative("simulation.torque_limit", s.torque_limit)?;
+    let footprint_radius = c.non_negative("simulation.footprint_radius", s.footprint_radius)?;
+
+    Ok(Scenario {
+        name: f.name.clone(),
+        nominal,
+        plant,
+        disturbance,
+        scene: Scene { name: f.name.clone(), start, start_heading: heading, goal, goal_tolerance: tol, penalties, footprint_radius },
+        weights: f.cost.weights,
+        goal_heading,
+        controller: ControllerSpec::AsgIsm { output, params },
+        sim: SimConfig {
+            duration,
+            dt,
+            steps_per_control,
+            divergence_bound,
+            torque_limit: if limit > 0.0 { Some(limit) } else { None },
+        },
+        record_every,
+        stop_at_goal: s.stop_at_goal,
+        file: f,
+    })
+}
