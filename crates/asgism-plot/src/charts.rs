@@ -56,17 +56,36 @@ pub(crate) struct Line {
 
 impl Line {
     /// A solid line of width 2 from raw points.
-    pub fn new(label: impl Into<String>, points: impl IntoIterator<Item = Pt>, thin: data::Thin, color: RGBColor) -> Self {
-        Line { label: label.into(), segments: data::prepare(points, thin), color, width: 2, dashed: false }
+    pub fn new(
+        label: impl Into<String>,
+        points: impl IntoIterator<Item = Pt>,
+        thin: data::Thin,
+        color: RGBColor,
+    ) -> Self {
+        Line {
+            label: label.into(),
+            segments: data::prepare(points, thin),
+            color,
+            width: 2,
+            dashed: false,
+        }
     }
 
     fn style(&self) -> ShapeStyle {
-        ShapeStyle { color: self.color.to_rgba(), filled: false, stroke_width: self.width }
+        ShapeStyle {
+            color: self.color.to_rgba(),
+            filled: false,
+            stroke_width: self.width,
+        }
     }
 }
 
 /// Draws the segments of `line` on `chart`, with a legend entry when `legend`.
-fn draw_line<'a, DB, X, Y>(chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>, line: &Line, legend: bool) -> DrawResult<DB>
+fn draw_line<'a, DB, X, Y>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    line: &Line,
+    legend: bool,
+) -> DrawResult<DB>
 where
     DB: DrawingBackend + 'a,
     X: Ranged<ValueType = f64>,
@@ -74,54 +93,93 @@ where
 {
     let style = line.style();
     let anno = if line.dashed {
-        chart.draw_series(line.segments.iter().map(|s| DashedPathElement::new(s.clone(), 8, 5, style)))?
+        chart.draw_series(
+            line.segments
+                .iter()
+                .map(|s| DashedPathElement::new(s.clone(), 8, 5, style)),
+        )?
     } else if line.width > 1 {
+        // A segment that reverses often (chattering) is a band anyway: it is drawn as one
+        // thin path rather than as hundreds of thick pieces.
+        let thin = ShapeStyle {
+            stroke_width: 1,
+            ..style
+        };
         let to_px = |p: &Pt| chart.backend_coord(p);
-        let pieces: Vec<Vec<Pt>> = line.segments.iter().flat_map(|s| stroke_pieces(s, to_px)).collect();
-        chart.draw_series(pieces.into_iter().map(|s| PathElement::new(s, style)))?
+        let mut elements = Vec::new();
+        for seg in &line.segments {
+            let pieces = stroke_pieces(seg, to_px);
+            if pieces.len() > MAX_THICK_PIECES {
+                elements.push(PathElement::new(seg.clone(), thin));
+            } else {
+                elements.extend(pieces.into_iter().map(|p| PathElement::new(p, style)));
+            }
+        }
+        chart.draw_series(elements)?
     } else {
-        chart.draw_series(line.segments.iter().map(|s| PathElement::new(s.clone(), style)))?
+        chart.draw_series(
+            line.segments
+                .iter()
+                .map(|s| PathElement::new(s.clone(), style)),
+        )?
     };
     if legend {
         let dashed = line.dashed;
         let mut lstyle = style;
         lstyle.stroke_width = lstyle.stroke_width.max(2);
         anno.label(line.label.clone()).legend(move |(x, y)| {
-            let pts = if dashed { vec![(x, y), (x + 9, y)] } else { vec![(x, y), (x + 22, y)] };
+            let pts = if dashed {
+                vec![(x, y), (x + 9, y)]
+            } else {
+                vec![(x, y), (x + 22, y)]
+            };
             PathElement::new(pts, lstyle)
         });
     }
     Ok(())
 }
 
+/// Above this many pieces (see [`stroke_pieces`]) a segment is drawn thin, in one piece.
+const MAX_THICK_PIECES: usize = 64;
+
 /// Pieces of `seg` that a thick stroke draws without artefacts.
 ///
 /// plotters outlines a thick polyline as one polygon, which breaks down where the line
-/// reverses (min/max-thinned or chattering data) and at repeated pixels; so points
-/// falling on the previous point's pixel are dropped and the line is cut wherever it
-/// turns by 90° or more (in pixels, as mapped by `to_px`).
+/// reverses (min/max-thinned or chattering data) and at repeated pixels. So, in pixels
+/// as mapped by `to_px`, points within one pixel of the previous kept point are dropped
+/// (except a segment's last point) and the line is cut wherever it turns by more than
+/// 120°.
 fn stroke_pieces(seg: &[Pt], to_px: impl Fn(&Pt) -> (i32, i32)) -> Vec<Vec<Pt>> {
     let mut pieces = Vec::new();
     let mut cur: Vec<Pt> = Vec::new();
     let mut last_px: Option<(i32, i32)> = None;
-    let mut last_dir: Option<(i64, i64)> = None;
-    for p in seg {
+    let mut last_dir: Option<(f64, f64)> = None;
+    for (k, p) in seg.iter().enumerate() {
         let px = to_px(p);
-        match last_px {
-            None => cur.push(*p),
-            Some(lp) if lp == px => continue,
-            Some(lp) => {
-                let d = (i64::from(px.0) - i64::from(lp.0), i64::from(px.1) - i64::from(lp.1));
-                if let Some(ld) = last_dir {
-                    if ld.0 * d.0 + ld.1 * d.1 <= 0 {
-                        let corner = cur[cur.len() - 1];
-                        pieces.push(std::mem::replace(&mut cur, vec![corner]));
-                    }
-                }
-                cur.push(*p);
-                last_dir = Some(d);
+        let Some(lp) = last_px else {
+            cur.push(*p);
+            last_px = Some(px);
+            continue;
+        };
+        let d = (
+            f64::from(px.0) - f64::from(lp.0),
+            f64::from(px.1) - f64::from(lp.1),
+        );
+        let far = d.0.abs().max(d.1.abs()) >= 2.0;
+        let last = k + 1 == seg.len() && px != lp;
+        if !far && !last {
+            continue;
+        }
+        if let Some(ld) = last_dir {
+            let dot = ld.0 * d.0 + ld.1 * d.1;
+            let norms = (ld.0 * ld.0 + ld.1 * ld.1) * (d.0 * d.0 + d.1 * d.1);
+            if dot < 0.0 && dot * dot > 0.25 * norms {
+                let corner = cur[cur.len() - 1];
+                pieces.push(std::mem::replace(&mut cur, vec![corner]));
             }
         }
+        cur.push(*p);
+        last_dir = Some(d);
         last_px = Some(px);
     }
     if cur.len() >= 2 || pieces.is_empty() {
@@ -136,10 +194,17 @@ fn draw_note<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, note: &str) -> D
     let style = TextStyle::from((FONT, NOTE_SIZE).into_font())
         .color(&RGBColor(90, 90, 90))
         .pos(Pos::new(HPos::Center, VPos::Center));
-    area.draw(&Text::new(note.to_string(), ((w / 2) as i32, (h / 2) as i32), style))
+    area.draw(&Text::new(
+        note.to_string(),
+        ((w / 2) as i32, (h / 2) as i32),
+        style,
+    ))
 }
 
-fn draw_legend<'a, DB, X, Y>(chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>, pos: SeriesLabelPosition) -> DrawResult<DB>
+fn draw_legend<'a, DB, X, Y>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    pos: SeriesLabelPosition,
+) -> DrawResult<DB>
 where
     DB: DrawingBackend + 'a,
     X: Ranged<ValueType = f64>,
@@ -177,7 +242,11 @@ pub(crate) struct LineChart {
 
 impl LineChart {
     /// A chart without lines.
-    pub fn new(title: impl Into<String>, x_label: impl Into<String>, y_label: impl Into<String>) -> Self {
+    pub fn new(
+        title: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+    ) -> Self {
         LineChart {
             title: title.into(),
             x_label: x_label.into(),
@@ -190,15 +259,27 @@ impl LineChart {
     }
 
     /// Draws the chart with its title in `area`.
-    pub fn draw_in<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, title_size: u32) -> DrawResult<DB> {
+    pub fn draw_in<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        title_size: u32,
+    ) -> DrawResult<DB> {
         let area = area.titled(&self.title, (FONT, title_size))?;
         let mut b = Bounds::default();
         for l in &self.lines {
             b.add_segments(&l.segments);
         }
-        let x = if b.is_empty() { 0.0..1.0 } else { data::linear_range(b.x, 0.0) };
+        let x = if b.is_empty() {
+            0.0..1.0
+        } else {
+            data::linear_range(b.x, 0.0)
+        };
         let log = if self.log_y {
-            data::log_floor(self.lines.iter().flat_map(|l| l.segments.iter().flatten().map(|p| p.1)))
+            data::log_floor(
+                self.lines
+                    .iter()
+                    .flat_map(|l| l.segments.iter().flatten().map(|p| p.1)),
+            )
         } else {
             None
         };
@@ -218,10 +299,20 @@ impl LineChart {
                     })
                     .collect();
                 let fmt = |v: &f64| format!("{v:.0e}");
-                self.draw_axes(&area, x, data::log_range(floor, max).log_scale(), &lines, Some(&fmt))
+                self.draw_axes(
+                    &area,
+                    x,
+                    data::log_range(floor, max).log_scale(),
+                    &lines,
+                    Some(&fmt),
+                )
             }
             None => {
-                let y = if b.is_empty() { -1.0..1.0 } else { data::linear_range(b.y, 0.05) };
+                let y = if b.is_empty() {
+                    -1.0..1.0
+                } else {
+                    data::linear_range(b.y, 0.05)
+                };
                 self.draw_axes(&area, x, y, &self.lines, None)
             }
         }
@@ -245,17 +336,20 @@ impl LineChart {
             .x_label_area_size(60)
             .y_label_area_size(90)
             .build_cartesian_2d(x.clone(), y)?;
+        let xt = data::Ticks::new(&x);
+        let x_fmt = move |v: &f64| xt.label(*v);
+        let yt = data::Ticks::new(&chart.y_range());
+        let y_lin = move |v: &f64| yt.label(*v);
         {
             let mut mesh = chart.configure_mesh();
+            mesh.x_label_formatter(&x_fmt)
+                .y_label_formatter(y_fmt.unwrap_or(&y_lin));
             mesh.x_desc(self.x_label.as_str())
                 .y_desc(self.y_label.as_str())
                 .label_style((FONT, LABEL_SIZE))
                 .axis_desc_style((FONT, DESC_SIZE))
                 .bold_line_style(BLACK.mix(0.12))
                 .light_line_style(BLACK.mix(0.04));
-            if let Some(f) = y_fmt {
-                mesh.y_label_formatter(f);
-            }
             mesh.draw()?;
         }
         if self.zero_line && y_fmt.is_none() {
@@ -274,9 +368,14 @@ impl LineChart {
         if legend {
             draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         }
-        let empty = lines.iter().all(|l| l.segments.iter().all(|s| s.is_empty()));
+        let empty = lines
+            .iter()
+            .all(|l| l.segments.iter().all(|s| s.is_empty()));
         if empty {
-            draw_note(&chart.plotting_area().strip_coord_spec(), self.empty_note.as_deref().unwrap_or("no data"))?;
+            draw_note(
+                &chart.plotting_area().strip_coord_spec(),
+                self.empty_note.as_deref().unwrap_or("no data"),
+            )?;
         }
         Ok(())
     }
@@ -333,7 +432,11 @@ impl Histogram {
         if !finite.is_empty() {
             let lo = finite.iter().copied().fold(f64::INFINITY, f64::min);
             let hi = finite.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            let r = if hi > lo && (hi - lo).is_finite() { lo..hi } else { data::linear_range((lo, hi), 0.0) };
+            let r = if hi > lo && (hi - lo).is_finite() {
+                lo..hi
+            } else {
+                data::linear_range((lo, hi), 0.0)
+            };
             let nb = bins.clamp(1, MAX_BINS);
             let w = (r.end - r.start) / nb as f64;
             let mut counts = vec![0usize; nb];
@@ -347,7 +450,12 @@ impl Histogram {
                 .map(|(k, c)| (r.start + k as f64 * w, r.start + (k + 1) as f64 * w, c))
                 .collect();
         }
-        Histogram { title, x_label, bins: out, n }
+        Histogram {
+            title,
+            x_label,
+            bins: out,
+            n,
+        }
     }
 }
 
@@ -358,6 +466,7 @@ impl Figure for Histogram {
             (Some(f), Some(l)) => data::linear_range((f.0, l.1), 0.02),
             _ => 0.0..1.0,
         };
+        let xt = data::Ticks::new(&x);
         let max = self.bins.iter().map(|b| b.2).max().unwrap_or(0).max(1) as f64;
         let mut chart = ChartBuilder::on(&area)
             .margin(18)
@@ -372,13 +481,18 @@ impl Figure for Histogram {
             .axis_desc_style((FONT, DESC_SIZE))
             .bold_line_style(BLACK.mix(0.12))
             .light_line_style(BLACK.mix(0.04))
+            .x_label_formatter(&|v: &f64| xt.label(*v))
             .y_label_formatter(&|v: &f64| format!("{v:.0}"))
             .draw()?;
         let fill = color(0).mix(0.55).filled();
         let edge = color(0).stroke_width(1);
         let nonzero = || self.bins.iter().filter(|b| b.2 > 0);
-        chart.draw_series(nonzero().map(|&(a, b, c)| Rectangle::new([(a, 0.0), (b, c as f64)], fill)))?;
-        chart.draw_series(nonzero().map(|&(a, b, c)| Rectangle::new([(a, 0.0), (b, c as f64)], edge)))?;
+        chart.draw_series(
+            nonzero().map(|&(a, b, c)| Rectangle::new([(a, 0.0), (b, c as f64)], fill)),
+        )?;
+        chart.draw_series(
+            nonzero().map(|&(a, b, c)| Rectangle::new([(a, 0.0), (b, c as f64)], edge)),
+        )?;
         let plot = chart.plotting_area().strip_coord_spec();
         if self.n.0 == 0 {
             draw_note(&plot, "no data")?;
@@ -388,7 +502,8 @@ impl Figure for Histogram {
                 text.push_str(&format!(" ({} non-finite skipped)", self.n.1));
             }
             let (w, _) = plot.dim_in_pixel();
-            let style = TextStyle::from((FONT, LEGEND_SIZE).into_font()).pos(Pos::new(HPos::Right, VPos::Top));
+            let style = TextStyle::from((FONT, LEGEND_SIZE).into_font())
+                .pos(Pos::new(HPos::Right, VPos::Top));
             plot.draw(&Text::new(text, (w as i32 - 12, 12), style))?;
         }
         Ok(())
@@ -416,7 +531,10 @@ pub(crate) fn obstacle_outline(o: &Obstacle) -> Option<Vec<Pt>> {
             .map(|k| {
                 let t = k as f64 / OUTLINE_POINTS as f64 * std::f64::consts::TAU;
                 let (s, co) = t.sin_cos();
-                (c.0 + m[0][0] * co + m[0][1] * s, c.1 + m[1][0] * co + m[1][1] * s)
+                (
+                    c.0 + m[0][0] * co + m[0][1] * s,
+                    c.1 + m[1][0] * co + m[1][1] * s,
+                )
             })
             .collect()
     };
@@ -428,7 +546,7 @@ pub(crate) fn obstacle_outline(o: &Obstacle) -> Option<Vec<Pt>> {
             let mean = 0.5 * (p + r);
             let rad = (0.25 * (p - r) * (p - r) + q * q).sqrt();
             let (l0, l1) = (mean - rad, mean + rad);
-            if !(l0 > 0.0) || !(level > 0.0) || !l1.is_finite() {
+            if !(l0 > 0.0 && level > 0.0 && l1.is_finite()) {
                 return None;
             }
             let v0 = if q.abs() > 1e-300 {
@@ -442,11 +560,18 @@ pub(crate) fn obstacle_outline(o: &Obstacle) -> Option<Vec<Pt>> {
             };
             let v1 = (-v0.1, v0.0);
             let (e0, e1) = ((level / l0).sqrt(), (level / l1).sqrt());
-            ring((center.x, center.y), [[v0.0 * e0, v1.0 * e1], [v0.1 * e0, v1.1 * e1]])
+            ring(
+                (center.x, center.y),
+                [[v0.0 * e0, v1.0 * e1], [v0.1 * e0, v1.1 * e1]],
+            )
         }
-        Obstacle::Circle { center, radius, chi } => {
+        Obstacle::Circle {
+            center,
+            radius,
+            chi,
+        } => {
             let r = radius * (1.0 - chi).sqrt();
-            if !(r > 0.0) {
+            if r.is_nan() || r <= 0.0 {
                 return None;
             }
             ring((center.x, center.y), [[r, 0.0], [0.0, r]])
@@ -470,7 +595,11 @@ fn circle_points(c: Pt, r: f64) -> Vec<Pt> {
 /// Expands `b` (padded by 5 %) to the aspect ratio `w : h` so one metre is as long on
 /// both axes.
 fn equal_aspect(b: &Bounds, (w, h): (u32, u32)) -> (Range<f64>, Range<f64>) {
-    let (x, y) = if b.is_empty() { ((-1.0, 1.0), (-1.0, 1.0)) } else { (b.x, b.y) };
+    let (x, y) = if b.is_empty() {
+        ((-1.0, 1.0), (-1.0, 1.0))
+    } else {
+        (b.x, b.y)
+    };
     let x = data::linear_range(x, 0.05);
     let y = data::linear_range(y, 0.05);
     let (w, h) = (f64::from(w.max(1)), f64::from(h.max(1)));
@@ -487,7 +616,11 @@ impl Figure for SceneFigure<'_> {
         let outlines: Vec<Vec<Pt>> = scene.obstacles().filter_map(obstacle_outline).collect();
         let start = (scene.start.x, scene.start.y);
         let goal = (scene.goal.x, scene.goal.y);
-        let tol = if scene.goal_tolerance.is_finite() { scene.goal_tolerance.max(0.0) } else { 0.0 };
+        let tol = if scene.goal_tolerance.is_finite() {
+            scene.goal_tolerance.max(0.0)
+        } else {
+            0.0
+        };
 
         let mut b = Bounds::default();
         for o in &outlines {
@@ -503,15 +636,22 @@ impl Figure for SceneFigure<'_> {
         }
 
         let builder = |x: Range<f64>, y: Range<f64>| {
-            ChartBuilder::on(&area).margin(18).x_label_area_size(60).y_label_area_size(80).build_cartesian_2d(x, y)
+            ChartBuilder::on(&area)
+                .margin(18)
+                .x_label_area_size(60)
+                .y_label_area_size(80)
+                .build_cartesian_2d(x, y)
         };
         // Building a chart draws nothing: the first build only measures the plot area.
         let dims = builder(0.0..1.0, 0.0..1.0)?.plotting_area().dim_in_pixel();
         let (xr, yr) = equal_aspect(&b, dims);
         let view = (xr.end - xr.start).max(yr.end - yr.start);
+        let (xt, yt) = (data::Ticks::new(&xr), data::Ticks::new(&yr));
         let mut chart = builder(xr, yr)?;
         chart
             .configure_mesh()
+            .x_label_formatter(&|v: &f64| xt.label(*v))
+            .y_label_formatter(&|v: &f64| yt.label(*v))
             .x_desc("x (m)")
             .y_desc("y (m)")
             .label_style((FONT, LABEL_SIZE))
@@ -527,7 +667,13 @@ impl Figure for SceneFigure<'_> {
                 .draw_series(outlines.iter().map(|o| FilledPolygon::new(o.clone(), fill)))?
                 .label("obstacle (forbidden area)")
                 .legend(move |(x, y)| {
-                    Rectangle::new([(x, y - 6), (x + 22, y + 6)], ShapeStyle { filled: true, ..fill })
+                    Rectangle::new(
+                        [(x, y - 6), (x + 22, y + 6)],
+                        ShapeStyle {
+                            filled: true,
+                            ..fill
+                        },
+                    )
                 });
             let edge = obstacle_color.mix(0.8).stroke_width(2);
             chart.draw_series(outlines.iter().map(|o| {
@@ -543,7 +689,12 @@ impl Figure for SceneFigure<'_> {
             if tol > 0.0 {
                 let style = goal_color.stroke_width(1);
                 chart
-                    .draw_series(std::iter::once(DashedPathElement::new(circle_points(goal, tol), 5, 4, style)))?
+                    .draw_series(std::iter::once(DashedPathElement::new(
+                        circle_points(goal, tol),
+                        5,
+                        4,
+                        style,
+                    )))?
                     .label(format!("goal tolerance ({tol} m)"))
                     .legend(move |(x, y)| Circle::new((x + 11, y), 7, style));
             }

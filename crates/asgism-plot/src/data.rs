@@ -79,7 +79,11 @@ pub(crate) fn downsample_minmax(points: &[Pt], max: usize) -> Vec<Pt> {
                 imax = i;
             }
         }
-        let (i1, i2) = if imin <= imax { (imin, imax) } else { (imax, imin) };
+        let (i1, i2) = if imin <= imax {
+            (imin, imax)
+        } else {
+            (imax, imin)
+        };
         for i in [i1, i2] {
             let gi = base + i;
             if gi != 0 && gi != last && out.last() != Some(&chunk[i]) {
@@ -116,7 +120,10 @@ pub(crate) struct Bounds {
 
 impl Default for Bounds {
     fn default() -> Self {
-        Bounds { x: (f64::INFINITY, f64::NEG_INFINITY), y: (f64::INFINITY, f64::NEG_INFINITY) }
+        Bounds {
+            x: (f64::INFINITY, f64::NEG_INFINITY),
+            y: (f64::INFINITY, f64::NEG_INFINITY),
+        }
     }
 }
 
@@ -138,28 +145,30 @@ impl Bounds {
 
     /// Whether no point was added.
     pub fn is_empty(&self) -> bool {
-        !(self.x.0 <= self.x.1)
+        self.x.0 > self.x.1
     }
 }
 
 /// A non-degenerate range `lo < hi` around the finite interval `(lo, hi)` (or `0..1`
 /// when empty), padded by `pad` of its width on each side.
 pub(crate) fn linear_range((lo, hi): (f64, f64), pad: f64) -> std::ops::Range<f64> {
-    if !(lo <= hi) || !lo.is_finite() || !hi.is_finite() {
+    if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
         return 0.0..1.0;
     }
+    let (lo, hi) = (lo.clamp(-CLAMP, CLAMP), hi.clamp(-CLAMP, CLAMP));
     let span = hi - lo;
     let scale = lo.abs().max(hi.abs());
-    if !(span > 1e-12 * scale) {
+    if span <= 1e-12 * scale {
         let d = if scale > 0.0 { 0.1 * scale } else { 1.0 };
         return (lo - d)..(hi + d);
     }
     (lo - pad * span)..(hi + pad * span)
 }
 
-/// The log-axis interpretation of `values`: `Some(floor)` when a log axis can show
-/// them, values below `floor` being clamped to it. `floor` is the smallest positive
-/// value, but at most 12 decades below the largest.
+/// The log-axis interpretation of `values`: `Some((floor, max))` when a log axis can
+/// show them (some value is positive), values below `floor` being clamped to it.
+/// `floor` is the smallest positive value, but at most 12 decades below the largest
+/// value `max`.
 pub(crate) fn log_floor(values: impl IntoIterator<Item = f64>) -> Option<(f64, f64)> {
     let mut min_pos = f64::INFINITY;
     let mut max = f64::NEG_INFINITY;
@@ -169,7 +178,7 @@ pub(crate) fn log_floor(values: impl IntoIterator<Item = f64>) -> Option<(f64, f
             max = max.max(v);
         }
     }
-    if !(min_pos <= max) {
+    if min_pos > max {
         return None;
     }
     Some((min_pos.max(max * 1e-12), max))
@@ -189,11 +198,91 @@ pub(crate) fn wants_log(values: &[f64]) -> bool {
 
 /// A range for a log axis covering `floor..=max`, slightly padded.
 pub(crate) fn log_range(floor: f64, max: f64) -> std::ops::Range<f64> {
-    if !(max > floor) {
+    if max <= floor {
         return (floor / 2.0)..(max.max(floor) * 2.0);
     }
     let f = (max / floor).powf(0.04).max(1.05);
     (floor / f)..(max * f)
+}
+
+/// Number of labelled ticks per axis (plotters' default).
+const N_TICKS: usize = 11;
+
+/// Tick labels of a linear axis: the same number of decimals for every tick (as few
+/// as the ticks need), scientific notation for very large or small magnitudes, and
+/// never "-0".
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Ticks {
+    span: f64,
+    decimals: usize,
+    scientific: bool,
+}
+
+impl Ticks {
+    /// The labels of the axis `range`.
+    pub fn new(range: &std::ops::Range<f64>) -> Self {
+        use plotters::coord::ranged1d::Ranged;
+        use plotters::coord::types::RangedCoordf64;
+        let span = range.end - range.start;
+        let span = if span.is_finite() && span > 0.0 {
+            span
+        } else {
+            1.0
+        };
+        let mag = range.start.abs().max(range.end.abs());
+        let scientific = !(1e-3..1e6).contains(&mag.max(span));
+        let keys = RangedCoordf64::from(range.clone()).key_points(N_TICKS);
+        let decimals = keys
+            .iter()
+            .map(|&v| min_decimals(v, span))
+            .max()
+            .unwrap_or(0);
+        Ticks {
+            span,
+            decimals,
+            scientific,
+        }
+    }
+
+    /// The label of the tick at `v`.
+    pub fn label(&self, v: f64) -> String {
+        if !v.is_finite() {
+            return String::new();
+        }
+        if v.abs() <= 1e-9 * self.span {
+            return "0".to_string();
+        }
+        if self.scientific {
+            let s = format!("{v:.3e}");
+            return match s.split_once('e') {
+                Some((m, e)) if m.contains('.') => {
+                    format!("{}e{e}", m.trim_end_matches('0').trim_end_matches('.'))
+                }
+                _ => s,
+            };
+        }
+        let d = self.decimals;
+        let s = format!("{v:.d$}");
+        if s.trim_start_matches('-')
+            .chars()
+            .all(|c| c == '0' || c == '.')
+        {
+            "0".to_string()
+        } else {
+            s
+        }
+    }
+}
+
+/// The fewest decimals (at most 8) that show `v` to within a millionth of `span`.
+fn min_decimals(v: f64, span: f64) -> usize {
+    (0..8)
+        .find(|&d| {
+            format!("{v:.d$}")
+                .parse::<f64>()
+                .is_ok_and(|r| (r - v).abs() <= 1e-6 * span)
+        })
+        .unwrap_or(8)
 }
 
 #[cfg(test)]
@@ -201,8 +290,25 @@ mod tests {
     use super::*;
 
     #[test]
+    fn tick_labels() {
+        let t = Ticks::new(&(-3.1..3.1));
+        assert_eq!(t.label(-3.0), "-3");
+        assert_eq!(t.label(0.0), "0");
+        let t = Ticks::new(&(0.0..1.4));
+        assert_eq!(t.label(0.2), "0.2");
+        assert_eq!(t.label(-1e-17), "0");
+        assert_eq!(t.label(1.0), "1.0");
+        let t = Ticks::new(&(0.0..1e-4));
+        assert_eq!(t.label(2e-5), "2e-5");
+        let t = Ticks::new(&(0.0..2e7));
+        assert_eq!(t.label(1.5e7), "1.5e7");
+    }
+
+    #[test]
     fn minmax_keeps_spike_and_budget() {
-        let mut pts: Vec<Pt> = (0..60_000).map(|i| (i as f64, (i as f64 * 0.01).sin())).collect();
+        let mut pts: Vec<Pt> = (0..60_000)
+            .map(|i| (i as f64, (i as f64 * 0.01).sin()))
+            .collect();
         pts[31_234].1 = 100.0;
         pts[45_000].1 = -50.0;
         let segs = prepare(pts, Thin::MinMax);
@@ -226,7 +332,13 @@ mod tests {
 
     #[test]
     fn non_finite_split_segments() {
-        let pts = vec![(0.0, 1.0), (1.0, f64::NAN), (2.0, 3.0), (3.0, 4.0), (f64::INFINITY, 0.0)];
+        let pts = vec![
+            (0.0, 1.0),
+            (1.0, f64::NAN),
+            (2.0, 3.0),
+            (3.0, 4.0),
+            (f64::INFINITY, 0.0),
+        ];
         let segs = prepare(pts, Thin::MinMax);
         assert_eq!(segs, vec![vec![(0.0, 1.0)], vec![(2.0, 3.0), (3.0, 4.0)]]);
     }
@@ -239,7 +351,7 @@ mod tests {
         assert!(r.start < r.end);
         let r = linear_range((5.0, 5.0), 0.05);
         assert!(r.start < 5.0 && r.end > 5.0);
-        let r = linear_range((-1e300, 1e300), 0.05);
+        let r = linear_range((-f64::MAX, f64::MAX), 0.05);
         assert!(r.start.is_finite() && r.end.is_finite() && r.start < r.end);
     }
 

@@ -43,7 +43,13 @@ pub enum PlotError {
 }
 
 /// File stems of the figures written by [`paper_figures`], in order.
-pub const PAPER_FIGURE_STEMS: [&str; 5] = ["fig2_trajectory", "fig3_control", "fig4_lyapunov", "fig5_sliding", "fig6_cost"];
+pub const PAPER_FIGURE_STEMS: [&str; 5] = [
+    "fig2_trajectory",
+    "fig3_control",
+    "fig4_lyapunov",
+    "fig5_sliding",
+    "fig6_cost",
+];
 
 /// `"{title} — {what}"`, or `what` alone when `title` is empty.
 fn titled(title: &str, what: &str) -> String {
@@ -85,16 +91,28 @@ fn axle_path(rec: &Recording) -> impl Iterator<Item = (f64, f64)> + '_ {
 /// `title` (typically the scenario name) prefixes every figure title. Returns the
 /// paths written (SVG then PNG per figure, in the order above; see
 /// [`PAPER_FIGURE_STEMS`]).
-pub fn paper_figures(rec: &Recording, scene: &Scene, title: &str, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+pub fn paper_figures(
+    rec: &Recording,
+    scene: &Scene,
+    title: &str,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, PlotError> {
     let mut written = Vec::with_capacity(10);
     let [f2, f3, f4, f5, f6] = PAPER_FIGURE_STEMS;
 
     // Fig. 2: trajectory.
-    let mut paths = vec![Line::new("axle midpoint path", axle_path(rec), Thin::Stride, color(0))];
+    let mut paths = vec![Line::new(
+        "axle midpoint path",
+        axle_path(rec),
+        Thin::Stride,
+        color(0),
+    )];
     if output_differs(rec) {
         let mut out = Line::new(
             "output point path",
-            rec.samples.iter().map(|s| (s.output_point[0], s.output_point[1])),
+            rec.samples
+                .iter()
+                .map(|s| (s.output_point[0], s.output_point[1])),
             Thin::Stride,
             color(1),
         );
@@ -102,14 +120,30 @@ pub fn paper_figures(rec: &Recording, scene: &Scene, title: &str, dir: &Path) ->
         out.dashed = true;
         paths.push(out);
     }
-    let fig = SceneFigure { title: titled(title, "2D trajectory (Fig. 2)"), scene, paths };
+    let fig = SceneFigure {
+        title: titled(title, "2D trajectory (Fig. 2)"),
+        scene,
+        paths,
+    };
     written.extend(write_figure(&fig, dir, f2)?);
 
     // Fig. 3: control input.
-    let mut fig = LineChart::new(titled(title, "control input τ_t (Fig. 3)"), "t (s)", "torque (N m)");
+    let mut fig = LineChart::new(
+        titled(title, "control input τ_t (Fig. 3)"),
+        "t (s)",
+        "torque (N m)",
+    );
     fig.zero_line = true;
-    for (i, name) in ["τ_R (right wheel)", "τ_L (left wheel)"].into_iter().enumerate() {
-        fig.lines.push(Line::new(name, rec.samples.iter().map(|s| (s.t, s.tau[i])), Thin::MinMax, color(i)));
+    for (i, name) in ["τ_R (right wheel)", "τ_L (left wheel)"]
+        .into_iter()
+        .enumerate()
+    {
+        fig.lines.push(Line::new(
+            name,
+            rec.samples.iter().map(|s| (s.t, s.tau[i])),
+            Thin::MinMax,
+            color(i),
+        ));
     }
     written.extend(write_figure(&fig, dir, f3)?);
 
@@ -121,7 +155,12 @@ pub fn paper_figures(rec: &Recording, scene: &Scene, title: &str, dir: &Path) ->
         "V = ½‖s‖² (units of s, squared)",
     );
     fig.log_y = data::wants_log(&values);
-    fig.lines.push(Line::new("V", rec.samples.iter().map(|s| (s.t, s.lyapunov)), Thin::MinMax, color(0)));
+    fig.lines.push(Line::new(
+        "V",
+        rec.samples.iter().map(|s| (s.t, s.lyapunov)),
+        Thin::MinMax,
+        color(0),
+    ));
     written.extend(write_figure(&fig, dir, f4)?);
 
     // Fig. 5: sliding variables.
@@ -133,7 +172,12 @@ pub fn paper_figures(rec: &Recording, scene: &Scene, title: &str, dir: &Path) ->
     );
     fig.zero_line = true;
     for i in 0..n {
-        fig.lines.push(Line::new(format!("s_{}", i + 1), rec.samples.iter().map(|s| (s.t, s.s[i])), Thin::MinMax, color(i)));
+        fig.lines.push(Line::new(
+            format!("s_{}", i + 1),
+            rec.samples.iter().map(|s| (s.t, s.s[i])),
+            Thin::MinMax,
+            color(i),
+        ));
     }
     if n == 0 {
         fig.empty_note = Some("no sliding variable (n = 0)".to_string());
@@ -141,8 +185,17 @@ pub fn paper_figures(rec: &Recording, scene: &Scene, title: &str, dir: &Path) ->
     written.extend(write_figure(&fig, dir, f5)?);
 
     // Fig. 6: cost.
-    let mut fig = LineChart::new(titled(title, "cost function F(δ_t) (Fig. 6)"), "t (s)", "F(δ_t) (m, plus penalty terms)");
-    fig.lines.push(Line::new("F(δ_t)", rec.samples.iter().map(|s| (s.t, s.cost)), Thin::MinMax, color(0)));
+    let mut fig = LineChart::new(
+        titled(title, "cost function F(δ_t) (Fig. 6)"),
+        "t (s)",
+        "F(δ_t) (m, plus penalty terms)",
+    );
+    fig.lines.push(Line::new(
+        "F(δ_t)",
+        rec.samples.iter().map(|s| (s.t, s.cost)),
+        Thin::MinMax,
+        color(0),
+    ));
     written.extend(write_figure(&fig, dir, f6)?);
 
     Ok(written)
@@ -163,14 +216,23 @@ pub fn overlay_paths(
         .enumerate()
         .map(|(i, (label, rec))| Line::new(*label, axle_path(rec), Thin::Stride, color(i)))
         .collect();
-    let fig = SceneFigure { title: title.to_string(), scene, paths };
+    let fig = SceneFigure {
+        title: title.to_string(),
+        scene,
+        paths,
+    };
     write_figure(&fig, dir, stem)
 }
 
 /// Overlay of several runs' torques against time: `τ_R` and `τ_L` in two stacked
 /// panels, one line per run (legend = the labels), written as `DIR/<stem>.svg` and
 /// `DIR/<stem>.png`. Returns the paths written.
-pub fn overlay_torques(runs: &[(&str, &Recording)], title: &str, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, PlotError> {
+pub fn overlay_torques(
+    runs: &[(&str, &Recording)],
+    title: &str,
+    dir: &Path,
+    stem: &str,
+) -> Result<Vec<PathBuf>, PlotError> {
     let panels = ["right wheel torque τ_R", "left wheel torque τ_L"]
         .into_iter()
         .enumerate()
@@ -181,13 +243,25 @@ pub fn overlay_torques(runs: &[(&str, &Recording)], title: &str, dir: &Path, ste
                 .iter()
                 .enumerate()
                 .map(|(i, (label, rec))| {
-                    Line::new(*label, rec.samples.iter().map(|s| (s.t, s.tau[w])), Thin::MinMax, color(i))
+                    Line::new(
+                        *label,
+                        rec.samples.iter().map(|s| (s.t, s.tau[w])),
+                        Thin::MinMax,
+                        color(i),
+                    )
                 })
                 .collect();
             c
         })
         .collect();
-    write_figure(&Stacked { title: title.to_string(), panels }, dir, stem)
+    write_figure(
+        &Stacked {
+            title: title.to_string(),
+            panels,
+        },
+        dir,
+        stem,
+    )
 }
 
 /// Generic line chart of `series` (label, points `(x, y)`), with axis descriptions
@@ -218,7 +292,14 @@ pub fn line_chart(
 /// `1..=10_000`) over their range, `y` axis "count", with the number of values shown
 /// (and of skipped non-finite ones). Written as `DIR/<stem>.svg` and
 /// `DIR/<stem>.png`; returns the paths written.
-pub fn histogram(values: &[f64], bins: usize, title: &str, x_label: &str, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, PlotError> {
+pub fn histogram(
+    values: &[f64],
+    bins: usize,
+    title: &str,
+    x_label: &str,
+    dir: &Path,
+    stem: &str,
+) -> Result<Vec<PathBuf>, PlotError> {
     let fig = Histogram::new(values, bins, title.to_string(), x_label.to_string());
     write_figure(&fig, dir, stem)
 }

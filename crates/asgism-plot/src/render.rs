@@ -19,7 +19,8 @@ pub(crate) const SIZE: (u32, u32) = (1000, 750);
 pub(crate) const FONT: &str = "sans-serif";
 
 /// Result of drawing on a backend `DB`.
-pub(crate) type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+pub(crate) type DrawResult<DB> =
+    Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
 /// A figure that can draw itself on any plotters backend.
 pub(crate) trait Figure {
@@ -86,7 +87,11 @@ fn check_stem(stem: &str) -> Result<(), PlotError> {
 
 /// Draws `fig` once per backend and writes `dir/stem.svg` and `dir/stem.png`
 /// (creating `dir` if needed), each through a temporary file renamed into place.
-pub(crate) fn write_figure<F: Figure>(fig: &F, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, PlotError> {
+pub(crate) fn write_figure<F: Figure>(
+    fig: &F,
+    dir: &Path,
+    stem: &str,
+) -> Result<Vec<PathBuf>, PlotError> {
     check_stem(stem)?;
     ensure_fonts()?;
     fs::create_dir_all(dir)?;
@@ -113,7 +118,11 @@ pub(crate) fn write_figure<F: Figure>(fig: &F, dir: &Path, stem: &str) -> Result
     };
     match drawn {
         Ok(()) if tmp.is_file() => commit(&tmp, &png_path)?,
-        Ok(()) => return Err(PlotError::Draw(format!("PNG encoder wrote no file for {stem}"))),
+        Ok(()) => {
+            return Err(PlotError::Draw(format!(
+                "PNG encoder wrote no file for {stem}"
+            )))
+        }
         Err(e) => {
             let _ = fs::remove_file(&tmp);
             return Err(e);

@@ -5,7 +5,9 @@ use std::time::Instant;
 
 use asgism_core::obstacle::Polygon;
 use asgism_core::{Obstacle, Penalty};
-use asgism_plot::{histogram, line_chart, overlay_paths, overlay_torques, paper_figures, PAPER_FIGURE_STEMS};
+use asgism_plot::{
+    histogram, line_chart, overlay_paths, overlay_torques, paper_figures, PAPER_FIGURE_STEMS,
+};
 use asgism_sim::{Recording, Sample, Scene};
 use nalgebra::{Matrix2, Vector2};
 
@@ -13,21 +15,37 @@ const PNG_SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', b'\r', b'\n', 0x1a, b'\n
 
 /// A fresh, empty directory under the system temporary directory.
 fn temp_dir(name: &str) -> PathBuf {
-    let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_nanos()).unwrap_or(0);
-    let dir = std::env::temp_dir().join(format!("asgism-plot-{name}-{}-{nanos}", std::process::id()));
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_nanos())
+        .unwrap_or(0);
+    let dir =
+        std::env::temp_dir().join(format!("asgism-plot-{name}-{}-{nanos}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
 
 fn scene() -> Scene {
     let triangle = Polygon::from_half_planes(
-        &[(Vector2::new(-1.0, -1.0), -5.0), (Vector2::new(1.0, 0.0), 4.0), (Vector2::new(0.0, 1.0), 9.0)],
+        &[
+            (Vector2::new(-1.0, -1.0), -5.0),
+            (Vector2::new(1.0, 0.0), 4.0),
+            (Vector2::new(0.0, 1.0), 9.0),
+        ],
         0.0,
     )
     .unwrap();
     let obstacles = [
-        Obstacle::Ellipse { center: Vector2::new(-4.0, 0.0), a: Matrix2::new(0.3, 0.2, 0.2, 0.9), chi: 0.05 },
-        Obstacle::Circle { center: Vector2::new(6.0, 4.0), radius: 1.5, chi: 0.1 },
+        Obstacle::Ellipse {
+            center: Vector2::new(-4.0, 0.0),
+            a: Matrix2::new(0.3, 0.2, 0.2, 0.9),
+            chi: 0.05,
+        },
+        Obstacle::Circle {
+            center: Vector2::new(6.0, 4.0),
+            radius: 1.5,
+            chi: 0.1,
+        },
         Obstacle::Polygon(triangle),
     ];
     Scene {
@@ -36,7 +54,14 @@ fn scene() -> Scene {
         start_heading: 0.3,
         goal: Vector2::new(8.0, 13.0),
         goal_tolerance: 0.5,
-        penalties: obstacles.into_iter().map(|obstacle| Penalty { obstacle, mu: 1.0, eps: 0.1 }).collect(),
+        penalties: obstacles
+            .into_iter()
+            .map(|obstacle| Penalty {
+                obstacle,
+                mu: 1.0,
+                eps: 0.1,
+            })
+            .collect(),
         footprint_radius: 0.2,
     }
 }
@@ -56,7 +81,11 @@ fn recording(n: usize, n_sliding: usize) -> Recording {
             for (i, v) in s.iter_mut().enumerate() {
                 *v = decay * ((i + 1) as f64 * t).cos();
             }
-            let lyapunov = if t > 25.0 { 0.0 } else { 0.5 * s.iter().map(|v| v * v).sum::<f64>() };
+            let lyapunov = if t > 25.0 {
+                0.0
+            } else {
+                0.5 * s.iter().map(|v| v * v).sum::<f64>()
+            };
             let chatter = if k % 2 == 0 { 1.0 } else { -1.0 };
             let mut sample = Sample {
                 t,
@@ -129,7 +158,15 @@ fn paper_figures_writes_ten_valid_files() {
     check_files(&paths, &dir, &PAPER_FIGURE_STEMS);
 
     let fig2 = svg(&dir, "fig2_trajectory");
-    for text in ["x (m)", "y (m)", "axle midpoint path", "output point path", "goal", "start", "obstacle"] {
+    for text in [
+        "x (m)",
+        "y (m)",
+        "axle midpoint path",
+        "output point path",
+        "goal",
+        "start",
+        "obstacle",
+    ] {
         assert!(fig2.contains(text), "fig2 lacks {text:?}");
     }
     let fig3 = svg(&dir, "fig3_control");
@@ -137,7 +174,10 @@ fn paper_figures_writes_ten_valid_files() {
     let fig5 = svg(&dir, "fig5_sliding");
     assert!(fig5.contains("s_1") && fig5.contains("s_2") && !fig5.contains("s_3"));
     // Fig. 4 spans many decades: log axis with exponent tick labels.
-    assert!(svg(&dir, "fig4_lyapunov").contains("e-"), "fig4 should use a log axis");
+    assert!(
+        svg(&dir, "fig4_lyapunov").contains("e-"),
+        "fig4 should use a log axis"
+    );
     // The SVG is thinned: far fewer path vertices than samples.
     assert!(fig3.len() < 2_000_000, "fig3 SVG is {} bytes", fig3.len());
     cleanup(&dir);
@@ -174,17 +214,25 @@ fn empty_recording_does_not_panic() {
     bad.goal_tolerance = f64::NAN;
     bad.start_heading = f64::NAN;
     bad.penalties.push(Penalty {
-        obstacle: Obstacle::Ellipse { center: Vector2::new(0.0, 0.0), a: Matrix2::new(-1.0, 0.0, 0.0, 1.0), chi: 0.0 },
+        obstacle: Obstacle::Ellipse {
+            center: Vector2::new(0.0, 0.0),
+            a: Matrix2::new(-1.0, 0.0, 0.0, 1.0),
+            chi: 0.0,
+        },
         mu: 1.0,
         eps: 0.1,
     });
-    let paths = paper_figures(&rec, &bad, "degenerate", &dir).unwrap();
-    check_files(&paths, &dir, &PAPER_FIGURE_STEMS);
+    let sub = dir.join("degenerate");
+    let paths = paper_figures(&rec, &bad, "degenerate", &sub).unwrap();
+    check_files(&paths, &sub, &PAPER_FIGURE_STEMS);
 
     // n_sliding larger than the sample's storage is clamped.
     let mut rec = recording(10, 2);
     rec.n_sliding = 9;
-    paper_figures(&rec, &scene(), "clamped", &dir).unwrap();
+    let sub = dir.join("clamped");
+    let paths = paper_figures(&rec, &scene(), "clamped", &sub).unwrap();
+    check_files(&paths, &sub, &PAPER_FIGURE_STEMS);
+    assert!(svg(&sub, "fig5_sliding").contains("s_5"));
     cleanup(&dir);
 }
 
@@ -207,16 +255,49 @@ fn overlays_and_generic_charts() {
     overlay_paths(&[], &scene(), "no runs", &dir, "paths_none").unwrap();
     overlay_torques(&[], "no runs", &dir, "torques_none").unwrap();
 
-    let ratio: Vec<(f64, f64)> = (0..10_000).map(|i| (i as f64 * 1e-3, 1.0 + (i as f64 * 1e-2).sin())).collect();
-    let other: Vec<(f64, f64)> = (0..100).map(|i| (i as f64 * 0.1, if i == 5 { f64::NAN } else { 0.5 })).collect();
-    let p = line_chart(&[("ratio", ratio.clone()), ("other", other)], "ratio vs time", "t (s)", "ratio (–)", false, &dir, "ratio")
-        .unwrap();
+    let ratio: Vec<(f64, f64)> = (0..10_000)
+        .map(|i| (i as f64 * 1e-3, 1.0 + (i as f64 * 1e-2).sin()))
+        .collect();
+    let other: Vec<(f64, f64)> = (0..100)
+        .map(|i| (i as f64 * 0.1, if i == 5 { f64::NAN } else { 0.5 }))
+        .collect();
+    let p = line_chart(
+        &[("ratio", ratio.clone()), ("other", other)],
+        "ratio vs time",
+        "t (s)",
+        "ratio (–)",
+        false,
+        &dir,
+        "ratio",
+    )
+    .unwrap();
     assert_eq!(p.len(), 2);
-    line_chart(&[("ratio", ratio)], "log ratio", "t (s)", "ratio (–)", true, &dir, "ratio_log").unwrap();
-    line_chart(&[("neg", vec![(0.0, -1.0), (1.0, -2.0)])], "log of negatives", "x", "y", true, &dir, "neg_log").unwrap();
+    line_chart(
+        &[("ratio", ratio)],
+        "log ratio",
+        "t (s)",
+        "ratio (–)",
+        true,
+        &dir,
+        "ratio_log",
+    )
+    .unwrap();
+    line_chart(
+        &[("neg", vec![(0.0, -1.0), (1.0, -2.0)])],
+        "log of negatives",
+        "x",
+        "y",
+        true,
+        &dir,
+        "neg_log",
+    )
+    .unwrap();
     line_chart(&[], "nothing", "x (m)", "y (m)", false, &dir, "nothing").unwrap();
 
-    let values: Vec<f64> = (0..5_000).map(|i| ((i as f64) * 0.37).sin() * 3.0).chain([f64::NAN]).collect();
+    let values: Vec<f64> = (0..5_000)
+        .map(|i| ((i as f64) * 0.37).sin() * 3.0)
+        .chain([f64::NAN])
+        .collect();
     histogram(&values, 40, "distribution", "value (m)", &dir, "hist").unwrap();
     assert!(svg(&dir, "hist").contains("count"));
     histogram(&[], 10, "empty", "value (m)", &dir, "hist_empty").unwrap();

@@ -244,7 +244,7 @@ pub fn default_obstacles() -> Vec<ObstacleFile> {
         a: Some(a),
         radius: None,
         half_planes: None,
-        mu: None,
+        mu: Some(1.0),
         eps: None,
         chi: None,
     };
@@ -257,7 +257,7 @@ pub fn default_obstacles() -> Vec<ObstacleFile> {
             a: None,
             radius: None,
             half_planes: Some(vec![[-1.0, -1.0, -5.0], [1.0, 0.0, 4.0], [0.0, 1.0, 9.0]]),
-            mu: None,
+            mu: Some(1.0),
             eps: None,
             chi: None,
         },

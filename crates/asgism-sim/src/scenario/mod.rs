@@ -505,3 +505,38 @@ pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> 
         file: f,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The shipped, documented file states exactly the code's defaults.
+    #[test]
+    fn paper_toml_states_the_defaults() {
+        let parsed: ScenarioFile = toml::from_str(PAPER_TOML).unwrap();
+        let want = ScenarioFile { description: parsed.description.clone(), ..ScenarioFile::default() };
+        assert_eq!(parsed, want);
+        let empty: ScenarioFile = toml::from_str("").unwrap();
+        assert_eq!(validate(empty, "empty").unwrap().scene, paper().scene);
+    }
+
+    #[test]
+    fn lookahead_file_differs_only_in_name_description_and_output() {
+        let la: ScenarioFile = toml::from_str(include_str!("../../../../scenarios/paper-lookahead.toml")).unwrap();
+        let mut want = ScenarioFile::default();
+        want.controller.output = "look-ahead".into();
+        want.name = la.name.clone();
+        want.description = la.description.clone();
+        assert_eq!(la, want);
+        assert_eq!(la.name, "paper-lookahead");
+    }
+
+    #[test]
+    fn errors_are_one_line_and_name_the_field() {
+        let e = from_str("[vehicle]\nm_c = \"heavy\"\n", "x.toml", &[]).unwrap_err().to_string();
+        assert!(e.starts_with("x.toml:2:7: vehicle.m_c:"), "{e}");
+        assert!(!e.contains('\n'));
+        let e = from_str("[[obstacles]]\nkind = \"ellipse\"\ncenter = [0, 0]\na = [[1, 0], [0, -1]]\n", "y.toml", &[]).unwrap_err();
+        assert!(e.to_string().contains("obstacles[0].a = [[1, 0], [0, -1]]: must be positive definite"), "{e}");
+    }
+}
