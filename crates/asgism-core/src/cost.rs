@@ -73,12 +73,20 @@ pub struct PenaltyCost<S, const N: usize> {
 impl<S: AsRef<[Penalty]>, const N: usize> PenaltyCost<S, N> {
     /// Builds the cost.
     pub fn new(weights: SVector<f64, N>, goal: Vector2<f64>, penalties: S) -> Self {
-        PenaltyCost { weights, goal, penalties }
+        PenaltyCost {
+            weights,
+            goal,
+            penalties,
+        }
     }
 
     /// The goal term `Σ f_i |δ_i|` alone.
     pub fn goal_term(&self, delta: &SVector<f64, N>) -> f64 {
-        self.weights.iter().zip(delta.iter()).map(|(f, d)| f * d.abs()).sum()
+        self.weights
+            .iter()
+            .zip(delta.iter())
+            .map(|(f, d)| f * d.abs())
+            .sum()
     }
 
     /// The position `p = (δ_1, δ_2) + p*` at which the penalties are evaluated.
@@ -102,7 +110,13 @@ fn sign(v: f64) -> f64 {
 impl<S: AsRef<[Penalty]>, const N: usize> Cost<N> for PenaltyCost<S, N> {
     fn value(&self, delta: &SVector<f64, N>) -> f64 {
         let p = self.position(delta);
-        self.goal_term(delta) + self.penalties.as_ref().iter().map(|pen| pen.value_and_gradient(&p).0).sum::<f64>()
+        self.goal_term(delta)
+            + self
+                .penalties
+                .as_ref()
+                .iter()
+                .map(|pen| pen.value_and_gradient(&p).0)
+                .sum::<f64>()
     }
 }
 
@@ -137,8 +151,11 @@ mod tests {
 
     #[test]
     fn subgradient_inequality_on_goal_term() {
-        let c: PenaltyCost<[Penalty; 0], 5> =
-            PenaltyCost::new(Vector5::new(1.0, 1.0, 0.0, 0.0, 0.0), Vector2::new(8.0, 13.0), []);
+        let c: PenaltyCost<[Penalty; 0], 5> = PenaltyCost::new(
+            Vector5::new(1.0, 1.0, 0.0, 0.0, 0.0),
+            Vector2::new(8.0, 13.0),
+            [],
+        );
         let x = Vector5::new(1.0, -2.0, 0.3, 0.0, 1.0);
         let y = Vector5::new(-3.0, 0.5, 1.0, 2.0, -1.0);
         let a = c.subgradient(&x);
@@ -148,7 +165,11 @@ mod tests {
     #[test]
     fn penalty_is_flat_inside_the_obstacle() {
         let pen = Penalty {
-            obstacle: Obstacle::Ellipse { center: Vector2::zeros(), a: Matrix2::identity(), chi: 0.0 },
+            obstacle: Obstacle::Ellipse {
+                center: Vector2::zeros(),
+                a: Matrix2::identity(),
+                chi: 0.0,
+            },
             mu: 1.0,
             eps: 0.5,
         };

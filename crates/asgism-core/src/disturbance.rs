@@ -45,7 +45,10 @@ pub enum Disturbance {
 impl Disturbance {
     /// The paper's `−0.1 Θ q̇`.
     pub fn paper() -> Self {
-        Disturbance::Viscous { gain: 0.1, theta: PAPER_THETA }
+        Disturbance::Viscous {
+            gain: 0.1,
+            theta: PAPER_THETA,
+        }
     }
 }
 
@@ -55,9 +58,16 @@ impl DisturbanceModel for Disturbance {
         match self {
             Disturbance::None => Vector2::zeros(),
             Disturbance::Viscous { gain, theta } => -*gain * (theta * qdot),
-            Disturbance::Sinusoidal { amplitude, frequency, phase } => {
+            Disturbance::Sinusoidal {
+                amplitude,
+                frequency,
+                phase,
+            } => {
                 let w = core::f64::consts::TAU * frequency * t;
-                Vector2::new(amplitude.x * sin(w + phase.x), amplitude.y * sin(w + phase.y))
+                Vector2::new(
+                    amplitude.x * sin(w + phase.x),
+                    amplitude.y * sin(w + phase.y),
+                )
             }
         }
     }

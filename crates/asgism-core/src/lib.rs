@@ -14,6 +14,8 @@
 //!
 //! Units are SI and radians throughout.
 #![no_std]
+// `!(x > 0.0)` is deliberate throughout: it rejects NaN, which `x <= 0.0` would let through.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod control;
 pub mod cost;

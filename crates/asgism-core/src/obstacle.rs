@@ -20,6 +20,9 @@ use nalgebra::{Matrix2, Vector2};
 pub const MAX_HALF_PLANES: usize = 8;
 
 /// A convex obstacle in the plane (positions in m, matrices in m⁻²).
+/// (`Polygon` is larger than the other variants; boxing it would cost `Copy` and the
+/// allocation-free core.)
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Obstacle {
     /// Ellipse `g(p) = (p − c)ᵀA(p − c) − 1 + χ`, `A` symmetric positive definite (eq. (49)).
@@ -79,7 +82,10 @@ impl Polygon {
     ///
     /// The vertices of `{n_iᵀp ≤ b_i − χ}` are found by intersecting every pair of
     /// boundary lines and keeping the feasible points.
-    pub fn from_half_planes(planes: &[(Vector2<f64>, f64)], chi: f64) -> Result<Self, PolygonError> {
+    pub fn from_half_planes(
+        planes: &[(Vector2<f64>, f64)],
+        chi: f64,
+    ) -> Result<Self, PolygonError> {
         if planes.len() < 3 || planes.len() > MAX_HALF_PLANES {
             return Err(PolygonError::Count);
         }
@@ -112,7 +118,9 @@ impl Polygon {
                 let feasible = (0..len).all(|k| {
                     normals[k].dot(&p) - offsets[k] + chi <= 1e-9 * (1.0 + fabs(offsets[k]))
                 });
-                let dup = candidates[..n_cand].iter().any(|c: &Vector2<f64>| (c - p).norm() < 1e-9);
+                let dup = candidates[..n_cand]
+                    .iter()
+                    .any(|c: &Vector2<f64>| (c - p).norm() < 1e-9);
                 if feasible && !dup {
                     candidates[n_cand] = p;
                     n_cand += 1;
@@ -153,7 +161,14 @@ impl Polygon {
         }
         vertices[..n_cand].copy_from_slice(&candidates[..n_cand]);
         n_vertices = n_vertices.max(n_cand);
-        Ok(Polygon { normals, offsets, len, chi, vertices, n_vertices })
+        Ok(Polygon {
+            normals,
+            offsets,
+            len,
+            chi,
+            vertices,
+            n_vertices,
+        })
     }
 
     /// Half-planes in use, as `(n_i, b_i)`.
@@ -175,7 +190,11 @@ impl Obstacle {
                 let e = p - center;
                 e.dot(&(a * e)) - 1.0 + chi
             }
-            Obstacle::Circle { center, radius, chi } => {
+            Obstacle::Circle {
+                center,
+                radius,
+                chi,
+            } => {
                 let e = p - center;
                 e.norm_squared() / (radius * radius) - 1.0 + chi
             }
@@ -202,7 +221,11 @@ impl Obstacle {
                     (0.0, Vector2::zeros())
                 }
             }
-            Obstacle::Circle { center, radius, chi } => {
+            Obstacle::Circle {
+                center,
+                radius,
+                chi,
+            } => {
                 let e = p - center;
                 let inv = 1.0 / (radius * radius);
                 let g = e.norm_squared() * inv - 1.0 + chi;
@@ -236,10 +259,14 @@ impl Obstacle {
     /// area `{g ≤ 0}`: positive outside, negative inside.
     pub fn signed_distance(&self, p: &Vector2<f64>) -> f64 {
         match self {
-            Obstacle::Ellipse { center, a, chi } => ellipse_signed_distance(p - center, a, 1.0 - chi),
-            Obstacle::Circle { center, radius, chi } => {
-                (p - center).norm() - radius * sqrt(1.0 - chi)
+            Obstacle::Ellipse { center, a, chi } => {
+                ellipse_signed_distance(p - center, a, 1.0 - chi)
             }
+            Obstacle::Circle {
+                center,
+                radius,
+                chi,
+            } => (p - center).norm() - radius * sqrt(1.0 - chi),
             Obstacle::Polygon(poly) => polygon_signed_distance(p, poly),
         }
     }
@@ -313,7 +340,11 @@ fn distance_point_ellipse(e0: f64, e1: f64, y0: f64, y1: f64) -> f64 {
 fn root_bisect(r0: f64, z0: f64, z1: f64, g: f64) -> f64 {
     let n0 = r0 * z0;
     let mut s0 = z1 - 1.0;
-    let mut s1 = if g < 0.0 { 0.0 } else { sqrt(n0 * n0 + z1 * z1) - 1.0 };
+    let mut s1 = if g < 0.0 {
+        0.0
+    } else {
+        sqrt(n0 * n0 + z1 * z1) - 1.0
+    };
     let mut s = 0.0;
     for _ in 0..200 {
         s = 0.5 * (s0 + s1);
@@ -380,38 +411,92 @@ mod tests {
 
     #[test]
     fn triangle_vertices_are_the_papers() {
-        let Obstacle::Polygon(p) = paper_triangle() else { unreachable!() };
+        let Obstacle::Polygon(p) = paper_triangle() else {
+            unreachable!()
+        };
         let v = p.vertex_slice();
         assert_eq!(v.len(), 3);
-        for want in [Vector2::new(4.0, 1.0), Vector2::new(4.0, 9.0), Vector2::new(-4.0, 9.0)] {
-            assert!(v.iter().any(|x| (x - want).norm() < 1e-12), "missing vertex {want:?}");
+        for want in [
+            Vector2::new(4.0, 1.0),
+            Vector2::new(4.0, 9.0),
+            Vector2::new(-4.0, 9.0),
+        ] {
+            assert!(
+                v.iter().any(|x| (x - want).norm() < 1e-12),
+                "missing vertex {want:?}"
+            );
         }
     }
 
     #[test]
     fn circle_distance_is_exact() {
-        let c = Obstacle::Circle { center: Vector2::new(1.0, 2.0), radius: 2.0, chi: 0.0 };
-        assert_relative_eq!(c.signed_distance(&Vector2::new(4.0, 6.0)), 3.0, epsilon = 1e-12);
-        assert_relative_eq!(c.signed_distance(&Vector2::new(1.0, 2.5)), -1.5, epsilon = 1e-12);
+        let c = Obstacle::Circle {
+            center: Vector2::new(1.0, 2.0),
+            radius: 2.0,
+            chi: 0.0,
+        };
+        assert_relative_eq!(
+            c.signed_distance(&Vector2::new(4.0, 6.0)),
+            3.0,
+            epsilon = 1e-12
+        );
+        assert_relative_eq!(
+            c.signed_distance(&Vector2::new(1.0, 2.5)),
+            -1.5,
+            epsilon = 1e-12
+        );
     }
 
     #[test]
     fn ellipse_distance_matches_circle_and_axis() {
-        let e = Obstacle::Ellipse { center: Vector2::zeros(), a: Matrix2::identity() * 0.25, chi: 0.0 };
-        assert_relative_eq!(e.signed_distance(&Vector2::new(3.0, 4.0)), 3.0, epsilon = 1e-9);
-        let e = Obstacle::Ellipse { center: Vector2::zeros(), a: Matrix2::new(1.0 / 9.0, 0.0, 0.0, 1.0), chi: 0.0 };
-        assert_relative_eq!(e.signed_distance(&Vector2::new(0.0, 3.0)), 2.0, epsilon = 1e-9);
-        assert_relative_eq!(e.signed_distance(&Vector2::new(5.0, 0.0)), 2.0, epsilon = 1e-9);
-        assert_relative_eq!(e.signed_distance(&Vector2::new(0.0, 0.0)), -1.0, epsilon = 1e-9);
+        let e = Obstacle::Ellipse {
+            center: Vector2::zeros(),
+            a: Matrix2::identity() * 0.25,
+            chi: 0.0,
+        };
+        assert_relative_eq!(
+            e.signed_distance(&Vector2::new(3.0, 4.0)),
+            3.0,
+            epsilon = 1e-9
+        );
+        let e = Obstacle::Ellipse {
+            center: Vector2::zeros(),
+            a: Matrix2::new(1.0 / 9.0, 0.0, 0.0, 1.0),
+            chi: 0.0,
+        };
+        assert_relative_eq!(
+            e.signed_distance(&Vector2::new(0.0, 3.0)),
+            2.0,
+            epsilon = 1e-9
+        );
+        assert_relative_eq!(
+            e.signed_distance(&Vector2::new(5.0, 0.0)),
+            2.0,
+            epsilon = 1e-9
+        );
+        assert_relative_eq!(
+            e.signed_distance(&Vector2::new(0.0, 0.0)),
+            -1.0,
+            epsilon = 1e-9
+        );
     }
 
     #[test]
     fn ellipse_distance_is_minimum_over_boundary_samples() {
         // A rotated ellipse (the paper's A_1): compare with a dense boundary sampling.
         let a = Matrix2::new(0.3, 0.4, 0.4, 0.9);
-        let e = Obstacle::Ellipse { center: Vector2::new(0.5, -0.2), a, chi: 0.01 };
+        let e = Obstacle::Ellipse {
+            center: Vector2::new(0.5, -0.2),
+            a,
+            chi: 0.01,
+        };
         let l = a.symmetric_eigen();
-        for p in [Vector2::new(3.0, 4.0), Vector2::new(-4.0, 1.0), Vector2::new(0.7, 0.1), Vector2::new(-2.0, -3.0)] {
+        for p in [
+            Vector2::new(3.0, 4.0),
+            Vector2::new(-4.0, 1.0),
+            Vector2::new(0.7, 0.1),
+            Vector2::new(-2.0, -3.0),
+        ] {
             let mut best = f64::INFINITY;
             for k in 0..200_000 {
                 let t = k as f64 / 200_000.0 * core::f64::consts::TAU;
@@ -433,9 +518,21 @@ mod tests {
     #[test]
     fn polygon_distance_inside_and_outside() {
         let t = paper_triangle();
-        assert_relative_eq!(t.signed_distance(&Vector2::new(5.0, 5.0)), 1.0, epsilon = 1e-12);
-        assert_relative_eq!(t.signed_distance(&Vector2::new(5.0, 10.0)), 2f64.sqrt(), epsilon = 1e-12);
-        assert_relative_eq!(t.signed_distance(&Vector2::new(3.0, 8.0)), -1.0, epsilon = 1e-12);
+        assert_relative_eq!(
+            t.signed_distance(&Vector2::new(5.0, 5.0)),
+            1.0,
+            epsilon = 1e-12
+        );
+        assert_relative_eq!(
+            t.signed_distance(&Vector2::new(5.0, 10.0)),
+            2f64.sqrt(),
+            epsilon = 1e-12
+        );
+        assert_relative_eq!(
+            t.signed_distance(&Vector2::new(3.0, 8.0)),
+            -1.0,
+            epsilon = 1e-12
+        );
         assert!(t.level(&Vector2::new(3.0, 8.0)) == 0.0);
         assert_relative_eq!(t.level(&Vector2::new(5.0, 10.0)), 2.0, epsilon = 1e-12);
     }
@@ -443,7 +540,11 @@ mod tests {
     #[test]
     fn unbounded_polygon_rejected() {
         let r = Polygon::from_half_planes(
-            &[(Vector2::new(1.0, 0.0), 1.0), (Vector2::new(0.0, 1.0), 1.0), (Vector2::new(1.0, 1.0), 3.0)],
+            &[
+                (Vector2::new(1.0, 0.0), 1.0),
+                (Vector2::new(0.0, 1.0), 1.0),
+                (Vector2::new(1.0, 1.0), 3.0),
+            ],
             0.0,
         );
         assert_eq!(r, Err(PolygonError::Unbounded));

@@ -21,7 +21,12 @@ pub trait SlidingOutput<const N: usize> {
     /// `J(q)` with `ḣ = J φ̇`.
     fn jacobian(&self, model: &DiffDriveParams, q: &Vector5<f64>) -> SMatrix<f64, N, 2>;
     /// `J̇(q, q̇) φ̇`, the part of `ḧ` that does not depend on `φ̈`.
-    fn drift(&self, model: &DiffDriveParams, q: &Vector5<f64>, dphi: &Vector2<f64>) -> SVector<f64, N>;
+    fn drift(
+        &self,
+        model: &DiffDriveParams,
+        q: &Vector5<f64>,
+        dphi: &Vector2<f64>,
+    ) -> SVector<f64, N>;
     /// Short name used in files (`full-state`, `look-ahead`).
     fn name(&self) -> &'static str;
 }
@@ -40,7 +45,12 @@ impl SlidingOutput<5> for FullState {
         model.s(q)
     }
     #[inline]
-    fn drift(&self, model: &DiffDriveParams, q: &Vector5<f64>, dphi: &Vector2<f64>) -> Vector5<f64> {
+    fn drift(
+        &self,
+        model: &DiffDriveParams,
+        q: &Vector5<f64>,
+        dphi: &Vector2<f64>,
+    ) -> Vector5<f64> {
         model.s_dot(q, dphi) * dphi
     }
     fn name(&self) -> &'static str {
@@ -74,10 +84,18 @@ impl SlidingOutput<2> for LookAhead {
         )
     }
     #[inline]
-    fn drift(&self, model: &DiffDriveParams, q: &Vector5<f64>, dphi: &Vector2<f64>) -> Vector2<f64> {
+    fn drift(
+        &self,
+        model: &DiffDriveParams,
+        q: &Vector5<f64>,
+        dphi: &Vector2<f64>,
+    ) -> Vector2<f64> {
         let (s, c) = (sin(q[2]), cos(q[2]));
         let (v, w) = model.body_rates(dphi);
-        Vector2::new(-v * w * s - self.l * w * w * c, v * w * c - self.l * w * w * s)
+        Vector2::new(
+            -v * w * s - self.l * w * w * c,
+            v * w * c - self.l * w * w * s,
+        )
     }
     fn name(&self) -> &'static str {
         "look-ahead"
@@ -99,7 +117,8 @@ mod tests {
         let num = (o.value(&m, &(q + h * qd)) - o.value(&m, &(q - h * qd))) / (2.0 * h);
         assert_relative_eq!(num, o.jacobian(&m, &q) * dphi, epsilon = 1e-7);
         // J̇ φ̇ equals the numerical derivative of J along the motion, times φ̇.
-        let num = (o.jacobian(&m, &(q + h * qd)) - o.jacobian(&m, &(q - h * qd))) * dphi / (2.0 * h);
+        let num =
+            (o.jacobian(&m, &(q + h * qd)) - o.jacobian(&m, &(q - h * qd))) * dphi / (2.0 * h);
         assert_relative_eq!(num, o.drift(&m, &q, &dphi), epsilon = 1e-6);
     }
 

@@ -44,7 +44,16 @@ pub struct DiffDriveParams {
 
 impl Default for DiffDriveParams {
     fn default() -> Self {
-        DiffDriveParams { m_c: 16.0, m_w: 1.5, i_c: 0.1307, i_w: 0.04, i_m: 0.02, d: 0.04451, l: 0.1655, r: 0.0975 }
+        DiffDriveParams {
+            m_c: 16.0,
+            m_w: 1.5,
+            i_c: 0.1307,
+            i_w: 0.04,
+            i_m: 0.02,
+            d: 0.04451,
+            l: 0.1655,
+            r: 0.0975,
+        }
     }
 }
 
@@ -60,7 +69,10 @@ pub struct State {
 impl State {
     /// At rest at `(x, y)` with heading `theta`, wheel angles zero.
     pub fn at_rest(x: f64, y: f64, theta: f64) -> Self {
-        State { q: Vector5::new(x, y, theta, 0.0, 0.0), dphi: Vector2::zeros() }
+        State {
+            q: Vector5::new(x, y, theta, 0.0, 0.0),
+            dphi: Vector2::zeros(),
+        }
     }
 
     /// Packs into a 7-vector `(q, φ̇)`.
@@ -73,7 +85,10 @@ impl State {
 
     /// Unpacks a 7-vector `(q, φ̇)`.
     pub fn from_vector(v: &StateVector) -> Self {
-        State { q: v.fixed_rows::<5>(0).into_owned(), dphi: v.fixed_rows::<2>(5).into_owned() }
+        State {
+            q: v.fixed_rows::<5>(0).into_owned(),
+            dphi: v.fixed_rows::<2>(5).into_owned(),
+        }
     }
 
     /// Whether every component is finite.
@@ -97,7 +112,10 @@ impl DiffDriveParams {
     /// `v = R(φ̇_R + φ̇_L)/2`, `ω = R(φ̇_R − φ̇_L)/(2L)` (rows 1–3 of eq. (24)).
     #[inline]
     pub fn body_rates(&self, dphi: &Vector2<f64>) -> (f64, f64) {
-        (0.5 * self.r * (dphi.x + dphi.y), 0.5 * self.r / self.l * (dphi.x - dphi.y))
+        (
+            0.5 * self.r * (dphi.x + dphi.y),
+            0.5 * self.r / self.l * (dphi.x - dphi.y),
+        )
     }
 
     /// Constraint matrix `Λ(q)`, eq. (12): `Λ(q) q̇ = 0`.
@@ -118,11 +136,16 @@ impl DiffDriveParams {
         let h = 0.5 * self.r;
         let w = h / self.l;
         Matrix5x2::new(
-            h * c, h * c, //
-            h * s, h * s, //
-            w, -w, //
-            1.0, 0.0, //
-            0.0, 1.0,
+            h * c,
+            h * c, //
+            h * s,
+            h * s, //
+            w,
+            -w, //
+            1.0,
+            0.0, //
+            0.0,
+            1.0,
         )
     }
 
@@ -155,11 +178,31 @@ impl DiffDriveParams {
         let i = self.total_inertia();
         let iw = self.i_w;
         Matrix5::new(
-            m, 0.0, -md * s, 0.0, 0.0, //
-            0.0, m, md * c, 0.0, 0.0, //
-            -md * s, md * c, i, 0.0, 0.0, //
-            0.0, 0.0, 0.0, iw, 0.0, //
-            0.0, 0.0, 0.0, 0.0, iw,
+            m,
+            0.0,
+            -md * s,
+            0.0,
+            0.0, //
+            0.0,
+            m,
+            md * c,
+            0.0,
+            0.0, //
+            -md * s,
+            md * c,
+            i,
+            0.0,
+            0.0, //
+            0.0,
+            0.0,
+            0.0,
+            iw,
+            0.0, //
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            iw,
         )
     }
 
@@ -213,14 +256,24 @@ impl DiffDriveParams {
     /// Wheel accelerations from the reduced dynamics (28):
     /// `φ̈ = D⁻¹ (τ + F̄ − V̄ φ̇)`.
     #[inline]
-    pub fn wheel_accel(&self, state: &State, tau: &Vector2<f64>, f_bar: &Vector2<f64>) -> Vector2<f64> {
+    pub fn wheel_accel(
+        &self,
+        state: &State,
+        tau: &Vector2<f64>,
+        f_bar: &Vector2<f64>,
+    ) -> Vector2<f64> {
         let rhs = tau + f_bar - self.v_bar(&state.dphi) * state.dphi;
         solve2(&self.d_matrix(), &rhs)
     }
 
     /// Right-hand side of the reduced dynamics as a 7-vector `(q̇, φ̈)`.
     #[inline]
-    pub fn state_derivative(&self, state: &State, tau: &Vector2<f64>, f_bar: &Vector2<f64>) -> StateVector {
+    pub fn state_derivative(
+        &self,
+        state: &State,
+        tau: &Vector2<f64>,
+        f_bar: &Vector2<f64>,
+    ) -> StateVector {
         let qd = self.qdot(state);
         let acc = self.wheel_accel(state, tau, f_bar);
         let mut v = StateVector::zeros();
@@ -232,7 +285,9 @@ impl DiffDriveParams {
     /// Whether every parameter is finite and the physical ones positive
     /// (`d` may be zero or negative: C may sit behind the axle).
     pub fn is_valid(&self) -> bool {
-        let pos = [self.m_c, self.m_w, self.i_c, self.i_w, self.i_m, self.l, self.r];
+        let pos = [
+            self.m_c, self.m_w, self.i_c, self.i_w, self.i_m, self.l, self.r,
+        ];
         pos.iter().all(|v| v.is_finite() && *v > 0.0) && self.d.is_finite()
     }
 }

@@ -27,7 +27,9 @@ fn kinetic_energy_independent(p: &DiffDriveParams, q: &Vector5<f64>, qd: &Vector
     let h = 1e-5;
     let plus = points(p, &(q + h * qd));
     let minus = points(p, &(q - h * qd));
-    let v: Vec<f64> = (0..3).map(|k| ((plus[k] - minus[k]) / (2.0 * h)).norm_squared()).collect();
+    let v: Vec<f64> = (0..3)
+        .map(|k| ((plus[k] - minus[k]) / (2.0 * h)).norm_squared())
+        .collect();
     let w = qd[2];
     0.5 * p.m_c * v[0]
         + 0.5 * p.i_c * w * w
@@ -51,8 +53,14 @@ proptest! {
 
 #[test]
 fn mass_matrix_is_the_hessian_of_kinetic_energy() {
-    let p = DiffDriveParams { d: 0.08, ..DiffDriveParams::default() };
-    for q in [Vector5::new(0.3, -2.0, 0.7, 1.0, -4.0), Vector5::new(-1.0, 5.0, -2.4, 0.0, 0.3)] {
+    let p = DiffDriveParams {
+        d: 0.08,
+        ..DiffDriveParams::default()
+    };
+    for q in [
+        Vector5::new(0.3, -2.0, 0.7, 1.0, -4.0),
+        Vector5::new(-1.0, 5.0, -2.4, 0.0, 0.3),
+    ] {
         let qd0 = Vector5::new(0.4, -0.3, 1.1, 2.0, -1.0);
         // T is quadratic in q̇, so a large step is exact up to the inner differences.
         let h = 0.1;
@@ -61,7 +69,8 @@ fn mass_matrix_is_the_hessian_of_kinetic_energy() {
             for j in 0..5 {
                 let e = |k: usize| Vector5::from_fn(|r, _| if r == k { h } else { 0.0 });
                 let t = |v: Vector5<f64>| kinetic_energy_independent(&p, &q, &v);
-                hess[(i, j)] = (t(qd0 + e(i) + e(j)) - t(qd0 + e(i) - e(j)) - t(qd0 - e(i) + e(j)) + t(qd0 - e(i) - e(j)))
+                hess[(i, j)] = (t(qd0 + e(i) + e(j)) - t(qd0 + e(i) - e(j)) - t(qd0 - e(i) + e(j))
+                    + t(qd0 - e(i) - e(j)))
                     / (4.0 * h * h);
             }
         }
@@ -87,12 +96,18 @@ fn printed_mass_matrix_is_not_the_hessian() {
     let t_true = kinetic_energy_independent(&p, &q, &qd);
     let t_printed = 0.5 * qd.dot(&(printed * qd));
     assert!((t_true - 0.5 * qd.dot(&(p.mass_matrix(&q) * qd))).abs() < 1e-9);
-    assert!((t_true - t_printed).abs() > 0.1, "the printed M should disagree with T");
+    assert!(
+        (t_true - t_printed).abs() > 0.1,
+        "the printed M should disagree with T"
+    );
 }
 
 #[test]
 fn lagrangian_identity_holds_along_a_trajectory() {
-    let p = DiffDriveParams { d: 0.1, ..DiffDriveParams::default() };
+    let p = DiffDriveParams {
+        d: 0.1,
+        ..DiffDriveParams::default()
+    };
     // An arbitrary smooth curve q(t) (the identity does not need the constraints).
     let amp = [1.0, -0.7, 2.0, 3.0, -1.5];
     let om = [0.9, 1.3, 0.7, 2.1, 1.7];
@@ -103,27 +118,42 @@ fn lagrangian_identity_holds_along_a_trajectory() {
     let h = 1e-5;
     let e = |k: usize| Vector5::from_fn(|r, _| if r == k { h } else { 0.0 });
     let dt_dqd = |qq: &Vector5<f64>, vv: &Vector5<f64>| {
-        Vector5::from_fn(|k, _| (p.kinetic_energy(qq, &(vv + e(k))) - p.kinetic_energy(qq, &(vv - e(k)))) / (2.0 * h))
+        Vector5::from_fn(|k, _| {
+            (p.kinetic_energy(qq, &(vv + e(k))) - p.kinetic_energy(qq, &(vv - e(k)))) / (2.0 * h)
+        })
     };
     for t in [0.0, 0.4, 1.7, 3.2] {
         let ht = 1e-4;
         let ddt = (dt_dqd(&q(t + ht), &qd(t + ht)) - dt_dqd(&q(t - ht), &qd(t - ht))) / (2.0 * ht);
         let dt_dq = Vector5::from_fn(|k, _| {
-            (kinetic_energy_independent(&p, &(q(t) + e(k)), &qd(t)) - kinetic_energy_independent(&p, &(q(t) - e(k)), &qd(t)))
+            (kinetic_energy_independent(&p, &(q(t) + e(k)), &qd(t))
+                - kinetic_energy_independent(&p, &(q(t) - e(k)), &qd(t)))
                 / (2.0 * h)
         });
         let lhs = ddt - dt_dq;
         let rhs = p.mass_matrix(&q(t)) * qdd(t) + p.velocity_matrix(&q(t), &qd(t)) * qd(t);
-        assert!((lhs - rhs).abs().max() < 2e-3, "t = {t}: Lagrange {lhs} vs M q̈ + V q̇ {rhs}");
+        assert!(
+            (lhs - rhs).abs().max() < 2e-3,
+            "t = {t}: Lagrange {lhs} vs M q̈ + V q̇ {rhs}"
+        );
     }
 }
 
 #[test]
 fn reduced_matrices_match_closed_forms() {
-    let p = DiffDriveParams { d: 0.07, ..DiffDriveParams::default() };
+    let p = DiffDriveParams {
+        d: 0.07,
+        ..DiffDriveParams::default()
+    };
     for (q, dphi) in [
-        (Vector5::new(0.3, -2.0, 0.7, 1.0, -4.0), Vector2::new(3.0, -1.0)),
-        (Vector5::new(1.0, 1.0, -2.9, 0.0, 0.0), Vector2::new(-0.5, 6.0)),
+        (
+            Vector5::new(0.3, -2.0, 0.7, 1.0, -4.0),
+            Vector2::new(3.0, -1.0),
+        ),
+        (
+            Vector5::new(1.0, 1.0, -2.9, 0.0, 0.0),
+            Vector2::new(-0.5, 6.0),
+        ),
     ] {
         let s = p.s(&q);
         let m = p.mass_matrix(&q);
@@ -131,9 +161,18 @@ fn reduced_matrices_match_closed_forms() {
         let d = s.transpose() * m * s;
         assert!((d - p.d_matrix()).abs().max() < 1e-14);
         let vbar = s.transpose() * (m * p.s_dot(&q, &dphi) + p.velocity_matrix(&q, &qd) * s);
-        assert!((vbar - p.v_bar(&dphi)).abs().max() < 1e-13, "{vbar} vs {}", p.v_bar(&dphi));
+        assert!(
+            (vbar - p.v_bar(&dphi)).abs().max() < 1e-13,
+            "{vbar} vs {}",
+            p.v_bar(&dphi)
+        );
         // B̄ = SᵀB = I (eq. (29)) with the torques on the wheel angles.
-        assert!((s.transpose() * p.input_matrix() - nalgebra::Matrix2::identity()).abs().max() < 1e-15);
+        assert!(
+            (s.transpose() * p.input_matrix() - nalgebra::Matrix2::identity())
+                .abs()
+                .max()
+                < 1e-15
+        );
     }
 }
 

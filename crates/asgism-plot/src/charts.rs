@@ -576,7 +576,14 @@ pub(crate) fn obstacle_outline(o: &Obstacle) -> Option<Vec<Pt>> {
             }
             ring((center.x, center.y), [[r, 0.0], [0.0, r]])
         }
-        Obstacle::Polygon(poly) => poly.vertex_slice().iter().map(|v| (v.x, v.y)).collect(),
+        // Not `vertex_slice()`: a hand-built polygon with a bad count must not panic.
+        Obstacle::Polygon(poly) => poly
+            .vertices
+            .get(..poly.n_vertices)
+            .unwrap_or(&[])
+            .iter()
+            .map(|v| (v.x, v.y))
+            .collect(),
     };
     let ok = pts.len() >= 3 && pts.iter().all(|p| p.0.is_finite() && p.1.is_finite());
     ok.then_some(pts)
@@ -717,16 +724,28 @@ impl Figure for SceneFigure<'_> {
                     start_color.stroke_width(2),
                 )))?;
             }
+            let label = if scene.start_heading.is_finite() {
+                "start (with heading)"
+            } else {
+                "start"
+            };
             chart
                 .draw_series(std::iter::once(Circle::new(start, 6, fill)))?
-                .label("start (with heading)")
+                .label(label)
                 .legend(move |(x, y)| Circle::new((x + 11, y), 5, fill));
         }
 
+        // Runs without a finite point get no legend entry.
+        let mut labelled = !outlines.is_empty() || (goal.0.is_finite() && goal.1.is_finite());
+        labelled |= start.0.is_finite() && start.1.is_finite();
         for l in &self.paths {
-            draw_line(&mut chart, l, true)?;
+            let drawn = l.segments.iter().any(|s| !s.is_empty());
+            draw_line(&mut chart, l, drawn)?;
+            labelled |= drawn;
         }
-        draw_legend(&mut chart, SeriesLabelPosition::LowerRight)?;
+        if labelled {
+            draw_legend(&mut chart, SeriesLabelPosition::LowerRight)?;
+        }
         Ok(())
     }
 }

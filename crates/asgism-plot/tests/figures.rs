@@ -293,6 +293,16 @@ fn overlays_and_generic_charts() {
     )
     .unwrap();
     line_chart(&[], "nothing", "x (m)", "y (m)", false, &dir, "nothing").unwrap();
+    line_chart(
+        &[("a", vec![(1.0, 1.0)])],
+        "",
+        "",
+        "",
+        true,
+        &dir,
+        "untitled",
+    )
+    .unwrap();
 
     let values: Vec<f64> = (0..5_000)
         .map(|i| ((i as f64) * 0.37).sin() * 3.0)

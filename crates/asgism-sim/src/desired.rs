@@ -42,16 +42,30 @@ pub fn integrate<C: Subgradient<N>, const N: usize>(
     for i in 0..=n {
         let t = i as f64 * dt;
         if i % every == 0 || i == n {
-            out.push(DesiredSample { t, delta, cost: cost.value(&delta) });
+            out.push(DesiredSample {
+                t,
+                delta,
+                cost: cost.value(&delta),
+            });
         }
         if i == n {
             break;
         }
         // RK4 on the coupled system; the subgradient is evaluated at each stage.
-        let f = |t: f64, d: &SVector<f64, N>, z: &SVector<f64, N>| ((z - d - eta) / (t + theta), -cost.subgradient(d));
+        let f = |t: f64, d: &SVector<f64, N>, z: &SVector<f64, N>| {
+            ((z - d - eta) / (t + theta), -cost.subgradient(d))
+        };
         let (k1d, k1z) = f(t, &delta, &zeta);
-        let (k2d, k2z) = f(t + 0.5 * dt, &(delta + 0.5 * dt * k1d), &(zeta + 0.5 * dt * k1z));
-        let (k3d, k3z) = f(t + 0.5 * dt, &(delta + 0.5 * dt * k2d), &(zeta + 0.5 * dt * k2z));
+        let (k2d, k2z) = f(
+            t + 0.5 * dt,
+            &(delta + 0.5 * dt * k1d),
+            &(zeta + 0.5 * dt * k1z),
+        );
+        let (k3d, k3z) = f(
+            t + 0.5 * dt,
+            &(delta + 0.5 * dt * k2d),
+            &(zeta + 0.5 * dt * k2z),
+        );
         let (k4d, k4z) = f(t + dt, &(delta + dt * k3d), &(zeta + dt * k3z));
         delta += (dt / 6.0) * (k1d + 2.0 * k2d + 2.0 * k3d + k4d);
         zeta += (dt / 6.0) * (k1z + 2.0 * k2z + 2.0 * k3z + k4z);

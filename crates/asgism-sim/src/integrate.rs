@@ -9,7 +9,13 @@ use nalgebra::Vector2;
 
 /// One classical Runge–Kutta step of size `h` from `(t, x)` with torque `tau` held.
 #[inline]
-pub fn rk4_step<D: DisturbanceModel>(plant: &Plant<D>, t: f64, x: &StateVector, tau: &Vector2<f64>, h: f64) -> StateVector {
+pub fn rk4_step<D: DisturbanceModel>(
+    plant: &Plant<D>,
+    t: f64,
+    x: &StateVector,
+    tau: &Vector2<f64>,
+    h: f64,
+) -> StateVector {
     let k1 = plant.derivative(t, x, tau);
     let k2 = plant.derivative(t + 0.5 * h, &(x + 0.5 * h * k1), tau);
     let k3 = plant.derivative(t + 0.5 * h, &(x + 0.5 * h * k2), tau);

@@ -71,12 +71,20 @@ impl<'a> Metrics<'a> {
             collided: self.min_clearance < 0.0,
             max_abs_torque: self.max_abs_torque,
             control_effort: self.control_effort,
-            chattering: if self.last_t > 0.0 { self.total_variation / self.last_t } else { 0.0 },
+            chattering: if self.last_t > 0.0 {
+                self.total_variation / self.last_t
+            } else {
+                0.0
+            },
             final_cost: self.final_cost,
             max_norm_s: self.max_norm_s,
             final_norm_s: self.final_norm_s,
             control_updates: self.updates,
-            mean_update_ns: if self.updates > 0 { self.update_ns as f64 / self.updates as f64 } else { 0.0 },
+            mean_update_ns: if self.updates > 0 {
+                self.update_ns as f64 / self.updates as f64
+            } else {
+                0.0
+            },
         }
     }
 }

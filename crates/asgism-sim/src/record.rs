@@ -84,14 +84,17 @@ impl Recorder {
         Recorder {
             lookahead,
             every: every.max(1),
-            recording: Recording { n_sliding, samples: Vec::with_capacity(capacity) },
+            recording: Recording {
+                n_sliding,
+                samples: Vec::with_capacity(capacity),
+            },
         }
     }
 }
 
 impl crate::simulation::Observer for Recorder {
     fn on_step(&mut self, step: &crate::simulation::Step) -> std::ops::ControlFlow<()> {
-        if step.index % self.every == 0 || step.dt == 0.0 {
+        if step.index.is_multiple_of(self.every) || step.dt == 0.0 {
             let q = step.state.q;
             let mut qa = [0.0; 5];
             qa.copy_from_slice(q.as_slice());
@@ -103,7 +106,10 @@ impl crate::simulation::Observer for Recorder {
                 cost: step.diag.cost,
                 lyapunov: step.diag.lyapunov(),
                 s: step.diag.s,
-                output_point: [q[0] + self.lookahead * q[2].cos(), q[1] + self.lookahead * q[2].sin()],
+                output_point: [
+                    q[0] + self.lookahead * q[2].cos(),
+                    q[1] + self.lookahead * q[2].sin(),
+                ],
             });
         }
         std::ops::ControlFlow::Continue(())

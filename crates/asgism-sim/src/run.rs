@@ -4,7 +4,9 @@ use crate::metrics::{Metrics, Summary};
 use crate::record::{Recorder, Recording};
 use crate::scenario::{ControllerSpec, OutputSpec, Scenario};
 use crate::simulation::{simulate, Observer, PerfectSensor, RunStatus, Sensor, Step, Timing};
-use asgism_core::{AsgIsm, Controller, Disturbance, FullState, LookAhead, Penalty, PenaltyCost, Plant, State};
+use asgism_core::{
+    AsgIsm, Controller, Disturbance, FullState, LookAhead, Penalty, PenaltyCost, Plant, State,
+};
 use nalgebra::{Vector2, Vector5};
 use std::ops::ControlFlow;
 
@@ -14,12 +16,19 @@ pub type BoxedController = Box<dyn Controller + Send>;
 impl Scenario {
     /// The plant: true parameters and disturbance.
     pub fn plant(&self) -> Plant<Disturbance> {
-        Plant { params: self.plant, disturbance: self.disturbance }
+        Plant {
+            params: self.plant,
+            disturbance: self.disturbance,
+        }
     }
 
     /// The initial state (at rest at the start pose).
     pub fn initial_state(&self) -> State {
-        State::at_rest(self.scene.start.x, self.scene.start.y, self.scene.start_heading)
+        State::at_rest(
+            self.scene.start.x,
+            self.scene.start.y,
+            self.scene.start_heading,
+        )
     }
 
     /// The controller, with the nominal model.
@@ -33,13 +42,19 @@ pub fn build_controller(spec: &ControllerSpec, sc: &Scenario) -> BoxedController
     let pens: Vec<Penalty> = sc.scene.penalties.clone();
     let goal = sc.scene.goal;
     match *spec {
-        ControllerSpec::AsgIsm { output: OutputSpec::FullState, params } => {
+        ControllerSpec::AsgIsm {
+            output: OutputSpec::FullState,
+            params,
+        } => {
             let w = Vector5::from(sc.weights);
             let cost = PenaltyCost::new(w, goal, pens);
             let target = Vector5::new(goal.x, goal.y, sc.goal_heading, 0.0, 0.0);
             Box::new(AsgIsm::new(params, sc.nominal, FullState, cost, target))
         }
-        ControllerSpec::AsgIsm { output: OutputSpec::LookAhead(l), params } => {
+        ControllerSpec::AsgIsm {
+            output: OutputSpec::LookAhead(l),
+            params,
+        } => {
             let w = Vector2::new(sc.weights[0], sc.weights[1]);
             let cost = PenaltyCost::new(w, goal, pens);
             Box::new(AsgIsm::new(params, sc.nominal, LookAhead { l }, cost, goal))
@@ -74,7 +89,13 @@ pub struct RunOptions<'a> {
 
 impl Default for RunOptions<'_> {
     fn default() -> Self {
-        RunOptions { record: true, timing: Timing::Off, progress: None, sensor: None, controller: None }
+        RunOptions {
+            record: true,
+            timing: Timing::Off,
+            progress: None,
+            sensor: None,
+            controller: None,
+        }
     }
 }
 
@@ -86,7 +107,7 @@ struct Progress<'a> {
 impl Observer for Progress<'_> {
     fn on_step(&mut self, step: &Step) -> ControlFlow<()> {
         if let Some(f) = self.f.as_mut() {
-            if step.index % self.every == 0 {
+            if step.index.is_multiple_of(self.every) {
                 f(step.t);
             }
         }
@@ -111,19 +132,45 @@ pub fn run(sc: &Scenario, opts: RunOptions<'_>) -> RunResult {
     let mut controller = opts.controller.unwrap_or_else(|| sc.controller());
     let n = sc.sim.n_steps();
     let rec = opts.record.then(|| {
-        Recorder::new(sc.controller.sliding_dim(), sc.controller.output_lookahead(), sc.record_every, n / sc.record_every + 2)
+        Recorder::new(
+            sc.controller.sliding_dim(),
+            sc.controller.output_lookahead(),
+            sc.record_every,
+            n / sc.record_every + 2,
+        )
     });
     let mut metrics = Metrics::new(&sc.scene);
     metrics.stop_at_goal = sc.stop_at_goal;
-    let mut obs = ((MaybeRecorder(rec), Progress { every: (n / 100).max(1), f: opts.progress }), &mut metrics);
+    let mut obs = (
+        (
+            MaybeRecorder(rec),
+            Progress {
+                every: (n / 100).max(1),
+                f: opts.progress,
+            },
+        ),
+        &mut metrics,
+    );
     let mut perfect = PerfectSensor;
     let sensor: &mut dyn Sensor = match opts.sensor {
         Some(s) => s,
         None => &mut perfect,
     };
     let x0 = sc.initial_state();
-    let status = simulate(&plant, controller.as_mut(), sensor, &x0, &sc.sim, opts.timing, &mut obs);
+    let status = simulate(
+        &plant,
+        controller.as_mut(),
+        sensor,
+        &x0,
+        &sc.sim,
+        opts.timing,
+        &mut obs,
+    );
     let ((MaybeRecorder(rec), _), _) = obs;
     let summary = metrics.summary(&status);
-    RunResult { status, recording: rec.map(|r| r.recording).unwrap_or_default(), summary }
+    RunResult {
+        status,
+        recording: rec.map(|r| r.recording).unwrap_or_default(),
+        summary,
+    }
 }

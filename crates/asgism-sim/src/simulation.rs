@@ -73,7 +73,10 @@ impl RunStatus {
             RunStatus::Stopped { .. } => "stopped",
             RunStatus::NonFinite { .. } => "non_finite",
             RunStatus::Diverged { .. } => "diverged",
-            RunStatus::ControlFailed { error: ControlError::Singular, .. } => "singular",
+            RunStatus::ControlFailed {
+                error: ControlError::Singular,
+                ..
+            } => "singular",
             RunStatus::ControlFailed { .. } => "control_failed",
         }
     }
@@ -85,7 +88,9 @@ impl RunStatus {
     pub fn time(&self) -> Option<f64> {
         match *self {
             RunStatus::Completed => None,
-            RunStatus::Stopped { t } | RunStatus::NonFinite { t } | RunStatus::Diverged { t } => Some(t),
+            RunStatus::Stopped { t } | RunStatus::NonFinite { t } | RunStatus::Diverged { t } => {
+                Some(t)
+            }
             RunStatus::ControlFailed { t, .. } => Some(t),
         }
     }
@@ -191,10 +196,14 @@ where
     for i in 0..n {
         let t = i as f64 * dt;
         let mut update_ns = 0;
-        let control_update = i % every == 0;
+        let control_update = i.is_multiple_of(every);
         if control_update {
             let meas = sensor.measure(t, &state);
-            let start = if timing == Timing::Measure { Some(std::time::Instant::now()) } else { None };
+            let start = if timing == Timing::Measure {
+                Some(std::time::Instant::now())
+            } else {
+                None
+            };
             let r = controller.update(t, &meas);
             if let Some(s) = start {
                 update_ns = s.elapsed().as_nanos() as u64;
@@ -206,10 +215,33 @@ where
                         None => u,
                     }
                 }
-                Err(error) => return RunStatus::ControlFailed { t, error },
+                Err(error) => {
+                    // Show the state the law failed on, so metrics and recording hold it.
+                    let step = Step {
+                        index: i,
+                        t,
+                        dt: 0.0,
+                        state,
+                        tau,
+                        control_update: false,
+                        diag: controller.diagnostics(),
+                        update_ns,
+                    };
+                    let _ = observer.on_step(&step);
+                    return RunStatus::ControlFailed { t, error };
+                }
             }
         }
-        let step = Step { index: i, t, dt, state, tau, control_update, diag: controller.diagnostics(), update_ns };
+        let step = Step {
+            index: i,
+            t,
+            dt,
+            state,
+            tau,
+            control_update,
+            diag: controller.diagnostics(),
+            update_ns,
+        };
         if observer.on_step(&step).is_break() {
             return RunStatus::Stopped { t };
         }
@@ -220,6 +252,17 @@ where
             return RunStatus::NonFinite { t: t_next };
         }
         if x.iter().any(|v| v.abs() > cfg.divergence_bound) {
+            let step = Step {
+                index: i + 1,
+                t: t_next,
+                dt: 0.0,
+                state,
+                tau,
+                control_update: false,
+                diag: controller.diagnostics(),
+                update_ns: 0,
+            };
+            let _ = observer.on_step(&step);
             return RunStatus::Diverged { t: t_next };
         }
     }

@@ -8,9 +8,18 @@ use nalgebra::{Vector2, Vector5};
 
 #[test]
 fn kinetic_energy_is_conserved_without_torque_and_friction() {
-    let params = DiffDriveParams { d: 0.1, ..DiffDriveParams::default() };
-    let plant = Plant { params, disturbance: Disturbance::None };
-    let mut st = State { q: Vector5::new(1.0, -2.0, 0.4, 0.0, 0.0), dphi: Vector2::new(6.0, -2.5) };
+    let params = DiffDriveParams {
+        d: 0.1,
+        ..DiffDriveParams::default()
+    };
+    let plant = Plant {
+        params,
+        disturbance: Disturbance::None,
+    };
+    let mut st = State {
+        q: Vector5::new(1.0, -2.0, 0.4, 0.0, 0.0),
+        dphi: Vector2::new(6.0, -2.5),
+    };
     let energy = |s: &State| params.kinetic_energy(&s.q, &params.qdot(s));
     let e0 = energy(&st);
     let mut x = st.to_vector();
@@ -29,8 +38,14 @@ fn kinetic_energy_is_conserved_without_torque_and_friction() {
 #[test]
 fn viscous_disturbance_dissipates_energy() {
     let params = DiffDriveParams::default();
-    let plant = Plant { params, disturbance: Disturbance::paper() };
-    let st = State { q: Vector5::zeros(), dphi: Vector2::new(5.0, 5.0) };
+    let plant = Plant {
+        params,
+        disturbance: Disturbance::paper(),
+    };
+    let st = State {
+        q: Vector5::zeros(),
+        dphi: Vector2::new(5.0, 5.0),
+    };
     let energy = |s: &State| params.kinetic_energy(&s.q, &params.qdot(s));
     let mut x = st.to_vector();
     for i in 0..1000 {

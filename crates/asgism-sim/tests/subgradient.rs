@@ -17,14 +17,20 @@ fn differentiable_at(pens: &[Penalty], p: &Vector2<f64>, delta: &[f64]) -> bool 
             let h = pen.obstacle.level(p);
             // Away from the kink h = 0 (g = 0 on ellipses, a polygon's boundary lines).
             let g = pen.obstacle.g(p);
-            (h > 1e-3 || g < -1e-3) && match pen.obstacle {
-                asgism_core::Obstacle::Polygon(poly) => poly.half_planes().all(|(n, b)| (n.dot(p) - b + poly.chi).abs() > 1e-3),
-                _ => true,
-            }
+            (h > 1e-3 || g < -1e-3)
+                && match pen.obstacle {
+                    asgism_core::Obstacle::Polygon(poly) => poly
+                        .half_planes()
+                        .all(|(n, b)| (n.dot(p) - b + poly.chi).abs() > 1e-3),
+                    _ => true,
+                }
         })
 }
 
-fn check<const N: usize>(cost: &PenaltyCost<Vec<Penalty>, N>, delta: SVector<f64, N>) -> Result<(), TestCaseError> {
+fn check<const N: usize>(
+    cost: &PenaltyCost<Vec<Penalty>, N>,
+    delta: SVector<f64, N>,
+) -> Result<(), TestCaseError> {
     let p = cost.position(&delta);
     prop_assume!(differentiable_at(&cost.penalties, &p, delta.as_slice()));
     let a = cost.subgradient(&delta);
@@ -33,7 +39,11 @@ fn check<const N: usize>(cost: &PenaltyCost<Vec<Penalty>, N>, delta: SVector<f64
         let mut e = SVector::<f64, N>::zeros();
         e[i] = h;
         let fd = (cost.value(&(delta + e)) - cost.value(&(delta - e))) / (2.0 * h);
-        prop_assert!((fd - a[i]).abs() < 1e-5 * (1.0 + fd.abs()), "component {i}: a = {}, FD = {fd}", a[i]);
+        prop_assert!(
+            (fd - a[i]).abs() < 1e-5 * (1.0 + fd.abs()),
+            "component {i}: a = {}, FD = {fd}",
+            a[i]
+        );
     }
     Ok(())
 }

@@ -8,8 +8,12 @@ use std::path::Path;
 pub fn parse_sets(sets: &[String]) -> Result<Vec<(String, String)>, UserError> {
     sets.iter()
         .map(|s| match s.split_once('=') {
-            Some((k, v)) if !k.trim().is_empty() => Ok((k.trim().to_string(), v.trim().to_string())),
-            _ => Err(UserError(format!("--set {s}: expected KEY=VALUE, e.g. --set controller.rho0=2"))),
+            Some((k, v)) if !k.trim().is_empty() => {
+                Ok((k.trim().to_string(), v.trim().to_string()))
+            }
+            _ => Err(UserError(format!(
+                "--set {s}: expected KEY=VALUE, e.g. --set controller.rho0=2"
+            ))),
         })
         .collect()
 }

@@ -27,19 +27,34 @@ pub struct RunArgs {
 /// Runs the subcommand.
 pub fn main(args: RunArgs) -> Result<()> {
     let sc = load_scenario(args.scenario.as_deref(), &args.sets)?;
-    let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&sc.name));
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(&sc.name));
     if dir.exists() && !dir.is_dir() {
-        return Err(UserError(format!("--out {}: exists and is not a directory", dir.display())).into());
+        return Err(UserError(format!(
+            "--out {}: exists and is not a directory",
+            dir.display()
+        ))
+        .into());
     }
     let scenario_toml = toml::to_string(&sc.file).context("cannot serialise the scenario")?;
 
     let pb = progress_bar((sc.sim.duration * 1000.0).round() as u64, "simulating");
     let mut on_progress = |t: f64| pb.set_position((t * 1000.0) as u64);
-    let result = run(&sc, RunOptions { progress: Some(&mut on_progress), ..RunOptions::default() });
+    let result = run(
+        &sc,
+        RunOptions {
+            progress: Some(&mut on_progress),
+            ..RunOptions::default()
+        },
+    );
     pb.finish_and_clear();
 
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    write_atomic(&dir.join("trajectory.csv"), |w| result.recording.write_csv(w))?;
+    write_atomic(&dir.join("trajectory.csv"), |w| {
+        result.recording.write_csv(w)
+    })?;
     let json = serde_json::to_string_pretty(&result.summary)? + "\n";
     write_string(&dir.join("summary.json"), &json)?;
     write_string(&dir.join("scenario.toml"), &scenario_toml)?;

@@ -117,7 +117,13 @@ pub struct AsgIsm<O, C, const N: usize> {
 
 impl<O: SlidingOutput<N>, C: Subgradient<N>, const N: usize> AsgIsm<O, C, N> {
     /// A controller; call [`Controller::reset`] before the first update.
-    pub fn new(params: AsgIsmParams, model: DiffDriveParams, output: O, cost: C, target: SVector<f64, N>) -> Self {
+    pub fn new(
+        params: AsgIsmParams,
+        model: DiffDriveParams,
+        output: O,
+        cost: C,
+        target: SVector<f64, N>,
+    ) -> Self {
         AsgIsm {
             params,
             model,
@@ -128,7 +134,10 @@ impl<O: SlidingOutput<N>, C: Subgradient<N>, const N: usize> AsgIsm<O, C, N> {
             eta: SVector::zeros(),
             integral: SVector::zeros(),
             last: None,
-            diag: Diagnostics { n: N, ..Diagnostics::default() },
+            diag: Diagnostics {
+                n: N,
+                ..Diagnostics::default()
+            },
         }
     }
 
@@ -152,7 +161,12 @@ impl<O: SlidingOutput<N>, C: Subgradient<N>, const N: usize> AsgIsm<O, C, N> {
 
     /// Sliding variable (36) at time `t` for offset `δ`, rate `δ̇` and the current
     /// integral (without advancing it).
-    pub fn sliding(&self, t: f64, delta: &SVector<f64, N>, ddelta: &SVector<f64, N>) -> SVector<f64, N> {
+    pub fn sliding(
+        &self,
+        t: f64,
+        delta: &SVector<f64, N>,
+        ddelta: &SVector<f64, N>,
+    ) -> SVector<f64, N> {
         let mu = t + self.params.theta;
         ddelta + (delta + self.eta) / mu + self.integral / mu
     }
@@ -178,7 +192,10 @@ impl<O: SlidingOutput<N>, C: Subgradient<N>, const N: usize> Controller for AsgI
         self.eta = -(t0 + self.params.theta) * ddelta - delta;
         self.integral = SVector::zeros();
         self.last = None;
-        self.diag = Diagnostics { n: N, ..Diagnostics::default() };
+        self.diag = Diagnostics {
+            n: N,
+            ..Diagnostics::default()
+        };
     }
 
     fn update(&mut self, t: f64, meas: &State) -> Result<Vector2<f64>, ControlError> {
@@ -204,7 +221,8 @@ impl<O: SlidingOutput<N>, C: Subgradient<N>, const N: usize> Controller for AsgI
         let vb = m.v_bar(dphi) * dphi;
         let dinv_vb = solve2(&d, &vb);
         // p_t of eq. (44).
-        let p = self.output.drift(m, q, dphi) - j * dinv_vb + (ddelta - (delta + self.eta) / mu - g_tilde + a) / mu;
+        let p = self.output.drift(m, q, dphi) - j * dinv_vb
+            + (ddelta - (delta + self.eta) / mu - g_tilde + a) / mu;
 
         // ‖J D⁻¹ Jᵀ‖₂ = λ_max(G D⁻¹), G = JᵀJ.
         let g = j.transpose() * j;
@@ -236,7 +254,12 @@ impl<O: SlidingOutput<N>, C: Subgradient<N>, const N: usize> Controller for AsgI
         for i in 0..N.min(5) {
             sd[i] = s[i];
         }
-        self.diag = Diagnostics { s: sd, n: N, cost: f, gain: k };
+        self.diag = Diagnostics {
+            s: sd,
+            n: N,
+            cost: f,
+            gain: k,
+        };
         if !(tau.x.is_finite() && tau.y.is_finite()) {
             return Err(ControlError::NonFinite);
         }

@@ -91,7 +91,16 @@ pub struct VehicleFile {
 impl Default for VehicleFile {
     fn default() -> Self {
         let p = asgism_core::DiffDriveParams::default();
-        VehicleFile { m_c: p.m_c, m_w: p.m_w, i_c: p.i_c, i_w: p.i_w, i_m: p.i_m, d: p.d, l: p.l, r: p.r }
+        VehicleFile {
+            m_c: p.m_c,
+            m_w: p.m_w,
+            i_c: p.i_c,
+            i_w: p.i_w,
+            i_m: p.i_m,
+            d: p.d,
+            l: p.l,
+            r: p.r,
+        }
     }
 }
 
@@ -162,7 +171,11 @@ pub struct StartFile {
 
 impl Default for StartFile {
     fn default() -> Self {
-        StartFile { x: -8.0, y: -5.0, heading: 0.0 }
+        StartFile {
+            x: -8.0,
+            y: -5.0,
+            heading: 0.0,
+        }
     }
 }
 
@@ -182,7 +195,12 @@ pub struct GoalFile {
 
 impl Default for GoalFile {
     fn default() -> Self {
-        GoalFile { x: 8.0, y: 13.0, heading: 0.0, tolerance: 0.25 }
+        GoalFile {
+            x: 8.0,
+            y: 13.0,
+            heading: 0.0,
+            tolerance: 0.25,
+        }
     }
 }
 
@@ -203,7 +221,12 @@ pub struct CostFile {
 
 impl Default for CostFile {
     fn default() -> Self {
-        CostFile { weights: [1.0, 1.0, 0.0, 0.0, 0.0], chi: 0.01, eps: 0.5, mu: 1.0 }
+        CostFile {
+            weights: [1.0, 1.0, 0.0, 0.0, 0.0],
+            chi: 0.01,
+            eps: 0.5,
+            mu: 1.0,
+        }
     }
 }
 

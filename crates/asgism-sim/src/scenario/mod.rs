@@ -73,7 +73,12 @@ fn line_col(src: &str, offset: usize) -> (usize, usize) {
     let offset = offset.min(src.len());
     let before = &src[..offset];
     let line = before.matches('\n').count() + 1;
-    let col = before.rsplit('\n').next().map(|l| l.chars().count()).unwrap_or(0) + 1;
+    let col = before
+        .rsplit('\n')
+        .next()
+        .map(|l| l.chars().count())
+        .unwrap_or(0)
+        + 1;
     (line, col)
 }
 
@@ -102,22 +107,37 @@ impl ControllerSpec {
     /// Look-ahead distance of the output point (0 for the axle midpoint).
     pub fn output_lookahead(&self) -> f64 {
         match self {
-            ControllerSpec::AsgIsm { output: OutputSpec::LookAhead(l), .. } => *l,
+            ControllerSpec::AsgIsm {
+                output: OutputSpec::LookAhead(l),
+                ..
+            } => *l,
             _ => 0.0,
         }
     }
     /// Dimension of the sliding variable.
     pub fn sliding_dim(&self) -> usize {
         match self {
-            ControllerSpec::AsgIsm { output: OutputSpec::FullState, .. } => 5,
-            ControllerSpec::AsgIsm { output: OutputSpec::LookAhead(_), .. } => 2,
+            ControllerSpec::AsgIsm {
+                output: OutputSpec::FullState,
+                ..
+            } => 5,
+            ControllerSpec::AsgIsm {
+                output: OutputSpec::LookAhead(_),
+                ..
+            } => 2,
         }
     }
     /// A short label, e.g. `asg-ism/full-state`.
     pub fn label(&self) -> String {
         match self {
-            ControllerSpec::AsgIsm { output: OutputSpec::FullState, .. } => "asg-ism/full-state".into(),
-            ControllerSpec::AsgIsm { output: OutputSpec::LookAhead(_), .. } => "asg-ism/look-ahead".into(),
+            ControllerSpec::AsgIsm {
+                output: OutputSpec::FullState,
+                ..
+            } => "asg-ism/full-state".into(),
+            ControllerSpec::AsgIsm {
+                output: OutputSpec::LookAhead(_),
+                ..
+            } => "asg-ism/look-ahead".into(),
         }
     }
 }
@@ -152,17 +172,35 @@ pub struct Scenario {
 }
 
 /// Loads a scenario file, applies `--set` overrides and validates it.
-pub fn load(path: &std::path::Path, overrides: &[(String, String)]) -> Result<Scenario, ScenarioError> {
+pub fn load(
+    path: &std::path::Path,
+    overrides: &[(String, String)],
+) -> Result<Scenario, ScenarioError> {
     let file = path.display().to_string();
-    let src = std::fs::read_to_string(path).map_err(|e| ScenarioError::Read { file: file.clone(), reason: e.to_string() })?;
+    let src = std::fs::read_to_string(path).map_err(|e| ScenarioError::Read {
+        file: file.clone(),
+        reason: e.to_string(),
+    })?;
     from_str(&src, &file, overrides)
 }
 
 /// Parses, overrides and validates scenario text; `file` names it in messages.
-pub fn from_str(src: &str, file: &str, overrides: &[(String, String)]) -> Result<Scenario, ScenarioError> {
+pub fn from_str(
+    src: &str,
+    file: &str,
+    overrides: &[(String, String)],
+) -> Result<Scenario, ScenarioError> {
     let parsed = parse_file(src, file)?;
-    let effective = if overrides.is_empty() { parsed } else { apply_overrides(src, file, overrides)? };
-    let origin = if overrides.is_empty() { file.to_string() } else { format!("{file} (with --set)") };
+    let effective = if overrides.is_empty() {
+        parsed
+    } else {
+        apply_overrides(src, file, overrides)?
+    };
+    let origin = if overrides.is_empty() {
+        file.to_string()
+    } else {
+        format!("{file} (with --set)")
+    };
     validate(effective, &origin)
 }
 
@@ -181,27 +219,52 @@ fn parse_file(src: &str, file: &str) -> Result<ScenarioFile, ScenarioError> {
 
 fn toml_error(src: &str, file: &str, field: &str, e: &toml::de::Error) -> ScenarioError {
     let (line, column) = e.span().map(|s| line_col(src, s.start)).unwrap_or((0, 0));
+    // Quote the offending source line so the message names the value too.
+    let mut message = one_line(e.message());
+    if line > 0 {
+        if let Some(text) = src.lines().nth(line - 1) {
+            let text = text.trim();
+            if !text.is_empty() {
+                let shown: String = text.chars().take(80).collect();
+                message = format!("{message} (in `{shown}`)");
+            }
+        }
+    }
     ScenarioError::Parse {
         file: file.into(),
         line,
         column,
-        field: if field.is_empty() { ".".into() } else { field.into() },
-        message: one_line(e.message()),
+        field: if field.is_empty() {
+            ".".into()
+        } else {
+            field.into()
+        },
+        message,
     }
 }
 
 /// Parses a `--set` value: a TOML value if it parses as one, else a bare string.
 fn parse_value(v: &str) -> toml::Value {
     match toml::from_str::<toml::Table>(&format!("v = {v}")) {
-        Ok(mut t) => t.remove("v").unwrap_or_else(|| toml::Value::String(v.into())),
+        Ok(mut t) => t
+            .remove("v")
+            .unwrap_or_else(|| toml::Value::String(v.into())),
         Err(_) => toml::Value::String(v.into()),
     }
 }
 
-fn apply_overrides(src: &str, file: &str, overrides: &[(String, String)]) -> Result<ScenarioFile, ScenarioError> {
+fn apply_overrides(
+    src: &str,
+    file: &str,
+    overrides: &[(String, String)],
+) -> Result<ScenarioFile, ScenarioError> {
     let mut root: toml::Table = toml::from_str(src).map_err(|e| toml_error(src, file, ".", &e))?;
     for (key, value) in overrides {
-        let err = |message: String| ScenarioError::Override { key: key.clone(), value: value.clone(), message };
+        let err = |message: String| ScenarioError::Override {
+            key: key.clone(),
+            value: value.clone(),
+            message,
+        };
         let segs: Vec<&str> = key.split('.').collect();
         if segs.iter().any(|s| s.is_empty()) {
             return Err(err("empty path segment".into()));
@@ -211,12 +274,37 @@ fn apply_overrides(src: &str, file: &str, overrides: &[(String, String)]) -> Res
     let doc = toml::Value::Table(root);
     serde_path_to_error::deserialize::<_, ScenarioFile>(doc).map_err(|e| {
         let field = e.path().to_string();
-        let hit = overrides.iter().find(|(k, _)| field.starts_with(k.as_str()) || k.starts_with(&field));
+        let hit = overrides.iter().find(|(k, _)| same_prefix(k, &field));
         match hit {
-            Some((k, v)) => ScenarioError::Override { key: k.clone(), value: v.clone(), message: one_line(&e.inner().to_string()) },
-            None => ScenarioError::Parse { file: file.into(), line: 0, column: 0, field, message: one_line(e.inner().message()) },
+            Some((k, v)) => ScenarioError::Override {
+                key: k.clone(),
+                value: v.clone(),
+                message: one_line(&e.inner().to_string()),
+            },
+            None => ScenarioError::Parse {
+                file: file.into(),
+                line: 0,
+                column: 0,
+                field,
+                message: one_line(e.inner().message()),
+            },
         }
     })
+}
+
+/// Whether one dotted path is a prefix of the other, segment by segment
+/// (`controller.rho` is not a prefix of `controller.rho0`; `obstacles.0` matches `obstacles[0]`).
+fn same_prefix(a: &str, b: &str) -> bool {
+    let segs = |s: &str| -> Vec<String> {
+        s.replace('[', ".")
+            .replace(']', "")
+            .split('.')
+            .filter(|x| !x.is_empty())
+            .map(str::to_string)
+            .collect()
+    };
+    let (a, b) = (segs(a), segs(b));
+    a.iter().zip(&b).all(|(x, y)| x == y)
 }
 
 fn set_path(root: &mut toml::Table, segs: &[&str], value: toml::Value) -> Result<(), String> {
@@ -237,19 +325,28 @@ fn set_in(node: &mut toml::Value, segs: &[&str], value: toml::Value) -> Result<(
                 t.insert(seg.to_string(), value);
                 return Ok(());
             }
-            t.entry(seg.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()))
+            t.entry(seg.to_string())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new()))
         }
         toml::Value::Array(a) => {
-            let k: usize = seg.parse().map_err(|_| format!("`{seg}` is not an array index"))?;
+            let k: usize = seg
+                .parse()
+                .map_err(|_| format!("`{seg}` is not an array index"))?;
             let n = a.len();
-            let slot = a.get_mut(k).ok_or_else(|| format!("index {k} is out of range (the array has {n} entries)"))?;
+            let slot = a
+                .get_mut(k)
+                .ok_or_else(|| format!("index {k} is out of range (the array has {n} entries)"))?;
             if rest.is_empty() {
                 *slot = value;
                 return Ok(());
             }
             slot
         }
-        _ => return Err(format!("cannot set `{seg}` inside a value that is not a table or array")),
+        _ => {
+            return Err(format!(
+                "cannot set `{seg}` inside a value that is not a table or array"
+            ))
+        }
     };
     set_in(child, rest, value)
 }
@@ -260,7 +357,12 @@ struct Check<'a> {
 
 impl Check<'_> {
     fn fail(&self, field: &str, value: impl Display, message: &str) -> ScenarioError {
-        ScenarioError::Invalid { file: self.file.into(), field: field.into(), value: value.to_string(), message: message.into() }
+        ScenarioError::Invalid {
+            file: self.file.into(),
+            field: field.into(),
+            value: value.to_string(),
+            message: message.into(),
+        }
     }
     fn positive(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
         if v.is_finite() && v > 0.0 {
@@ -290,11 +392,20 @@ impl Check<'_> {
             Err(self.fail(field, v, "must be in [0, 1)"))
         }
     }
-    fn one_of<'s>(&self, field: &str, v: &'s str, options: &[&str]) -> Result<&'s str, ScenarioError> {
+    fn one_of<'s>(
+        &self,
+        field: &str,
+        v: &'s str,
+        options: &[&str],
+    ) -> Result<&'s str, ScenarioError> {
         if options.contains(&v) {
             Ok(v)
         } else {
-            Err(self.fail(field, format!("\"{v}\""), &format!("must be one of {}", options.join(", "))))
+            Err(self.fail(
+                field,
+                format!("\"{v}\""),
+                &format!("must be one of {}", options.join(", ")),
+            ))
         }
     }
     fn multiple_of(&self, field: &str, v: f64, dt: f64) -> Result<usize, ScenarioError> {
@@ -302,12 +413,20 @@ impl Check<'_> {
         if v.is_finite() && v >= dt * (1.0 - 1e-9) && (r - r.round()).abs() <= 1e-6 * r.max(1.0) {
             Ok(r.round() as usize)
         } else {
-            Err(self.fail(field, v, &format!("must be a whole multiple of simulation.dt = {dt}")))
+            Err(self.fail(
+                field,
+                v,
+                &format!("must be a whole multiple of simulation.dt = {dt}"),
+            ))
         }
     }
 }
 
-fn vehicle_params(c: &Check, prefix: &str, v: &file::VehicleFile) -> Result<DiffDriveParams, ScenarioError> {
+fn vehicle_params(
+    c: &Check,
+    prefix: &str,
+    v: &file::VehicleFile,
+) -> Result<DiffDriveParams, ScenarioError> {
     let f = |n: &str| format!("{prefix}.{n}");
     Ok(DiffDriveParams {
         m_c: c.positive(&f("m_c"), v.m_c)?,
@@ -321,7 +440,12 @@ fn vehicle_params(c: &Check, prefix: &str, v: &file::VehicleFile) -> Result<Diff
     })
 }
 
-fn obstacle(c: &Check, i: usize, o: &file::ObstacleFile, cost: &file::CostFile) -> Result<Penalty, ScenarioError> {
+fn obstacle(
+    c: &Check,
+    i: usize,
+    o: &file::ObstacleFile,
+    cost: &file::CostFile,
+) -> Result<Penalty, ScenarioError> {
     let f = |n: &str| format!("obstacles[{i}].{n}");
     let kind = c.one_of(&f("kind"), &o.kind, &["ellipse", "circle", "polygon"])?;
     let chi = c.margin(&f("chi"), o.chi.unwrap_or(cost.chi))?;
@@ -359,14 +483,22 @@ fn obstacle(c: &Check, i: usize, o: &file::ObstacleFile, cost: &file::CostFile) 
             if !(m[(0, 0)] > 0.0 && m.determinant() > 0.0) {
                 return Err(c.fail(&f("a"), shown, "must be positive definite"));
             }
-            Obstacle::Ellipse { center: cen, a: m, chi }
+            Obstacle::Ellipse {
+                center: cen,
+                a: m,
+                chi,
+            }
         }
         "circle" => {
             unused("a", o.a.is_some())?;
             unused("half_planes", o.half_planes.is_some())?;
             let cen = center(o.center)?;
             let r = c.positive(&f("radius"), o.radius.ok_or_else(|| need("radius"))?)?;
-            Obstacle::Circle { center: cen, radius: r, chi }
+            Obstacle::Circle {
+                center: cen,
+                radius: r,
+                chi,
+            }
         }
         _ => {
             unused("center", o.center.is_some())?;
@@ -374,19 +506,31 @@ fn obstacle(c: &Check, i: usize, o: &file::ObstacleFile, cost: &file::CostFile) 
             unused("radius", o.radius.is_some())?;
             let hp = o.half_planes.as_ref().ok_or_else(|| need("half_planes"))?;
             let shown = format!("{hp:?}");
-            let planes: Vec<(Vector2<f64>, f64)> = hp.iter().map(|h| (Vector2::new(h[0], h[1]), h[2])).collect();
+            let planes: Vec<(Vector2<f64>, f64)> = hp
+                .iter()
+                .map(|h| (Vector2::new(h[0], h[1]), h[2]))
+                .collect();
             let poly = Polygon::from_half_planes(&planes, chi).map_err(|e| {
                 let why = match e {
-                    PolygonError::Count => format!("needs 3 to {} half-planes", asgism_core::obstacle::MAX_HALF_PLANES),
+                    PolygonError::Count => format!(
+                        "needs 3 to {} half-planes",
+                        asgism_core::obstacle::MAX_HALF_PLANES
+                    ),
                     PolygonError::BadNormal => "every normal must be finite and non-zero".into(),
-                    PolygonError::Unbounded => "the half-planes must bound a convex polygon with an interior".into(),
+                    PolygonError::Unbounded => {
+                        "the half-planes must bound a convex polygon with an interior".into()
+                    }
                 };
                 c.fail(&f("half_planes"), &shown, &why)
             })?;
             Obstacle::Polygon(poly)
         }
     };
-    Ok(Penalty { obstacle: shape, mu, eps })
+    Ok(Penalty {
+        obstacle: shape,
+        mu,
+        eps,
+    })
 }
 
 /// Validates a parsed file; `file` names it in messages.
@@ -408,7 +552,11 @@ pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> 
     let plant = vehicle_params(&c, "plant", &plant_file)?;
 
     let d = &f.disturbance;
-    let disturbance = match c.one_of("disturbance.kind", &d.kind, &["none", "viscous", "sinusoidal"])? {
+    let disturbance = match c.one_of(
+        "disturbance.kind",
+        &d.kind,
+        &["none", "viscous", "sinusoidal"],
+    )? {
         "none" => Disturbance::None,
         "viscous" => {
             c.finite("disturbance.gain", d.gain)?;
@@ -418,7 +566,10 @@ pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> 
                 }
             }
             let t = SMatrix::<f64, 2, 5>::from_fn(|r, k| d.theta[r][k]);
-            Disturbance::Viscous { gain: d.gain, theta: t }
+            Disturbance::Viscous {
+                gain: d.gain,
+                theta: t,
+            }
         }
         _ => {
             for k in 0..2 {
@@ -434,7 +585,10 @@ pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> 
         }
     };
 
-    let start = Vector2::new(c.finite("start.x", f.start.x)?, c.finite("start.y", f.start.y)?);
+    let start = Vector2::new(
+        c.finite("start.x", f.start.x)?,
+        c.finite("start.y", f.start.y)?,
+    );
     let heading = c.finite("start.heading", f.start.heading)?;
     let goal = Vector2::new(c.finite("goal.x", f.goal.x)?, c.finite("goal.y", f.goal.y)?);
     let goal_heading = c.finite("goal.heading", f.goal.heading)?;
@@ -446,17 +600,32 @@ pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> 
     c.margin("cost.chi", f.cost.chi)?;
     c.positive("cost.eps", f.cost.eps)?;
     c.non_negative("cost.mu", f.cost.mu)?;
-    let penalties = f.obstacles.iter().enumerate().map(|(i, o)| obstacle(&c, i, o, &f.cost)).collect::<Result<Vec<_>, _>>()?;
+    let penalties = f
+        .obstacles
+        .iter()
+        .enumerate()
+        .map(|(i, o)| obstacle(&c, i, o, &f.cost))
+        .collect::<Result<Vec<_>, _>>()?;
 
     let cf = &f.controller;
     c.one_of("controller.kind", &cf.kind, &["asg-ism"])?;
-    let output = match c.one_of("controller.output", &cf.output, &["full-state", "look-ahead"])? {
+    let output = match c.one_of(
+        "controller.output",
+        &cf.output,
+        &["full-state", "look-ahead"],
+    )? {
         "full-state" => OutputSpec::FullState,
         _ => OutputSpec::LookAhead(c.finite("controller.lookahead", cf.lookahead)?),
     };
-    let switching = match c.one_of("controller.switching", &cf.switching, &["sign", "saturation"])? {
+    let switching = match c.one_of(
+        "controller.switching",
+        &cf.switching,
+        &["sign", "saturation"],
+    )? {
         "sign" => Switching::Sign,
-        _ => Switching::Saturation { width: c.positive("controller.boundary_layer", cf.boundary_layer)? },
+        _ => Switching::Saturation {
+            width: c.positive("controller.boundary_layer", cf.boundary_layer)?,
+        },
     };
     let params = AsgIsmParams {
         theta: c.positive("controller.theta", cf.theta)?,
@@ -476,7 +645,11 @@ pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> 
     let duration = c.positive("simulation.duration", s.duration)?;
     let dt = c.positive("simulation.dt", s.dt)?;
     if duration / dt > 1e9 {
-        return Err(c.fail("simulation.dt", dt, &format!("gives more than 1e9 steps over simulation.duration = {duration}")));
+        return Err(c.fail(
+            "simulation.dt",
+            dt,
+            &format!("gives more than 1e9 steps over simulation.duration = {duration}"),
+        ));
     }
     let steps_per_control = c.multiple_of("simulation.control_period", s.control_period, dt)?;
     let record_every = c.multiple_of("simulation.record_period", s.record_period, dt)?;
@@ -489,7 +662,15 @@ pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> 
         nominal,
         plant,
         disturbance,
-        scene: Scene { name: f.name.clone(), start, start_heading: heading, goal, goal_tolerance: tol, penalties, footprint_radius },
+        scene: Scene {
+            name: f.name.clone(),
+            start,
+            start_heading: heading,
+            goal,
+            goal_tolerance: tol,
+            penalties,
+            footprint_radius,
+        },
         weights: f.cost.weights,
         goal_heading,
         controller: ControllerSpec::AsgIsm { output, params },
@@ -514,7 +695,10 @@ mod tests {
     #[test]
     fn paper_toml_states_the_defaults() {
         let parsed: ScenarioFile = toml::from_str(PAPER_TOML).unwrap();
-        let want = ScenarioFile { description: parsed.description.clone(), ..ScenarioFile::default() };
+        let want = ScenarioFile {
+            description: parsed.description.clone(),
+            ..ScenarioFile::default()
+        };
         assert_eq!(parsed, want);
         let empty: ScenarioFile = toml::from_str("").unwrap();
         assert_eq!(validate(empty, "empty").unwrap().scene, paper().scene);
@@ -522,7 +706,8 @@ mod tests {
 
     #[test]
     fn lookahead_file_differs_only_in_name_description_and_output() {
-        let la: ScenarioFile = toml::from_str(include_str!("../../../../scenarios/paper-lookahead.toml")).unwrap();
+        let la: ScenarioFile =
+            toml::from_str(include_str!("../../../../scenarios/paper-lookahead.toml")).unwrap();
         let mut want = ScenarioFile::default();
         want.controller.output = "look-ahead".into();
         want.name = la.name.clone();
@@ -533,10 +718,21 @@ mod tests {
 
     #[test]
     fn errors_are_one_line_and_name_the_field() {
-        let e = from_str("[vehicle]\nm_c = \"heavy\"\n", "x.toml", &[]).unwrap_err().to_string();
+        let e = from_str("[vehicle]\nm_c = \"heavy\"\n", "x.toml", &[])
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("x.toml:2:7: vehicle.m_c:"), "{e}");
         assert!(!e.contains('\n'));
-        let e = from_str("[[obstacles]]\nkind = \"ellipse\"\ncenter = [0, 0]\na = [[1, 0], [0, -1]]\n", "y.toml", &[]).unwrap_err();
-        assert!(e.to_string().contains("obstacles[0].a = [[1, 0], [0, -1]]: must be positive definite"), "{e}");
+        let e = from_str(
+            "[[obstacles]]\nkind = \"ellipse\"\ncenter = [0, 0]\na = [[1, 0], [0, -1]]\n",
+            "y.toml",
+            &[],
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("obstacles[0].a = [[1, 0], [0, -1]]: must be positive definite"),
+            "{e}"
+        );
     }
 }
