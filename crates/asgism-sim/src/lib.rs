@@ -5,6 +5,8 @@
 //! scenario file → [`scenario::Scenario`] → [`run::run`] → [`Recording`] and
 //! [`metrics::Summary`].
 
+pub mod checks;
+pub mod constrained;
 pub mod desired;
 pub mod integrate;
 pub mod metrics;

@@ -1,0 +1,88 @@
+//! Lemma 1 (39)–(40) on a convex cost (goal term only, no obstacles): along the ideal
+//! desired dynamics (37) and along the `look-ahead` closed loop,
+//! `F(δ_t) − F* ≤ Φ_0/(t + θ)` for all t, with `F* = 0`, `δ* = 0`, `η` from (45).
+
+use asgism_core::{Penalty, PenaltyCost};
+use asgism_sim::checks::lemma1;
+use asgism_sim::scenario::{self, ControllerSpec};
+use asgism_sim::{desired, run, RunOptions};
+use nalgebra::{SVector, Vector2};
+
+fn no_obstacles(output: &str) -> scenario::Scenario {
+    let mut f = scenario::file::ScenarioFile {
+        obstacles: vec![],
+        ..Default::default()
+    };
+    f.controller.output = output.into();
+    let sc = scenario::validate(f, "no-obstacles").unwrap();
+    assert!(sc.scene.penalties.is_empty());
+    sc
+}
+
+#[test]
+fn lemma1_holds_along_the_ideal_desired_dynamics() {
+    let sc = no_obstacles("look-ahead");
+    let theta = 0.1;
+    let cost = PenaltyCost::new(Vector2::new(1.0, 1.0), sc.scene.goal, Vec::<Penalty>::new());
+    let y0 = Vector2::new(-8.0 + 0.3, -5.0) - sc.scene.goal;
+    let traj = desired::integrate(&cost, theta, y0, SVector::<f64, 2>::zeros(), 60.0, 1e-3, 10);
+    let samples: Vec<(f64, f64)> = traj.iter().map(|s| (s.t, s.cost)).collect();
+    let eta = -y0;
+    let check = lemma1(&samples, 0.0, theta, &SVector::<f64, 2>::zeros(), &eta);
+    assert!(
+        check.worst_ratio <= 1.0,
+        "Lemma 1 violated: ratio {} at t = {}",
+        check.worst_ratio,
+        check.worst_t
+    );
+    // Not vacuous: the cost fell by more than 85 % (slowly: the bound only promises O(1/t)).
+    assert!(
+        check.final_gap < 0.15 * samples[0].1,
+        "final gap {}",
+        check.final_gap
+    );
+}
+
+#[test]
+fn lemma1_holds_along_the_look_ahead_closed_loop() {
+    let sc = no_obstacles("look-ahead");
+    let r = run(&sc, RunOptions::default());
+    assert_eq!(r.summary.status, "completed");
+    let ControllerSpec::AsgIsm { params, .. } = sc.controller;
+    let samples: Vec<(f64, f64)> = r.recording.samples.iter().map(|s| (s.t, s.cost)).collect();
+    let p0 = r.recording.samples[0].output_point;
+    let delta0 = Vector2::new(p0[0], p0[1]) - sc.scene.goal;
+    let eta = -delta0; // at rest: η = −θ·0 − δ_0
+    let check = lemma1(
+        &samples,
+        0.0,
+        params.theta,
+        &SVector::<f64, 2>::zeros(),
+        &eta,
+    );
+    assert!(
+        check.worst_ratio <= 1.0,
+        "Lemma 1 violated: ratio {} at t = {}",
+        check.worst_ratio,
+        check.worst_t
+    );
+    assert!(
+        check.final_gap < 0.15 * samples[0].1,
+        "final gap {}",
+        check.final_gap
+    );
+}
+
+/// The check can fail: a cost that does not decrease violates the bound.
+#[test]
+fn lemma1_check_detects_a_violation() {
+    let samples: Vec<(f64, f64)> = (0..100).map(|k| (k as f64, 10.0)).collect();
+    let check = lemma1(
+        &samples,
+        0.0,
+        0.1,
+        &SVector::<f64, 2>::zeros(),
+        &Vector2::new(1.0, 1.0),
+    );
+    assert!(check.worst_ratio > 1.0);
+}
