@@ -9,7 +9,7 @@
 //! * [`obstacle`] — the obstacle shapes of section 8.1 with exact clearances;
 //! * [`cost`] — the penalty cost (33)/(49) and its subgradient (50)–(51);
 //! * [`output`] — sliding outputs (full state, look-ahead point);
-//! * [`control`] — the ASG-ISM law (36), (43)–(45);
+//! * [`control`] — the ASG-ISM law (36), (43)–(45), and the baselines APF, SMC, DWA;
 //! * [`disturbance`], [`plant`] — what the plant knows and the controller does not.
 //!
 //! Units are SI and radians throughout.
@@ -25,7 +25,10 @@ pub mod output;
 pub mod plant;
 pub mod vehicle;
 
+pub use control::apf::{Apf, ApfParams};
 pub use control::asg_ism::{AsgIsm, AsgIsmParams, Switching};
+pub use control::dwa::{Dwa, DwaParams};
+pub use control::smc::{Smc, SmcParams};
 pub use control::{ControlError, Controller, Diagnostics};
 pub use cost::{Cost, Penalty, PenaltyCost, Subgradient};
 pub use disturbance::{Disturbance, DisturbanceModel};

@@ -18,6 +18,8 @@ pub struct Metrics<'a> {
     min_clearance: f64,
     per_obstacle: Vec<f64>,
     time_in_obstacles: f64,
+    inside: Vec<bool>,
+    collisions: u64,
     max_abs_torque: f64,
     control_effort: f64,
     total_variation: f64,
@@ -42,6 +44,8 @@ impl<'a> Metrics<'a> {
             min_clearance: f64::INFINITY,
             per_obstacle: vec![f64::INFINITY; scene.penalties.len()],
             time_in_obstacles: 0.0,
+            inside: vec![false; scene.penalties.len()],
+            collisions: 0,
             max_abs_torque: 0.0,
             control_effort: 0.0,
             total_variation: 0.0,
@@ -69,6 +73,7 @@ impl<'a> Metrics<'a> {
             min_clearance_per_obstacle: self.per_obstacle.clone(),
             time_in_obstacles: self.time_in_obstacles,
             collided: self.min_clearance < 0.0,
+            collisions: self.collisions,
             max_abs_torque: self.max_abs_torque,
             control_effort: self.control_effort,
             chattering: if self.last_t > 0.0 {
@@ -106,6 +111,10 @@ impl Observer for Metrics<'_> {
             let c = pen.obstacle.signed_distance(&p) - self.scene.footprint_radius;
             self.per_obstacle[k] = self.per_obstacle[k].min(c);
             clearance = clearance.min(c);
+            if c < 0.0 && !self.inside[k] {
+                self.collisions += 1;
+            }
+            self.inside[k] = c < 0.0;
         }
         self.min_clearance = self.min_clearance.min(clearance);
         if clearance < 0.0 {
@@ -141,7 +150,8 @@ impl Observer for Metrics<'_> {
 /// The contents of `summary.json` (SI units).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
-    /// How the run ended: `completed`, `stopped`, `non_finite`, `diverged`, `singular`, `control_failed`.
+    /// How the run ended: `completed`, `stopped`, `non_finite`, `diverged`, `singular`,
+    /// `infeasible` (a CBF QP without a solution), `control_failed`.
     pub status: String,
     /// Time of a numerical failure (s), if any.
     pub failure_time: Option<f64>,
@@ -161,6 +171,10 @@ pub struct Summary {
     pub time_in_obstacles: f64,
     /// Whether the footprint ever overlapped an obstacle.
     pub collided: bool,
+    /// Number of entries of the footprint into an obstacle, counted per obstacle (an
+    /// overlap at the start counts as one).
+    #[serde(default)]
+    pub collisions: u64,
     /// Peak `|τ_i|` (N m).
     pub max_abs_torque: f64,
     /// `∫‖τ‖² dt` (N² m² s).

@@ -4,8 +4,10 @@ use crate::metrics::{Metrics, Summary};
 use crate::record::{Recorder, Recording};
 use crate::scenario::{ControllerSpec, OutputSpec, Scenario};
 use crate::simulation::{simulate, Observer, PerfectSensor, RunStatus, Sensor, Step, Timing};
+use asgism_baselines::Cbf;
 use asgism_core::{
-    AsgIsm, Controller, Disturbance, FullState, LookAhead, Penalty, PenaltyCost, Plant, State,
+    Apf, AsgIsm, Controller, Disturbance, Dwa, FullState, LookAhead, Obstacle, Penalty,
+    PenaltyCost, Plant, Smc, State,
 };
 use nalgebra::{Vector2, Vector5};
 use std::ops::ControlFlow;
@@ -58,6 +60,36 @@ pub fn build_controller(spec: &ControllerSpec, sc: &Scenario) -> BoxedController
             let w = Vector2::new(sc.weights[0], sc.weights[1]);
             let cost = PenaltyCost::new(w, goal, pens);
             Box::new(AsgIsm::new(params, sc.nominal, LookAhead { l }, cost, goal))
+        }
+        ControllerSpec::Apf { lookahead, params } => {
+            let obs: Vec<Obstacle> = sc.scene.obstacles().copied().collect();
+            Box::new(Apf::new(
+                params,
+                sc.nominal,
+                LookAhead { l: lookahead },
+                goal,
+                obs,
+            ))
+        }
+        ControllerSpec::Cbf { lookahead, params } => {
+            let obs: Vec<Obstacle> = sc.scene.obstacles().copied().collect();
+            Box::new(Cbf::new(
+                params,
+                sc.nominal,
+                LookAhead { l: lookahead },
+                goal,
+                obs,
+            ))
+        }
+        ControllerSpec::Smc { lookahead, params } => Box::new(Smc::new(
+            params,
+            sc.nominal,
+            LookAhead { l: lookahead },
+            goal,
+        )),
+        ControllerSpec::Dwa { params } => {
+            let obs: Vec<Obstacle> = sc.scene.obstacles().copied().collect();
+            Box::new(Dwa::new(params, sc.nominal, goal, obs))
         }
     }
 }

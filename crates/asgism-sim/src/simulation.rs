@@ -56,7 +56,8 @@ pub enum RunStatus {
         /// Time (s).
         t: f64,
     },
-    /// The control law failed (singular matrix, non-finite torque).
+    /// The control law failed (singular matrix, non-finite torque, infeasible QP,
+    /// solver failure).
     ControlFailed {
         /// Time (s).
         t: f64,
@@ -77,6 +78,10 @@ impl RunStatus {
                 error: ControlError::Singular,
                 ..
             } => "singular",
+            RunStatus::ControlFailed {
+                error: ControlError::Infeasible,
+                ..
+            } => "infeasible",
             RunStatus::ControlFailed { .. } => "control_failed",
         }
     }

@@ -18,6 +18,7 @@ fn lookahead_scenario(duration: f64) -> Scenario {
 fn params_of(sc: &Scenario) -> asgism_core::AsgIsmParams {
     match sc.controller {
         ControllerSpec::AsgIsm { params, .. } => params,
+        _ => unreachable!("the paper scenario is ASG-ISM"),
     }
 }
 

@@ -48,7 +48,9 @@ fn lemma1_holds_along_the_look_ahead_closed_loop() {
     let sc = no_obstacles("look-ahead");
     let r = run(&sc, RunOptions::default());
     assert_eq!(r.summary.status, "completed");
-    let ControllerSpec::AsgIsm { params, .. } = sc.controller;
+    let ControllerSpec::AsgIsm { params, .. } = sc.controller else {
+        unreachable!("the scenario is ASG-ISM")
+    };
     let samples: Vec<(f64, f64)> = r.recording.samples.iter().map(|s| (s.t, s.cost)).collect();
     let p0 = r.recording.samples[0].output_point;
     let delta0 = Vector2::new(p0[0], p0[1]) - sc.scene.goal;

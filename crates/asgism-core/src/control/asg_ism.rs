@@ -63,8 +63,9 @@ pub enum Switching {
 }
 
 impl Switching {
+    /// The switching function at `v`: `sign(v)` or `sat(v/φ)`.
     #[inline]
-    fn apply(&self, v: f64) -> f64 {
+    pub fn apply(&self, v: f64) -> f64 {
         match self {
             Switching::Sign => {
                 if v > 0.0 {

@@ -1,6 +1,18 @@
 //! Sampled-data control laws. One law per file.
+//!
+//! * [`asg_ism`] — the seed paper's ASG-ISM law (36), (43)–(45);
+//! * baselines on the same vehicle: [`apf`] (artificial potential field, Khatib 1986),
+//!   [`smc`] (conventional sliding mode with a reaching phase), [`dwa`] (dynamic
+//!   window approach, Fox, Burgard, Thrun 1997). The CBF safety filter needs a QP
+//!   solver and lives in the `asgism-baselines` crate (std);
+//! * [`look_ahead`] — the computed-torque inner loop on the look-ahead point shared by
+//!   the baselines.
 
+pub mod apf;
 pub mod asg_ism;
+pub mod dwa;
+pub mod look_ahead;
+pub mod smc;
 
 use crate::vehicle::State;
 use nalgebra::Vector2;
@@ -13,6 +25,13 @@ pub enum ControlError {
     Singular,
     /// The law produced a non-finite torque.
     NonFinite,
+    /// The law's optimisation problem has no solution (e.g. the constraints of a
+    /// control-barrier-function QP contradict each other or the input bounds). Reported
+    /// instead of silently falling back to another input.
+    Infeasible,
+    /// A numerical solver inside the law stopped without a solution or an
+    /// infeasibility certificate (iteration limit, numerical error).
+    SolverFailed,
 }
 
 impl core::fmt::Display for ControlError {
@@ -20,6 +39,10 @@ impl core::fmt::Display for ControlError {
         match self {
             ControlError::Singular => f.write_str("singular matrix in the control law"),
             ControlError::NonFinite => f.write_str("non-finite control torque"),
+            ControlError::Infeasible => {
+                f.write_str("the control law's optimisation problem is infeasible")
+            }
+            ControlError::SolverFailed => f.write_str("the control law's solver failed"),
         }
     }
 }

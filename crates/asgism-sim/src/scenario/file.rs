@@ -291,11 +291,14 @@ pub fn default_obstacles() -> Vec<ObstacleFile> {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ControllerFile {
-    /// Control law. Default `asg-ism`.
+    /// Control law: `asg-ism` (the seed paper), or a baseline `apf`, `cbf`, `smc`, `dwa`
+    /// (parameters in `[controller.apf]`, …). Default `asg-ism`.
     pub kind: String,
-    /// Sliding output: `full-state` (the paper) or `look-ahead`. Default `full-state`.
+    /// Sliding output of `asg-ism`: `full-state` (the paper) or `look-ahead`. Default
+    /// `full-state`.
     pub output: String,
-    /// Look-ahead distance `ℓ` (m). Default 0.3.
+    /// Look-ahead distance `ℓ` (m) of the `asg-ism` look-ahead output (the baselines
+    /// have their own, `controller.apf.lookahead`, …). Default 0.3.
     pub lookahead: f64,
     /// `θ` of eq. (36) (s). Default 0.1.
     pub theta: f64,
@@ -311,6 +314,14 @@ pub struct ControllerFile {
     pub switching: String,
     /// Boundary-layer width for `saturation` (units of `s`). Default 0.05.
     pub boundary_layer: f64,
+    /// `[controller.apf]`: artificial potential field parameters.
+    pub apf: ApfFile,
+    /// `[controller.cbf]`: control-barrier-function filter parameters.
+    pub cbf: CbfFile,
+    /// `[controller.smc]`: conventional sliding-mode parameters.
+    pub smc: SmcFile,
+    /// `[controller.dwa]`: dynamic-window-approach parameters.
+    pub dwa: DwaFile,
 }
 
 impl Default for ControllerFile {
@@ -325,6 +336,193 @@ impl Default for ControllerFile {
             f_plus: 10.0,
             switching: "sign".into(),
             boundary_layer: 0.05,
+            apf: ApfFile::default(),
+            cbf: CbfFile::default(),
+            smc: SmcFile::default(),
+            dwa: DwaFile::default(),
+        }
+    }
+}
+
+/// Default look-ahead distance of the `apf`, `cbf` and `smc` baselines (m).
+pub const BASELINE_LOOKAHEAD: f64 = 0.15;
+
+/// `[controller.apf]`: artificial potential field (Khatib 1986) on the look-ahead point.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ApfFile {
+    /// Look-ahead distance `ℓ` of the controlled point (m), ≠ 0. Default 0.15: below the
+    /// default goal tolerance 0.25 m, so that parking the point on the goal brings the
+    /// axle midpoint (`ℓ` behind it) within the tolerance.
+    pub lookahead: f64,
+    /// Attractive stiffness `k_p` (s⁻²), > 0. Default 1.
+    pub kp: f64,
+    /// Attractive damping `k_v` (s⁻¹), > 0. Default 2.
+    pub kv: f64,
+    /// Speed limit of the attraction `v_max` (m/s), > 0. Default 1.
+    pub v_max: f64,
+    /// Repulsive gain `η` (m⁴/s²), ≥ 0. Default 0.5.
+    pub eta: f64,
+    /// Influence distance `ρ₀` (m), > 0. Default 1.5.
+    pub influence: f64,
+    /// Margin by which every obstacle is inflated (m), ≥ 0. Default 0.5.
+    pub margin: f64,
+}
+
+impl Default for ApfFile {
+    fn default() -> Self {
+        let p = asgism_core::ApfParams::default();
+        ApfFile {
+            lookahead: BASELINE_LOOKAHEAD,
+            kp: p.kp,
+            kv: p.kv,
+            v_max: p.v_max,
+            eta: p.eta,
+            influence: p.influence,
+            margin: p.margin,
+        }
+    }
+}
+
+/// `[controller.cbf]`: control-barrier-function safety filter (Ames et al. 2017) over a
+/// PD law, on the look-ahead point.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CbfFile {
+    /// Look-ahead distance `ℓ` of the controlled point (m), ≠ 0. Default 0.15: below the
+    /// default goal tolerance 0.25 m, so that parking the point on the goal brings the
+    /// axle midpoint (`ℓ` behind it) within the tolerance.
+    pub lookahead: f64,
+    /// Nominal stiffness `k_p` (s⁻²), > 0. Default 1.
+    pub kp: f64,
+    /// Nominal damping `k_v` (s⁻¹), > 0. Default 2.
+    pub kv: f64,
+    /// Speed limit of the nominal law `v_max` (m/s), > 0. Default 1.
+    pub v_max: f64,
+    /// `k₀` of `ḧ + k₁ḣ + k₀h ≥ 0` (s⁻²), > 0. Default 1.
+    pub k0: f64,
+    /// `k₁` of `ḧ + k₁ḣ + k₀h ≥ 0` (s⁻¹), > 0, with `k₁² ≥ 4k₀` (real poles). Default 2.
+    pub k1: f64,
+    /// Margin by which every obstacle is inflated (m), ≥ 0. Default 0.5.
+    pub margin: f64,
+    /// Bound on each component of the look-ahead acceleration (m/s²), ≥ 0; 0 = none.
+    /// Default 0.
+    pub accel_limit: f64,
+}
+
+impl Default for CbfFile {
+    fn default() -> Self {
+        let p = asgism_baselines::CbfParams::default();
+        CbfFile {
+            lookahead: BASELINE_LOOKAHEAD,
+            kp: p.kp,
+            kv: p.kv,
+            v_max: p.v_max,
+            k0: p.k0,
+            k1: p.k1,
+            margin: p.margin,
+            accel_limit: p.accel_limit,
+        }
+    }
+}
+
+/// `[controller.smc]`: conventional sliding mode with a reaching phase on the look-ahead
+/// point (no integral term, no obstacles).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SmcFile {
+    /// Look-ahead distance `ℓ` of the controlled point (m), ≠ 0. Default 0.15: below the
+    /// default goal tolerance 0.25 m, so that parking the point on the goal brings the
+    /// axle midpoint (`ℓ` behind it) within the tolerance.
+    pub lookahead: f64,
+    /// Surface slope `λ` of `s = ė + λe` (s⁻¹), > 0. Default 0.5.
+    pub lambda: f64,
+    /// Speed limit of the surface (m/s), ≥ 0; 0 = none. Default 1.
+    pub v_max: f64,
+    /// Disturbance bound `F⁺` in the gain `k = ‖J D⁻¹ Jᵀ‖F⁺ + ρ₀` (N m), ≥ 0. Default 10.
+    pub f_plus: f64,
+    /// Reaching margin `ρ₀` of the gain (m/s²), ≥ 0. Default 1.
+    pub rho0: f64,
+    /// `sign` or `saturation`. Default `sign`.
+    pub switching: String,
+    /// Boundary-layer width for `saturation` (m/s, the units of `s`), > 0. Default 0.05.
+    pub boundary_layer: f64,
+}
+
+impl Default for SmcFile {
+    fn default() -> Self {
+        let p = asgism_core::SmcParams::default();
+        SmcFile {
+            lookahead: BASELINE_LOOKAHEAD,
+            lambda: p.lambda,
+            v_max: p.v_max,
+            f_plus: p.f_plus,
+            rho0: p.rho0,
+            switching: "sign".into(),
+            boundary_layer: 0.05,
+        }
+    }
+}
+
+/// `[controller.dwa]`: dynamic window approach (Fox, Burgard, Thrun 1997) with a
+/// wheel-rate PI torque loop.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DwaFile {
+    /// Largest forward speed (m/s), > 0. Default 1.
+    pub v_max: f64,
+    /// Largest yaw rate (rad/s), > 0. Default 1.5.
+    pub omega_max: f64,
+    /// Forward acceleration of the window and of braking (m/s²), > 0. Default 1.
+    pub accel: f64,
+    /// Yaw acceleration of the window (rad/s²), > 0. Default 2.
+    pub yaw_accel: f64,
+    /// Re-planning period (s), > 0. Default 0.1.
+    pub period: f64,
+    /// Rollout horizon (s), > 0. Default 2.
+    pub horizon: f64,
+    /// Rollout check step (s), > 0. Default 0.1.
+    pub rollout_step: f64,
+    /// Number of speed samples in the window, 1 to 1000. Default 11.
+    pub samples_v: usize,
+    /// Number of yaw-rate samples in the window, 1 to 1000. Default 21.
+    pub samples_omega: usize,
+    /// Weight of the heading term, ≥ 0. Default 2.
+    pub heading_weight: f64,
+    /// Weight of the free-path-length term, ≥ 0. Default 0.2.
+    pub clearance_weight: f64,
+    /// Weight of the velocity term, ≥ 0. Default 0.2.
+    pub velocity_weight: f64,
+    /// Cap of the free path length (m), > 0. Default 2.
+    pub clearance_cap: f64,
+    /// Margin by which every obstacle is inflated (m), ≥ 0. Default 0.5.
+    pub margin: f64,
+    /// Proportional gain of the wheel-rate loop (s⁻¹), ≥ 0. Default 10.
+    pub kp: f64,
+    /// Integral gain of the wheel-rate loop (s⁻²), ≥ 0. Default 25.
+    pub ki: f64,
+}
+
+impl Default for DwaFile {
+    fn default() -> Self {
+        let p = asgism_core::DwaParams::default();
+        DwaFile {
+            v_max: p.v_max,
+            omega_max: p.omega_max,
+            accel: p.accel,
+            yaw_accel: p.yaw_accel,
+            period: p.period,
+            horizon: p.horizon,
+            rollout_step: p.rollout_step,
+            samples_v: p.samples_v,
+            samples_omega: p.samples_omega,
+            heading_weight: p.heading_weight,
+            clearance_weight: p.clearance_weight,
+            velocity_weight: p.velocity_weight,
+            clearance_cap: p.clearance_cap,
+            margin: p.margin,
+            kp: p.kp,
+            ki: p.ki,
         }
     }
 }

@@ -6,8 +6,12 @@ pub mod file;
 
 use crate::scene::Scene;
 use crate::simulation::SimConfig;
+use asgism_baselines::CbfParams;
 use asgism_core::obstacle::{Polygon, PolygonError};
-use asgism_core::{AsgIsmParams, DiffDriveParams, Disturbance, Obstacle, Penalty, Switching};
+use asgism_core::{
+    ApfParams, AsgIsmParams, DiffDriveParams, Disturbance, DwaParams, Obstacle, Penalty, SmcParams,
+    Switching,
+};
 use file::ScenarioFile;
 use nalgebra::{Matrix2, SMatrix, Vector2};
 use std::fmt::Display;
@@ -92,7 +96,43 @@ pub enum ControllerSpec {
         /// Law parameters.
         params: AsgIsmParams,
     },
+    /// Artificial potential field on the look-ahead point (baseline).
+    Apf {
+        /// Look-ahead distance `ℓ` (m).
+        lookahead: f64,
+        /// Law parameters.
+        params: ApfParams,
+    },
+    /// Control-barrier-function safety filter on the look-ahead point (baseline).
+    Cbf {
+        /// Look-ahead distance `ℓ` (m).
+        lookahead: f64,
+        /// Law parameters.
+        params: CbfParams,
+    },
+    /// Conventional sliding mode on the look-ahead point (baseline).
+    Smc {
+        /// Look-ahead distance `ℓ` (m).
+        lookahead: f64,
+        /// Law parameters.
+        params: SmcParams,
+    },
+    /// Dynamic window approach on the axle midpoint (baseline).
+    Dwa {
+        /// Law parameters.
+        params: DwaParams,
+    },
 }
+
+/// The controllers `asgism compare` knows, by the names it accepts and prints.
+pub const CONTROLLER_NAMES: [&str; 6] = [
+    "asg-ism/full-state",
+    "asg-ism/look-ahead",
+    "apf",
+    "cbf",
+    "smc",
+    "dwa",
+];
 
 /// Sliding output choice.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -111,10 +151,13 @@ impl ControllerSpec {
                 output: OutputSpec::LookAhead(l),
                 ..
             } => *l,
+            ControllerSpec::Apf { lookahead, .. }
+            | ControllerSpec::Cbf { lookahead, .. }
+            | ControllerSpec::Smc { lookahead, .. } => *lookahead,
             _ => 0.0,
         }
     }
-    /// Dimension of the sliding variable.
+    /// Dimension of the sliding variable (0 for laws without one).
     pub fn sliding_dim(&self) -> usize {
         match self {
             ControllerSpec::AsgIsm {
@@ -125,9 +168,13 @@ impl ControllerSpec {
                 output: OutputSpec::LookAhead(_),
                 ..
             } => 2,
+            ControllerSpec::Smc { .. } => 2,
+            ControllerSpec::Apf { .. }
+            | ControllerSpec::Cbf { .. }
+            | ControllerSpec::Dwa { .. } => 0,
         }
     }
-    /// A short label, e.g. `asg-ism/full-state`.
+    /// A short label, one of [`CONTROLLER_NAMES`], e.g. `asg-ism/full-state`.
     pub fn label(&self) -> String {
         match self {
             ControllerSpec::AsgIsm {
@@ -138,6 +185,10 @@ impl ControllerSpec {
                 output: OutputSpec::LookAhead(_),
                 ..
             } => "asg-ism/look-ahead".into(),
+            ControllerSpec::Apf { .. } => "apf".into(),
+            ControllerSpec::Cbf { .. } => "cbf".into(),
+            ControllerSpec::Smc { .. } => "smc".into(),
+            ControllerSpec::Dwa { .. } => "dwa".into(),
         }
     }
 }
@@ -169,6 +220,34 @@ pub struct Scenario {
     pub record_every: usize,
     /// Stop once the goal is reached.
     pub stop_at_goal: bool,
+}
+
+impl Scenario {
+    /// The same scenario with another controller, named as in [`CONTROLLER_NAMES`]
+    /// (`asg-ism/full-state`, `asg-ism/look-ahead`, `apf`, `cbf`, `smc`, `dwa`): the
+    /// effective file with `controller.kind` (and `controller.output`) replaced, validated
+    /// again. Every other field, including the baselines' sub-tables, is kept.
+    pub fn with_controller(&self, name: &str) -> Result<Scenario, ScenarioError> {
+        let mut f = self.file.clone();
+        let (kind, output) = match name {
+            "asg-ism/full-state" => ("asg-ism", Some("full-state")),
+            "asg-ism/look-ahead" => ("asg-ism", Some("look-ahead")),
+            "apf" | "cbf" | "smc" | "dwa" => (name, None),
+            _ => {
+                return Err(ScenarioError::Invalid {
+                    file: self.name.clone(),
+                    field: "controller".into(),
+                    value: format!("\"{name}\""),
+                    message: format!("must be one of {}", CONTROLLER_NAMES.join(", ")),
+                })
+            }
+        };
+        f.controller.kind = kind.into();
+        if let Some(o) = output {
+            f.controller.output = o.into();
+        }
+        validate(f, &format!("{} (controller {name})", self.name))
+    }
 }
 
 /// Loads a scenario file, applies `--set` overrides and validates it.
@@ -408,6 +487,13 @@ impl Check<'_> {
             ))
         }
     }
+    fn count(&self, field: &str, v: usize, max: usize) -> Result<usize, ScenarioError> {
+        if (1..=max).contains(&v) {
+            Ok(v)
+        } else {
+            Err(self.fail(field, v, &format!("must be a whole number from 1 to {max}")))
+        }
+    }
     fn multiple_of(&self, field: &str, v: f64, dt: f64) -> Result<usize, ScenarioError> {
         let r = v / dt;
         if v.is_finite() && v >= dt * (1.0 - 1e-9) && (r - r.round()).abs() <= 1e-6 * r.max(1.0) {
@@ -533,6 +619,115 @@ fn obstacle(
     })
 }
 
+/// The validated parameters of every baseline (all sub-tables are checked, whichever
+/// controller is selected, so that `asgism compare` can run them all).
+struct Baselines {
+    apf_lookahead: f64,
+    cbf_lookahead: f64,
+    smc_lookahead: f64,
+    apf: ApfParams,
+    cbf: CbfParams,
+    smc: SmcParams,
+    dwa: DwaParams,
+}
+
+fn baseline_params(c: &Check, cf: &file::ControllerFile) -> Result<Baselines, ScenarioError> {
+    let a = &cf.apf;
+    let f = |n: &str| format!("controller.apf.{n}");
+    let apf = ApfParams {
+        kp: c.positive(&f("kp"), a.kp)?,
+        kv: c.positive(&f("kv"), a.kv)?,
+        v_max: c.positive(&f("v_max"), a.v_max)?,
+        eta: c.non_negative(&f("eta"), a.eta)?,
+        influence: c.positive(&f("influence"), a.influence)?,
+        margin: c.non_negative(&f("margin"), a.margin)?,
+    };
+    let b = &cf.cbf;
+    let f = |n: &str| format!("controller.cbf.{n}");
+    let cbf = CbfParams {
+        kp: c.positive(&f("kp"), b.kp)?,
+        kv: c.positive(&f("kv"), b.kv)?,
+        v_max: c.positive(&f("v_max"), b.v_max)?,
+        k0: c.positive(&f("k0"), b.k0)?,
+        k1: c.positive(&f("k1"), b.k1)?,
+        margin: c.non_negative(&f("margin"), b.margin)?,
+        accel_limit: c.non_negative(&f("accel_limit"), b.accel_limit)?,
+    };
+    if cbf.k1 * cbf.k1 < 4.0 * cbf.k0 {
+        return Err(c.fail(
+            &f("k1"),
+            cbf.k1,
+            &format!(
+                "must satisfy k1² ≥ 4·k0 = {} (real poles of the CBF cascade)",
+                4.0 * cbf.k0
+            ),
+        ));
+    }
+    let m = &cf.smc;
+    let f = |n: &str| format!("controller.smc.{n}");
+    let switching = match c.one_of(&f("switching"), &m.switching, &["sign", "saturation"])? {
+        "sign" => Switching::Sign,
+        _ => Switching::Saturation {
+            width: c.positive(&f("boundary_layer"), m.boundary_layer)?,
+        },
+    };
+    let smc = SmcParams {
+        lambda: c.positive(&f("lambda"), m.lambda)?,
+        v_max: c.non_negative(&f("v_max"), m.v_max)?,
+        f_plus: c.non_negative(&f("f_plus"), m.f_plus)?,
+        rho0: c.non_negative(&f("rho0"), m.rho0)?,
+        switching,
+    };
+    let d = &cf.dwa;
+    let f = |n: &str| format!("controller.dwa.{n}");
+    let dwa = DwaParams {
+        v_max: c.positive(&f("v_max"), d.v_max)?,
+        omega_max: c.positive(&f("omega_max"), d.omega_max)?,
+        accel: c.positive(&f("accel"), d.accel)?,
+        yaw_accel: c.positive(&f("yaw_accel"), d.yaw_accel)?,
+        period: c.positive(&f("period"), d.period)?,
+        horizon: c.positive(&f("horizon"), d.horizon)?,
+        rollout_step: c.positive(&f("rollout_step"), d.rollout_step)?,
+        samples_v: c.count(&f("samples_v"), d.samples_v, 1000)?,
+        samples_omega: c.count(&f("samples_omega"), d.samples_omega, 1000)?,
+        heading_weight: c.non_negative(&f("heading_weight"), d.heading_weight)?,
+        clearance_weight: c.non_negative(&f("clearance_weight"), d.clearance_weight)?,
+        velocity_weight: c.non_negative(&f("velocity_weight"), d.velocity_weight)?,
+        clearance_cap: c.positive(&f("clearance_cap"), d.clearance_cap)?,
+        margin: c.non_negative(&f("margin"), d.margin)?,
+        kp: c.non_negative(&f("kp"), d.kp)?,
+        ki: c.non_negative(&f("ki"), d.ki)?,
+    };
+    if dwa.horizon / dwa.rollout_step > 1e4 {
+        return Err(c.fail(
+            &f("rollout_step"),
+            dwa.rollout_step,
+            &format!(
+                "gives more than 10000 check points over controller.dwa.horizon = {}",
+                dwa.horizon
+            ),
+        ));
+    }
+    Ok(Baselines {
+        apf_lookahead: lookahead(c, "controller.apf.lookahead", cf.apf.lookahead)?,
+        cbf_lookahead: lookahead(c, "controller.cbf.lookahead", cf.cbf.lookahead)?,
+        smc_lookahead: lookahead(c, "controller.smc.lookahead", cf.smc.lookahead)?,
+        apf,
+        cbf,
+        smc,
+        dwa,
+    })
+}
+
+/// A look-ahead distance: finite and non-zero (the Jacobian is singular at 0).
+fn lookahead(c: &Check, field: &str, v: f64) -> Result<f64, ScenarioError> {
+    if v.is_finite() && v != 0.0 {
+        Ok(v)
+    } else {
+        Err(c.fail(field, v, "must be a finite number ≠ 0"))
+    }
+}
+
 /// Validates a parsed file; `file` names it in messages.
 pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> {
     let c = Check { file };
@@ -608,7 +803,11 @@ pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> 
         .collect::<Result<Vec<_>, _>>()?;
 
     let cf = &f.controller;
-    c.one_of("controller.kind", &cf.kind, &["asg-ism"])?;
+    let kind = c.one_of(
+        "controller.kind",
+        &cf.kind,
+        &["asg-ism", "apf", "cbf", "smc", "dwa"],
+    )?;
     let output = match c.one_of(
         "controller.output",
         &cf.output,
@@ -639,6 +838,25 @@ pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> 
         rho0: c.non_negative("controller.rho0", cf.rho0)?,
         f_plus: c.non_negative("controller.f_plus", cf.f_plus)?,
         switching,
+    };
+    let baselines = baseline_params(&c, cf)?;
+    let controller = match kind {
+        "asg-ism" => ControllerSpec::AsgIsm { output, params },
+        "apf" => ControllerSpec::Apf {
+            lookahead: baselines.apf_lookahead,
+            params: baselines.apf,
+        },
+        "cbf" => ControllerSpec::Cbf {
+            lookahead: baselines.cbf_lookahead,
+            params: baselines.cbf,
+        },
+        "smc" => ControllerSpec::Smc {
+            lookahead: baselines.smc_lookahead,
+            params: baselines.smc,
+        },
+        _ => ControllerSpec::Dwa {
+            params: baselines.dwa,
+        },
     };
 
     let s = &f.simulation;
@@ -673,7 +891,7 @@ pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> 
         },
         weights: f.cost.weights,
         goal_heading,
-        controller: ControllerSpec::AsgIsm { output, params },
+        controller,
         sim: SimConfig {
             duration,
             dt,

@@ -1,0 +1,14 @@
+//! # asgism-baselines
+//!
+//! Baseline controllers of asgism that need `std`: the control-barrier-function safety
+//! filter [`cbf::Cbf`] (Ames et al. 2017), whose quadratic program is solved by
+//! Clarabel at every update. The `no_std` baselines (artificial potential field,
+//! conventional sliding mode, dynamic window approach) are in
+//! [`asgism_core::control`].
+//!
+//! Every controller implements [`asgism_core::Controller`] and holds only the nominal
+//! vehicle model and its measurements.
+
+pub mod cbf;
+
+pub use cbf::{Cbf, CbfParams};
