@@ -24,6 +24,12 @@ enum Command {
     Run(cmd::run::RunArgs),
     /// Print the built-in paper scenario as TOML, ready to copy and edit.
     Scenario,
+    /// Run a seeded Monte Carlo robustness campaign (in parallel, resumable,
+    /// shardable), or merge its shards: `asgism sweep CAMPAIGN.toml`, `asgism sweep merge DIR...`.
+    Sweep(cmd::sweep::SweepArgs),
+    /// Check the seed paper's claims: run a fixed list of scenarios and ablations and
+    /// write reproduction.md with its figures.
+    Report(cmd::report::ReportArgs),
 }
 
 /// Bad input from the user: exit status 2.
@@ -54,6 +60,8 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(args) => cmd::run::main(args),
+        Command::Sweep(args) => cmd::sweep::main(args),
+        Command::Report(args) => cmd::report::main(args),
         Command::Scenario => {
             print!("{}", asgism_sim::scenario::PAPER_TOML);
             Ok(())

@@ -1,4 +1,6 @@
 //! One module per subcommand.
 
 pub mod common;
+pub mod report;
 pub mod run;
+pub mod sweep;
