@@ -25,7 +25,14 @@ pub fn load_scenario(path: Option<&Path>, sets: &[String]) -> Result<Scenario, U
         Some(p) => scenario::load(p, &sets),
         None => scenario::from_str(scenario::PAPER_TOML, "built-in paper scenario", &sets),
     };
-    r.map_err(|e| UserError(e.to_string()))
+    let sc = r.map_err(|e| UserError(e.to_string()))?;
+    let name = path
+        .map(|p| p.display().to_string())
+        .unwrap_or_else(|| "built-in paper scenario".into());
+    for w in sc.warnings() {
+        eprintln!("warning: {name}: {w}");
+    }
+    Ok(sc)
 }
 
 /// A progress bar on a terminal (hidden otherwise).

@@ -3,6 +3,7 @@
 //! Errors are one line naming the file, the field and the value.
 
 pub mod file;
+pub mod warnings;
 
 use crate::scene::Scene;
 use crate::simulation::SimConfig;
@@ -280,7 +281,48 @@ pub fn from_str(
     } else {
         format!("{file} (with --set)")
     };
-    validate(effective, &origin)
+    validate(effective, &origin).map_err(|e| match e {
+        // Point at the value in the file, unless an override supplied it.
+        ScenarioError::Invalid { file: f, field, value, message }
+            if !overrides.iter().any(|(k, _)| same_prefix(k, &field)) =>
+        {
+            let file = match locate(src, &field) {
+                Some((line, col)) => format!("{file}:{line}:{col}"),
+                None => f,
+            };
+            ScenarioError::Invalid { file, field, value, message }
+        }
+        other => other,
+    })
+}
+
+/// Line and column (1-based) of the value at a dotted path such as `vehicle.m_c`,
+/// `obstacles[1].a` or `disturbance.theta[0][2]` in TOML source.
+pub fn locate(src: &str, field: &str) -> Option<(usize, usize)> {
+    use toml::de::{DeTable, DeValue};
+    let root = DeTable::parse(src).ok()?;
+    let segs: Vec<String> = field
+        .replace('[', ".")
+        .replace(']', "")
+        .split('.')
+        .filter(|x| !x.is_empty())
+        .map(str::to_string)
+        .collect();
+    let mut table: Option<&DeTable> = Some(root.get_ref());
+    let mut value: Option<&toml::Spanned<DeValue>> = None;
+    for seg in &segs {
+        let next = match (table, value.map(|v| v.get_ref())) {
+            (Some(t), _) => t.iter().find(|(k, _)| k.get_ref().as_ref() == seg.as_str()).map(|(_, v)| v),
+            (None, Some(DeValue::Array(a))) => seg.parse::<usize>().ok().and_then(|i| a.iter().nth(i)),
+            _ => None,
+        }?;
+        value = Some(next);
+        table = match next.get_ref() {
+            DeValue::Table(t) => Some(t),
+            _ => None,
+        };
+    }
+    value.map(|v| line_col(src, v.span().start))
 }
 
 /// The built-in paper scenario.

@@ -1,0 +1,182 @@
+//! Warnings for legal but suspicious scenarios. They never stop a run.
+
+use super::{ControllerSpec, OutputSpec, Scenario};
+use asgism_core::disturbance::{Disturbance, DisturbanceModel};
+use asgism_core::{FullState, LookAhead, SlidingOutput, State};
+use nalgebra::{SMatrix, Vector2, Vector5};
+
+/// Reference forward speed at which a speed-dependent disturbance is evaluated (m/s).
+pub const REFERENCE_SPEED: f64 = 1.0;
+
+/// Largest chattering band `k_t·T_c` of `s` considered harmless (units of `s`, m/s for
+/// positions): beyond it the sampled switching moves `s` by more than 5 cm/s per period.
+pub const MAX_BAND: f64 = 0.05;
+
+impl Scenario {
+    /// Warnings for this scenario, each one line naming the field and the values.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        let r = self.scene.footprint_radius;
+        for (k, pen) in self.scene.penalties.iter().enumerate() {
+            let d = pen.obstacle.signed_distance(&self.scene.start) - r;
+            if d < 0.0 {
+                out.push(format!(
+                    "start = ({}, {}) is inside obstacles[{k}] (signed clearance {d:.3} m)",
+                    self.scene.start.x, self.scene.start.y
+                ));
+            }
+            let d = pen.obstacle.signed_distance(&self.scene.goal) - r;
+            if d < 0.0 {
+                out.push(format!(
+                    "goal = ({}, {}) is inside obstacles[{k}] (signed clearance {d:.3} m)",
+                    self.scene.goal.x, self.scene.goal.y
+                ));
+            }
+        }
+        if let ControllerSpec::AsgIsm { output, params } = self.controller {
+            let m = &self.nominal;
+            // The disturbance at the reference speed, straight ahead at the start heading.
+            let w = REFERENCE_SPEED / self.plant.r;
+            let st = State {
+                q: Vector5::new(
+                    self.scene.start.x,
+                    self.scene.start.y,
+                    self.scene.start_heading,
+                    0.0,
+                    0.0,
+                ),
+                dphi: Vector2::new(w, w),
+            };
+            let qd = self.plant.qdot(&st);
+            let fbar = match self.disturbance {
+                Disturbance::Sinusoidal { amplitude, .. } => amplitude.abs(),
+                d => d.force(0.0, &st, &qd).abs(),
+            };
+            let di = m
+                .d_matrix()
+                .try_inverse()
+                .unwrap_or_else(nalgebra::Matrix2::zeros);
+            let (norm_jdj, dist_acc) = match output {
+                OutputSpec::FullState => {
+                    gain_and_disturbance(&FullState.jacobian(m, &st.q), &di, &fbar)
+                }
+                OutputSpec::LookAhead(l) => {
+                    gain_and_disturbance(&LookAhead { l }.jacobian(m, &st.q), &di, &fbar)
+                }
+            };
+            let k = norm_jdj * params.f_plus + params.rho0;
+            if fbar.norm() > params.f_plus {
+                out.push(format!(
+                    "controller.f_plus = {}: below ‖F̄‖ = {:.3} N m of the scenario's disturbance at {REFERENCE_SPEED} m/s (assumption (31) fails)",
+                    params.f_plus,
+                    fbar.norm()
+                ));
+            }
+            if k < dist_acc {
+                out.push(format!(
+                    "controller.f_plus = {}, controller.rho0 = {}: the switching gain k_t = {k:.3} is below the disturbance it must dominate, max|(J D⁻¹ F̄)_i| = {dist_acc:.3}, at {REFERENCE_SPEED} m/s",
+                    params.f_plus, params.rho0
+                ));
+            }
+            let tc = self.sim.control_period();
+            if k * tc > MAX_BAND {
+                out.push(format!(
+                    "simulation.control_period = {tc}: too long for the gain k_t = {k:.3}: the sampled switching band k_t·T_c = {:.3} exceeds {MAX_BAND}",
+                    k * tc
+                ));
+            }
+        }
+        out
+    }
+}
+
+fn gain_and_disturbance<const N: usize>(
+    j: &SMatrix<f64, N, 2>,
+    di: &nalgebra::Matrix2<f64>,
+    fbar: &Vector2<f64>,
+) -> (f64, f64) {
+    let norm = spectral(j, di);
+    let acc = (j * di * fbar).abs().max();
+    (norm, acc)
+}
+
+/// `‖J D⁻¹ Jᵀ‖₂` = λ_max of the 2×2 `JᵀJ D⁻¹`.
+fn spectral<const N: usize>(j: &SMatrix<f64, N, 2>, di: &nalgebra::Matrix2<f64>) -> f64 {
+    let g = j.transpose() * j * di;
+    let (tr, det) = (g.trace(), g.determinant());
+    0.5 * tr + (0.25 * tr * tr - det).max(0.0).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{from_str, paper, PAPER_TOML};
+
+    #[test]
+    fn the_paper_scenarios_warn_only_about_the_full_state_band() {
+        // The literal full-state gain k_t ≈ 132 makes a 1 ms period chatter by 0.13 per step.
+        let w = paper().warnings();
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(
+            w[0].starts_with("simulation.control_period = 0.001: too long for the gain"),
+            "{w:?}"
+        );
+        let la = from_str(
+            PAPER_TOML,
+            "p",
+            &[("controller.output".into(), "look-ahead".into())],
+        )
+        .unwrap();
+        assert_eq!(la.warnings(), Vec::<String>::new());
+    }
+
+    #[test]
+    fn suspicious_settings_are_warned() {
+        let sets = |v: &[(&str, &str)]| {
+            v.iter()
+                .map(|(a, b)| (a.to_string(), b.to_string()))
+                .collect::<Vec<_>>()
+        };
+        let sc = from_str(
+            PAPER_TOML,
+            "p",
+            &sets(&[("start.x", "0"), ("start.y", "0")]),
+        )
+        .unwrap();
+        assert!(
+            sc.warnings()
+                .iter()
+                .any(|w| w.contains("inside obstacles[0]")),
+            "{:?}",
+            sc.warnings()
+        );
+        let sc = from_str(
+            PAPER_TOML,
+            "p",
+            &sets(&[
+                ("controller.output", "look-ahead"),
+                ("controller.f_plus", "0"),
+                ("controller.rho0", "0.1"),
+            ]),
+        )
+        .unwrap();
+        let w = sc.warnings();
+        assert!(w.iter().any(|w| w.contains("below ‖F̄‖")), "{w:?}");
+        assert!(w.iter().any(|w| w.contains("switching gain")), "{w:?}");
+        let sc = from_str(
+            PAPER_TOML,
+            "p",
+            &sets(&[
+                ("controller.output", "look-ahead"),
+                ("simulation.control_period", "0.05"),
+            ]),
+        )
+        .unwrap();
+        assert!(
+            sc.warnings()
+                .iter()
+                .any(|w| w.contains("too long for the gain")),
+            "{:?}",
+            sc.warnings()
+        );
+    }
+}
