@@ -11,7 +11,7 @@
 //!   has determinant `−ℓR²/(2L)` and is invertible for `ℓ ≠ 0`.
 
 use crate::vehicle::DiffDriveParams;
-use libm::{cos, sin};
+use libm::sincos;
 use nalgebra::{SMatrix, SVector, Vector2, Vector5};
 
 /// A sliding output of dimension `N`.
@@ -29,6 +29,21 @@ pub trait SlidingOutput<const N: usize> {
     ) -> SVector<f64, N>;
     /// Short name used in files (`full-state`, `look-ahead`).
     fn name(&self) -> &'static str;
+    /// `(h(q), J(q), J̇φ̇)` at once, as a control update needs them; implementations
+    /// share the trigonometry. The default calls the three methods.
+    #[inline]
+    fn evaluate(
+        &self,
+        model: &DiffDriveParams,
+        q: &Vector5<f64>,
+        dphi: &Vector2<f64>,
+    ) -> (SVector<f64, N>, SMatrix<f64, N, 2>, SVector<f64, N>) {
+        (
+            self.value(model, q),
+            self.jacobian(model, q),
+            self.drift(model, q, dphi),
+        )
+    }
 }
 
 /// The paper's output: the whole generalised coordinate vector, `h(q) = q`.
@@ -56,6 +71,16 @@ impl SlidingOutput<5> for FullState {
     fn name(&self) -> &'static str {
         "full-state"
     }
+    #[inline]
+    fn evaluate(
+        &self,
+        model: &DiffDriveParams,
+        q: &Vector5<f64>,
+        dphi: &Vector2<f64>,
+    ) -> (Vector5<f64>, SMatrix<f64, 5, 2>, Vector5<f64>) {
+        let sc = sincos(q[2]);
+        (*q, model.s_from(sc), model.s_dot_from(sc, dphi) * dphi)
+    }
 }
 
 /// The look-ahead point at distance `ℓ` (m) ahead of the axle midpoint.
@@ -65,14 +90,13 @@ pub struct LookAhead {
     pub l: f64,
 }
 
-impl SlidingOutput<2> for LookAhead {
+impl LookAhead {
     #[inline]
-    fn value(&self, _: &DiffDriveParams, q: &Vector5<f64>) -> Vector2<f64> {
-        Vector2::new(q[0] + self.l * cos(q[2]), q[1] + self.l * sin(q[2]))
+    fn value_from(&self, q: &Vector5<f64>, (s, c): (f64, f64)) -> Vector2<f64> {
+        Vector2::new(q[0] + self.l * c, q[1] + self.l * s)
     }
     #[inline]
-    fn jacobian(&self, model: &DiffDriveParams, q: &Vector5<f64>) -> SMatrix<f64, 2, 2> {
-        let (s, c) = (sin(q[2]), cos(q[2]));
+    fn jacobian_from(&self, model: &DiffDriveParams, (s, c): (f64, f64)) -> SMatrix<f64, 2, 2> {
         let h = 0.5 * model.r;
         let w = h / model.l;
         // [c, −ℓs; s, ℓc] · [h, h; w, −w]
@@ -84,21 +108,54 @@ impl SlidingOutput<2> for LookAhead {
         )
     }
     #[inline]
-    fn drift(
+    fn drift_from(
         &self,
         model: &DiffDriveParams,
-        q: &Vector5<f64>,
+        (s, c): (f64, f64),
         dphi: &Vector2<f64>,
     ) -> Vector2<f64> {
-        let (s, c) = (sin(q[2]), cos(q[2]));
         let (v, w) = model.body_rates(dphi);
         Vector2::new(
             -v * w * s - self.l * w * w * c,
             v * w * c - self.l * w * w * s,
         )
     }
+}
+
+impl SlidingOutput<2> for LookAhead {
+    #[inline]
+    fn value(&self, _: &DiffDriveParams, q: &Vector5<f64>) -> Vector2<f64> {
+        self.value_from(q, sincos(q[2]))
+    }
+    #[inline]
+    fn jacobian(&self, model: &DiffDriveParams, q: &Vector5<f64>) -> SMatrix<f64, 2, 2> {
+        self.jacobian_from(model, sincos(q[2]))
+    }
+    #[inline]
+    fn drift(
+        &self,
+        model: &DiffDriveParams,
+        q: &Vector5<f64>,
+        dphi: &Vector2<f64>,
+    ) -> Vector2<f64> {
+        self.drift_from(model, sincos(q[2]), dphi)
+    }
     fn name(&self) -> &'static str {
         "look-ahead"
+    }
+    #[inline]
+    fn evaluate(
+        &self,
+        model: &DiffDriveParams,
+        q: &Vector5<f64>,
+        dphi: &Vector2<f64>,
+    ) -> (Vector2<f64>, SMatrix<f64, 2, 2>, Vector2<f64>) {
+        let sc = sincos(q[2]);
+        (
+            self.value_from(q, sc),
+            self.jacobian_from(model, sc),
+            self.drift_from(model, sc, dphi),
+        )
     }
 }
 
@@ -109,6 +166,15 @@ mod tests {
 
     fn check_output<O: SlidingOutput<N>, const N: usize>(o: &O) {
         let m = DiffDriveParams::default();
+        // `evaluate` is exactly the three methods (it only shares sin/cos).
+        for k in 0..1000 {
+            let q = Vector5::new(1.0, 2.0, -20.0 + 0.04 * k as f64, 0.1, -0.2);
+            let dphi = Vector2::new(4.0, -2.0);
+            let (h, j, dr) = o.evaluate(&m, &q, &dphi);
+            assert_eq!(h, o.value(&m, &q));
+            assert_eq!(j, o.jacobian(&m, &q));
+            assert_eq!(dr, o.drift(&m, &q, &dphi));
+        }
         let q = Vector5::new(1.0, 2.0, 0.9, 0.1, -0.2);
         let dphi = Vector2::new(4.0, -2.0);
         let qd = m.s(&q) * dphi;

@@ -22,6 +22,11 @@ impl<D: DisturbanceModel> Plant<D> {
         let st = State::from_vector(x);
         let qd = self.params.qdot(&st);
         let f = self.disturbance.force(t, &st, &qd);
-        self.params.state_derivative(&st, tau, &f)
+        // `state_derivative` with q̇ computed once (one sin/cos per evaluation).
+        let acc = self.params.wheel_accel(&st, tau, &f);
+        let mut v = StateVector::zeros();
+        v.fixed_rows_mut::<5>(0).copy_from(&qd);
+        v.fixed_rows_mut::<2>(5).copy_from(&acc);
+        v
     }
 }

@@ -13,7 +13,7 @@
 //! `(x_a ± L sin θ, y_a ∓ L cos θ)`; see `docs/errata.md` (E1–E3) for where this differs
 //! from the printed matrices.
 
-use libm::{cos, sin};
+use libm::sincos;
 use nalgebra::{Matrix2, Matrix3x5, Matrix5, Matrix5x2, SMatrix, Vector2, Vector5};
 
 /// 7-dimensional reduced state vector `(q, φ̇)`.
@@ -120,7 +120,7 @@ impl DiffDriveParams {
 
     /// Constraint matrix `Λ(q)`, eq. (12): `Λ(q) q̇ = 0`.
     pub fn lambda(&self, q: &Vector5<f64>) -> Matrix3x5<f64> {
-        let (s, c) = (sin(q[2]), cos(q[2]));
+        let (s, c) = sincos(q[2]);
         let (l, r) = (self.l, self.r);
         Matrix3x5::new(
             -s, c, 0.0, 0.0, 0.0, //
@@ -132,7 +132,12 @@ impl DiffDriveParams {
     /// Kinematic matrix `S(q)`, eq. (24): `q̇ = S(q) φ̇`.
     #[inline]
     pub fn s(&self, q: &Vector5<f64>) -> Matrix5x2<f64> {
-        let (s, c) = (sin(q[2]), cos(q[2]));
+        self.s_from(sincos(q[2]))
+    }
+
+    /// `S(q)` from `(sin θ, cos θ)` (callers that need both `S` and `Ṡ` share them).
+    #[inline]
+    pub fn s_from(&self, (s, c): (f64, f64)) -> Matrix5x2<f64> {
         let h = 0.5 * self.r;
         let w = h / self.l;
         Matrix5x2::new(
@@ -152,7 +157,12 @@ impl DiffDriveParams {
     /// Time derivative `Ṡ(q, q̇)` of eq. (24) along the motion (`θ̇` from the wheel rates).
     #[inline]
     pub fn s_dot(&self, q: &Vector5<f64>, dphi: &Vector2<f64>) -> Matrix5x2<f64> {
-        let (s, c) = (sin(q[2]), cos(q[2]));
+        self.s_dot_from(sincos(q[2]), dphi)
+    }
+
+    /// `Ṡ` from `(sin θ, cos θ)` and the wheel rates.
+    #[inline]
+    pub fn s_dot_from(&self, (s, c): (f64, f64), dphi: &Vector2<f64>) -> Matrix5x2<f64> {
         let (_, w) = self.body_rates(dphi);
         let h = 0.5 * self.r;
         let mut m = Matrix5x2::zeros();
@@ -172,7 +182,7 @@ impl DiffDriveParams {
     /// Inertia matrix `M(q)`, the Hessian of `T` in `q̇` (derived; the printed matrix
     /// below eq. (22) has sign and mass typos, erratum E1).
     pub fn mass_matrix(&self, q: &Vector5<f64>) -> Matrix5<f64> {
-        let (s, c) = (sin(q[2]), cos(q[2]));
+        let (s, c) = sincos(q[2]);
         let m = self.total_mass();
         let md = self.m_c * self.d;
         let i = self.total_inertia();
@@ -209,7 +219,7 @@ impl DiffDriveParams {
     /// Velocity matrix `V(q, q̇)` of eq. (22), with `m_c d` in place of the printed `m d`
     /// (erratum E1): `M q̈ + V q̇ = d/dt ∂T/∂q̇ − ∂T/∂q`.
     pub fn velocity_matrix(&self, q: &Vector5<f64>, qdot: &Vector5<f64>) -> Matrix5<f64> {
-        let (s, c) = (sin(q[2]), cos(q[2]));
+        let (s, c) = sincos(q[2]);
         let md = self.m_c * self.d;
         let w = qdot[2];
         let mut v = Matrix5::zeros();
@@ -306,6 +316,28 @@ pub fn solve2(a: &Matrix2<f64>, b: &Vector2<f64>) -> Vector2<f64> {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    /// `libm::sincos` is bit-for-bit `(libm::sin, libm::cos)` (same argument reduction
+    /// and kernels), so sharing it changes no result.
+    #[test]
+    fn sincos_is_sin_and_cos_bitwise() {
+        let mut x = -1.0e3;
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        for _ in 0..1_000_000 {
+            let (s, c) = sincos(x);
+            assert_eq!(s.to_bits(), libm::sin(x).to_bits(), "sin {x}");
+            assert_eq!(c.to_bits(), libm::cos(x).to_bits(), "cos {x}");
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            // Mostly headings of a few turns, with tiny and huge magnitudes mixed in.
+            x = match state >> 62 {
+                0 => f64::from_bits(state >> 2) % 1e6,
+                1 => ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 1e-6,
+                _ => ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 40.0,
+            };
+        }
+    }
 
     #[test]
     fn s_and_s_dot_consistent() {

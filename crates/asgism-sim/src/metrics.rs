@@ -6,6 +6,18 @@ use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 use std::ops::ControlFlow;
 
+/// Margin (m) of the Lipschitz bound that skips exact distance evaluations: far above
+/// the rounding of a distance (~1e-15 m at the scale of a scene), far below any
+/// clearance worth reporting.
+const LIPSCHITZ_MARGIN: f64 = 1e-9;
+
+/// Last exact signed distance `d` of an obstacle, at `p`.
+#[derive(Clone, Copy, Debug)]
+struct Anchor {
+    p: Vector2<f64>,
+    d: f64,
+}
+
 /// Accumulates the metrics of `summary.json` over every step.
 #[derive(Clone, Debug)]
 pub struct Metrics<'a> {
@@ -17,6 +29,8 @@ pub struct Metrics<'a> {
     entered_goal: Option<f64>,
     min_clearance: f64,
     per_obstacle: Vec<f64>,
+    /// Last exact signed distance per obstacle (NaN until the first step).
+    anchors: Vec<Anchor>,
     time_in_obstacles: f64,
     inside: Vec<bool>,
     collisions: u64,
@@ -43,6 +57,13 @@ impl<'a> Metrics<'a> {
             entered_goal: None,
             min_clearance: f64::INFINITY,
             per_obstacle: vec![f64::INFINITY; scene.penalties.len()],
+            anchors: vec![
+                Anchor {
+                    p: Vector2::new(f64::NAN, f64::NAN),
+                    d: f64::NAN,
+                };
+                scene.penalties.len()
+            ],
             time_in_obstacles: 0.0,
             inside: vec![false; scene.penalties.len()],
             collisions: 0,
@@ -107,8 +128,22 @@ impl Observer for Metrics<'_> {
             self.entered_goal = None;
         }
         let mut clearance = f64::INFINITY;
+        let fr = self.scene.footprint_radius;
         for (k, pen) in self.scene.penalties.iter().enumerate() {
-            let c = pen.obstacle.signed_distance(&p) - self.scene.footprint_radius;
+            // The signed distance is 1-Lipschitz: from the last exact value d_a at p_a,
+            // d(p) ≥ d_a − |p − p_a|. When that bound (less a margin far above rounding)
+            // shows the clearance positive and above this obstacle's minimum so far, the
+            // exact value could change no metric and is not computed: the summary is
+            // bit-for-bit that of evaluating every step.
+            let a = self.anchors[k];
+            let lower = a.d - (p - a.p).norm() - LIPSCHITZ_MARGIN - fr;
+            if lower > 0.0 && lower > self.per_obstacle[k] {
+                self.inside[k] = false;
+                continue;
+            }
+            let d = pen.obstacle.signed_distance(&p);
+            self.anchors[k] = Anchor { p, d };
+            let c = d - fr;
             self.per_obstacle[k] = self.per_obstacle[k].min(c);
             clearance = clearance.min(c);
             if c < 0.0 && !self.inside[k] {

@@ -45,25 +45,170 @@ impl Recording {
     }
 
     /// Writes the recording as CSV (a header row, then one row per sample).
+    ///
+    /// Numbers are written as `format!("{}", v)` writes them (the shortest decimal that
+    /// reads back to the same `f64`, no exponent), through [`push_f64`].
     pub fn write_csv<W: Write>(&self, mut w: W) -> std::io::Result<()> {
         writeln!(w, "{}", self.csv_header())?;
-        let mut line = String::with_capacity(256);
+        let mut line = String::with_capacity(512);
+        let mut buf = ryu::Buffer::new();
         for s in &self.samples {
             line.clear();
-            use std::fmt::Write as _;
-            let _ = write!(line, "{}", s.t);
-            for v in s.q.iter().chain(&s.dphi).chain(&s.tau) {
-                let _ = write!(line, ",{v}");
+            push_f64(&mut line, &mut buf, s.t);
+            let rest = s.q.iter().chain(&s.dphi).chain(&s.tau);
+            let rest = rest
+                .chain([&s.cost, &s.lyapunov])
+                .chain(&s.s[..self.n_sliding]);
+            for v in rest.chain(&s.output_point) {
+                line.push(',');
+                push_f64(&mut line, &mut buf, *v);
             }
-            let _ = write!(line, ",{},{}", s.cost, s.lyapunov);
-            for v in &s.s[..self.n_sliding] {
-                let _ = write!(line, ",{v}");
-            }
-            let _ = write!(line, ",{},{}", s.output_point[0], s.output_point[1]);
             line.push('\n');
             w.write_all(line.as_bytes())?;
         }
         Ok(())
+    }
+}
+
+/// Appends `v` to `out` as `Display` (`{}`) formats an `f64`: the shortest round-trip
+/// digits laid out without an exponent, `-0` for negative zero, `NaN`, `inf`, `-inf`.
+/// The digits come from Ryū, several times faster than `core::fmt`'s Grisu/Dragon.
+/// Both give the shortest digit string closest to the value, so the text is the same
+/// except on an exact tie at the last digit (Ryū rounds half to even, `core::fmt` half
+/// up; about 1 in 10⁴ random bit patterns), where the two texts read back to the same
+/// `f64` (pinned by a test).
+pub fn push_f64(out: &mut String, buf: &mut ryu::Buffer, v: f64) {
+    if !v.is_finite() {
+        out.push_str(if v.is_nan() {
+            "NaN"
+        } else if v > 0.0 {
+            "inf"
+        } else {
+            "-inf"
+        });
+        return;
+    }
+    // Ryū writes `[-]d.ddd`, `[-]d.ddde±x` or `[-]de±x`.
+    let r = buf.format_finite(v);
+    let (neg, r) = match r.strip_prefix('-') {
+        Some(r) => (true, r),
+        None => (false, r),
+    };
+    let (mantissa, exp) = match r.split_once('e') {
+        Some((m, e)) => (m, e.parse::<i32>().unwrap_or(0)),
+        None => (r, 0),
+    };
+    let (int, frac) = mantissa.split_once('.').unwrap_or((mantissa, ""));
+    // All significant digits, and the position of the decimal point among them.
+    let mut digits = [0u8; 40];
+    let mut n = 0;
+    for b in int.bytes().chain(frac.bytes()) {
+        digits[n] = b;
+        n += 1;
+    }
+    let mut point = int.len() as i32 + exp;
+    let mut start = 0;
+    while start < n && digits[start] == b'0' {
+        start += 1;
+        point -= 1;
+    }
+    while n > start && digits[n - 1] == b'0' {
+        n -= 1;
+    }
+    if neg {
+        out.push('-');
+    }
+    let d = &digits[start..n];
+    // ASCII digits only, so the byte-to-char conversions below are exact.
+    if d.is_empty() {
+        out.push('0');
+    } else if point <= 0 {
+        out.push_str("0.");
+        for _ in 0..-point {
+            out.push('0');
+        }
+        d.iter().for_each(|&b| out.push(b as char));
+    } else if point as usize >= d.len() {
+        d.iter().for_each(|&b| out.push(b as char));
+        for _ in 0..point as usize - d.len() {
+            out.push('0');
+        }
+    } else {
+        let (a, b) = d.split_at(point as usize);
+        a.iter().for_each(|&c| out.push(c as char));
+        out.push('.');
+        b.iter().for_each(|&c| out.push(c as char));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::push_f64;
+
+    /// Same text as `{}`, or — on an exact tie at the last digit, which Ryū rounds half
+    /// to even and `core::fmt` half up — text of the same shape and length that reads
+    /// back to the same bits. Returns whether the text differed.
+    fn check(v: f64) -> bool {
+        let mut s = String::new();
+        push_f64(&mut s, &mut ryu::Buffer::new(), v);
+        let want = format!("{v}");
+        if s == want {
+            return false;
+        }
+        let back: f64 = s.parse().unwrap();
+        assert_eq!(back.to_bits(), v.to_bits(), "{s} vs {want}");
+        assert_eq!(s.len(), want.len(), "{s} vs {want}");
+        assert_eq!(s.find('.'), want.find('.'), "{s} vs {want}");
+        true
+    }
+
+    /// `push_f64` writes what `{}` writes (up to ties, see [`push_f64`]), for special
+    /// values, the magnitudes of a trajectory file and random bit patterns (every
+    /// exponent).
+    #[test]
+    fn push_f64_matches_display() {
+        for v in [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.1,
+            1e-7,
+            1e21,
+            1e22,
+            1e300,
+            5e-324,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            123456789.0,
+            0.000003556491472219315,
+            -7.7,
+        ] {
+            assert!(!check(v));
+        }
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut differ = 0;
+        for i in 0..1_000_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let v = if i % 2 == 0 {
+                f64::from_bits(state)
+            } else {
+                // Values of the scale of a run: ±1e-8 … ±1e4.
+                let m = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+                m * 10f64.powi((state % 13) as i32 - 8)
+            };
+            differ += check(v) as usize;
+        }
+        // Measured: about 100 in 10⁶ (exact ties at the last digit).
+        assert!(
+            differ < 1000,
+            "{differ} of 1,000,000 texts differ from `{{}}`"
+        );
     }
 }
 

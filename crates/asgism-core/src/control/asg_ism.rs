@@ -203,8 +203,8 @@ impl<O: SlidingOutput<N>, C: Subgradient<N>, const N: usize> Controller for AsgI
         let m = &self.model;
         let q = &meas.q;
         let dphi = &meas.dphi;
-        let j = self.output.jacobian(m, q);
-        let delta = self.output.value(m, q) - self.target;
+        let (h, j, drift) = self.output.evaluate(m, q, dphi);
+        let delta = h - self.target;
         let ddelta = j * dphi;
         let (f, a) = self.cost.value_and_subgradient(&delta);
 
@@ -222,8 +222,7 @@ impl<O: SlidingOutput<N>, C: Subgradient<N>, const N: usize> Controller for AsgI
         let vb = m.v_bar(dphi) * dphi;
         let dinv_vb = solve2(&d, &vb);
         // p_t of eq. (44).
-        let p = self.output.drift(m, q, dphi) - j * dinv_vb
-            + (ddelta - (delta + self.eta) / mu - g_tilde + a) / mu;
+        let p = drift - j * dinv_vb + (ddelta - (delta + self.eta) / mu - g_tilde + a) / mu;
 
         // ‖J D⁻¹ Jᵀ‖₂ = λ_max(G D⁻¹), G = JᵀJ.
         let g = j.transpose() * j;
