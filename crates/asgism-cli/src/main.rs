@@ -24,6 +24,9 @@ enum Command {
     Run(cmd::run::RunArgs),
     /// Print the built-in paper scenario as TOML, ready to copy and edit.
     Scenario,
+    /// Run ASG-ISM (both outputs) and the baselines (APF, CBF, SMC, DWA) on one scene
+    /// and write comparison.csv, comparison.md and overlay figures.
+    Compare(cmd::compare::CompareArgs),
     /// Run a seeded Monte Carlo robustness campaign (in parallel, resumable,
     /// shardable), or merge its shards: `asgism sweep CAMPAIGN.toml`, `asgism sweep merge DIR...`.
     Sweep(cmd::sweep::SweepArgs),
@@ -60,6 +63,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(args) => cmd::run::main(args),
+        Command::Compare(args) => cmd::compare::main(args),
         Command::Sweep(args) => cmd::sweep::main(args),
         Command::Report(args) => cmd::report::main(args),
         Command::Scenario => {

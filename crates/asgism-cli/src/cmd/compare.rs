@@ -1,0 +1,264 @@
+//! `asgism compare`: ASG-ISM (both outputs) and the baselines side by side on one scene.
+//!
+//! Every controller runs the same scenario — vehicle, plant, disturbance, obstacles,
+//! timing — with only `controller.kind` (and, for ASG-ISM, `controller.output`)
+//! changed; their parameters come from the scenario's `[controller]` and
+//! `[controller.apf]`, `[controller.cbf]`, `[controller.smc]`, `[controller.dwa]`
+//! tables. The runs are independent and run in parallel; every number in the table but
+//! the mean update time is the same whatever the number of threads.
+
+use super::common::{load_scenario, progress_bar};
+use crate::output::write_string;
+use crate::UserError;
+use anyhow::{Context, Result};
+use asgism_sim::scenario::{Scenario, CONTROLLER_NAMES};
+use asgism_sim::simulation::Timing;
+use asgism_sim::{run, RunOptions, RunResult, Summary};
+use clap::Args;
+use rayon::prelude::*;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// Footprint radius used when neither `--footprint` nor the scenario gives one (m).
+pub const DEFAULT_FOOTPRINT: f64 = 0.2;
+
+/// Arguments of `asgism compare`.
+#[derive(Args, Debug)]
+pub struct CompareArgs {
+    /// Scenario file (TOML). Without it, the built-in paper example (`asgism scenario`).
+    pub scenario: Option<PathBuf>,
+    /// Comma-separated controllers, from asg-ism/full-state, asg-ism/look-ahead, apf,
+    /// cbf, smc, dwa [default: all, in that order].
+    #[arg(long, value_delimiter = ',', value_name = "A,B,...")]
+    pub controllers: Option<Vec<String>>,
+    /// Output directory [default: out/<scenario name>/compare].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Override a scenario field by its dotted path, e.g. `--set controller.cbf.k0=2`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+    /// Radius of the vehicle footprint disc for the clearances (m) [default: the
+    /// scenario's simulation.footprint_radius, or 0.2 when that is 0].
+    #[arg(long, value_name = "METRES")]
+    pub footprint: Option<f64>,
+    /// Do not draw the figures.
+    #[arg(long)]
+    pub no_figures: bool,
+}
+
+/// The controllers asked for, checked: known names, no duplicates.
+fn controllers(args: &CompareArgs) -> Result<Vec<String>, UserError> {
+    let names: Vec<String> = match &args.controllers {
+        None => CONTROLLER_NAMES.iter().map(|s| s.to_string()).collect(),
+        Some(v) => v.iter().map(|s| s.trim().to_string()).collect(),
+    };
+    if names.is_empty() || names.iter().any(|n| n.is_empty()) {
+        return Err(UserError(format!(
+            "--controllers: expected a comma-separated list from {}",
+            CONTROLLER_NAMES.join(", ")
+        )));
+    }
+    for (i, n) in names.iter().enumerate() {
+        if !CONTROLLER_NAMES.contains(&n.as_str()) {
+            return Err(UserError(format!(
+                "--controllers {n}: unknown controller; known: {}",
+                CONTROLLER_NAMES.join(", ")
+            )));
+        }
+        if names[..i].contains(n) {
+            return Err(UserError(format!("--controllers: {n} is listed twice")));
+        }
+    }
+    Ok(names)
+}
+
+/// One row of the comparison.
+struct Row {
+    name: String,
+    result: RunResult,
+}
+
+fn opt(v: Option<f64>, digits: usize) -> String {
+    v.map(|x| format!("{x:.digits$}")).unwrap_or_default()
+}
+
+/// `comparison.csv`: a header, then one row per controller (SI units; empty
+/// `time_to_goal_s` when the goal was not reached).
+fn csv(rows: &[Row]) -> String {
+    let mut s = String::from(
+        "controller,status,reached,time_to_goal_s,final_distance_m,min_clearance_m,\
+         time_in_obstacles_s,collisions,control_effort_N2m2s,peak_torque_Nm,\
+         chattering_Nm_per_s,mean_update_us\n",
+    );
+    for r in rows {
+        let m = &r.result.summary;
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{},{},{},{},{}",
+            r.name,
+            m.status,
+            m.reached,
+            m.time_to_goal.map(|v| v.to_string()).unwrap_or_default(),
+            m.final_distance,
+            m.min_clearance,
+            m.time_in_obstacles,
+            m.collisions,
+            m.control_effort,
+            m.max_abs_torque,
+            m.chattering,
+            m.mean_update_ns / 1000.0
+        );
+    }
+    s
+}
+
+fn md_row(name: &str, m: &Summary) -> String {
+    format!(
+        "| {name} | {} | {} | {} | {:.3} | {:.3} | {:.2} | {} | {:.1} | {:.2} | {:.1} | {:.2} |",
+        m.status,
+        if m.reached { "yes" } else { "no" },
+        opt(m.time_to_goal, 2),
+        m.final_distance,
+        m.min_clearance,
+        m.time_in_obstacles,
+        m.collisions,
+        m.control_effort,
+        m.max_abs_torque,
+        m.chattering,
+        m.mean_update_ns / 1000.0
+    )
+}
+
+/// `comparison.md`: what was run, the table, and what each column means.
+fn markdown(sc: &Scenario, footprint: f64, rows: &[Row]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "# Comparison on `{}`\n", sc.name);
+    if !sc.file.description.is_empty() {
+        let _ = writeln!(s, "{}\n", sc.file.description);
+    }
+    let _ = writeln!(
+        s,
+        "{} s simulated at dt = {} s (control period {} s); footprint disc radius {} m; \
+         goal tolerance {} m.\n",
+        sc.sim.duration,
+        sc.sim.dt,
+        sc.sim.control_period(),
+        footprint,
+        sc.scene.goal_tolerance
+    );
+    s.push_str(
+        "| controller | status | reached | time to goal (s) | final distance (m) | \
+         min clearance (m) | time in obstacles (s) | collisions | control effort (N² m² s) | \
+         peak torque (N m) | chattering (N m/s) | mean update (µs) |\n",
+    );
+    s.push_str("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    for r in rows {
+        s.push_str(&md_row(&r.name, &r.result.summary));
+        s.push('\n');
+    }
+    s.push_str(
+        "\nFinal distance: axle midpoint to goal at the end. Min clearance: exact Euclidean \
+         distance from the footprint disc (centred on the axle midpoint) to the nearest \
+         obstacle boundary over the run, negative when they overlap. Collisions: entries of \
+         the footprint into an obstacle, counted per obstacle. Control effort: ∫‖τ‖² dt. \
+         Peak torque: max |τ_i|. Chattering: total variation Σ|Δτ| over the control updates \
+         per second simulated. Mean update: wall-clock time of one control update on this \
+         machine, with the runs in parallel (the only column that is not reproducible).\n",
+    );
+    s
+}
+
+/// Runs the subcommand.
+pub fn main(args: CompareArgs) -> Result<()> {
+    let names = controllers(&args)?;
+    let mut sc = load_scenario(args.scenario.as_deref(), &args.sets)?;
+    let footprint = match args.footprint {
+        Some(f) if f.is_finite() && f >= 0.0 => f,
+        Some(f) => {
+            return Err(
+                UserError(format!("--footprint {f}: must be a finite number ≥ 0 (m)")).into(),
+            )
+        }
+        None if sc.scene.footprint_radius > 0.0 => sc.scene.footprint_radius,
+        None => DEFAULT_FOOTPRINT,
+    };
+    sc.file.simulation.footprint_radius = footprint;
+    sc.scene.footprint_radius = footprint;
+    let scenarios = names
+        .iter()
+        .map(|n| sc.with_controller(n))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| UserError(e.to_string()))?;
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(&sc.name).join("compare"));
+    if dir.exists() && !dir.is_dir() {
+        return Err(UserError(format!(
+            "--out {}: exists and is not a directory",
+            dir.display()
+        ))
+        .into());
+    }
+    let scenario_toml = toml::to_string(&sc.file).context("cannot serialise the scenario")?;
+
+    let per_run = (sc.sim.duration * 1000.0).round() as u64;
+    let pb = progress_bar(per_run * names.len() as u64, "comparing");
+    let rows: Vec<Row> = names
+        .par_iter()
+        .zip(scenarios.par_iter())
+        .map(|(name, s)| {
+            let pb = pb.clone();
+            let mut done = 0u64;
+            let mut on_progress = |t: f64| {
+                let now = (t * 1000.0) as u64;
+                pb.inc(now.saturating_sub(done));
+                done = done.max(now);
+            };
+            let result = run(
+                s,
+                RunOptions {
+                    timing: Timing::Measure,
+                    progress: Some(&mut on_progress),
+                    ..RunOptions::default()
+                },
+            );
+            pb.inc(per_run.saturating_sub(done));
+            Row {
+                name: name.clone(),
+                result,
+            }
+        })
+        .collect();
+    pb.finish_and_clear();
+
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let table = markdown(&sc, footprint, &rows);
+    write_string(&dir.join("comparison.csv"), &csv(&rows))?;
+    write_string(&dir.join("comparison.md"), &table)?;
+    write_string(&dir.join("scenario.toml"), &scenario_toml)?;
+    if !args.no_figures {
+        let runs: Vec<(&str, &asgism_sim::Recording)> = rows
+            .iter()
+            .map(|r| (r.name.as_str(), &r.result.recording))
+            .collect();
+        asgism_plot::overlay_paths(
+            &runs,
+            &sc.scene,
+            &format!("{}: axle-midpoint paths", sc.name),
+            &dir,
+            "compare_paths",
+        )
+        .with_context(|| format!("cannot draw the figures into {}", dir.display()))?;
+        asgism_plot::overlay_torques(
+            &runs,
+            &format!("{}: wheel torques", sc.name),
+            &dir,
+            "compare_torques",
+        )
+        .with_context(|| format!("cannot draw the figures into {}", dir.display()))?;
+    }
+    print!("{table}");
+    println!("wrote {}", dir.display());
+    Ok(())
+}
