@@ -313,7 +313,7 @@ fn distance_point_ellipse(e0: f64, e1: f64, y0: f64, y1: f64) -> f64 {
             let g = z0 * z0 + z1 * z1 - 1.0;
             if g != 0.0 {
                 let r0 = (e0 / e1) * (e0 / e1);
-                let sbar = root_bisect(r0, z0, z1, g);
+                let sbar = root_newton(r0, z0, z1, g);
                 let x0 = r0 * y0 / (sbar + r0);
                 let x1 = y1 / (sbar + 1.0);
                 sqrt((x0 - y0) * (x0 - y0) + (x1 - y1) * (x1 - y1))
@@ -337,6 +337,59 @@ fn distance_point_ellipse(e0: f64, e1: f64, y0: f64, y1: f64) -> f64 {
     }
 }
 
+/// The root `s̄` of `G(s) = (r₀z₀/(s + r₀))² + (z₁/(s + 1))² − 1` on Eberly's bracket
+/// `[z₁ − 1, s₁]` (`s₁ = 0` inside, `√(r₀²z₀² + z₁²) − 1` outside), by Newton's method
+/// safeguarded with bisection. `G` is convex and decreasing on the bracket, so a Newton
+/// step from the right lands left of the root and Newton converges monotonically from
+/// there; any step that leaves the bracket is replaced by a bisection. It reaches the
+/// root of the plain bisection [`root_bisect`] to rounding (pinned by a test) in about
+/// 5–10 iterations instead of 50–60: this is the metrics' and the APF/DWA laws' hot
+/// path.
+fn root_newton(r0: f64, z0: f64, z1: f64, g: f64) -> f64 {
+    let n0 = r0 * z0;
+    let mut lo = z1 - 1.0;
+    let mut hi = if g < 0.0 {
+        0.0
+    } else {
+        sqrt(n0 * n0 + z1 * z1) - 1.0
+    };
+    let mut s = hi;
+    for _ in 0..200 {
+        let (a, b) = (s + r0, s + 1.0);
+        let ratio0 = n0 / a;
+        let ratio1 = z1 / b;
+        let (q0, q1) = (ratio0 * ratio0, ratio1 * ratio1);
+        let gs = q0 + q1 - 1.0;
+        if gs > 0.0 {
+            lo = s;
+        } else if gs < 0.0 {
+            hi = s;
+        } else {
+            return s;
+        }
+        // G'(s) = −2 (q₀/(s + r₀) + q₁/(s + 1)) < 0.
+        let dg = -2.0 * (q0 / a + q1 / b);
+        let mut next = s - gs / dg;
+        // Left of the root Newton moves right; if it does not, s is the root to rounding.
+        if gs > 0.0 && !(next > s) {
+            return s;
+        }
+        if !(next > lo && next < hi) {
+            next = 0.5 * (lo + hi);
+            if next == lo || next == hi {
+                return next;
+            }
+        }
+        if fabs(next - s) <= f64::EPSILON * fabs(next) {
+            return next;
+        }
+        s = next;
+    }
+    s
+}
+
+/// The plain bisection of Eberly's paper, kept as the reference of [`root_newton`].
+#[cfg(test)]
 fn root_bisect(r0: f64, z0: f64, z1: f64, g: f64) -> f64 {
     let n0 = r0 * z0;
     let mut s0 = z1 - 1.0;
@@ -513,6 +566,49 @@ mod tests {
             assert_relative_eq!(d.abs(), best, epsilon = 1e-4);
             assert_eq!(d < 0.0, e.g(&p) < 0.0);
         }
+    }
+
+    /// The Newton root finder finds the bisection's root to a few ulps, so the
+    /// distances agree to rounding (scaled by the conditioning `1/(s̄ + 1)` both methods
+    /// share), inside and outside, near and far, for elongated and round ellipses.
+    #[test]
+    fn newton_root_matches_bisection() {
+        let mut state = 0x1234_5678_9abc_def0u64;
+        let mut uniform = |lo: f64, hi: f64| {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            lo + (hi - lo) * ((state >> 11) as f64 / (1u64 << 53) as f64)
+        };
+        let (mut worst, mut worst_ulps): (f64, f64) = (0.0, 0.0);
+        for _ in 0..200_000 {
+            let e1 = uniform(0.05, 3.0);
+            let e0 = e1 * uniform(1.0, 30.0);
+            let scale = [0.01, 1.0, 5.0, 100.0][(uniform(0.0, 4.0) as usize).min(3)];
+            let (y0, y1) = (uniform(0.0, scale * e0), uniform(0.0, scale * e0));
+            let z0 = y0 / e0;
+            let z1 = y1 / e1;
+            let g = z0 * z0 + z1 * z1 - 1.0;
+            if !(y0 > 0.0 && y1 > 0.0) || g == 0.0 {
+                continue;
+            }
+            let r0 = (e0 / e1) * (e0 / e1);
+            let dist = |s: f64| {
+                let x0 = r0 * y0 / (s + r0);
+                let x1 = y1 / (s + 1.0);
+                sqrt((x0 - y0) * (x0 - y0) + (x1 - y1) * (x1 - y1))
+            };
+            let (sn, sb) = (root_newton(r0, z0, z1, g), root_bisect(r0, z0, z1, g));
+            let (a, b) = (dist(sn), dist(sb));
+            // In ulps of s, or of s + 1 near s = 0 where G itself is known to ±ε.
+            let ulps = fabs(sn - sb) / (f64::EPSILON * fabs(sb).max(fabs(sb + 1.0)));
+            worst_ulps = worst_ulps.max(ulps);
+            // The distance is as well conditioned as s + 1 allows (bisection too).
+            let cond = 1.0 + (1.0 / (sb + 1.0)).max(r0 / (sb + r0));
+            worst = worst.max(fabs(a - b) / (y0.max(y1).max(e0) * cond));
+        }
+        assert!(worst_ulps <= 32.0, "roots differ by {worst_ulps} ulps");
+        assert!(worst < 1e-14, "worst relative difference {worst}");
     }
 
     #[test]
