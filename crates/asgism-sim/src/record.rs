@@ -50,7 +50,7 @@ impl Recording {
     /// reads back to the same `f64`, no exponent), through [`push_f64`].
     pub fn write_csv<W: Write>(&self, mut w: W) -> std::io::Result<()> {
         writeln!(w, "{}", self.csv_header())?;
-        let mut line = String::with_capacity(512);
+        let mut line = Vec::with_capacity(512);
         let mut buf = ryu::Buffer::new();
         for s in &self.samples {
             line.clear();
@@ -60,11 +60,11 @@ impl Recording {
                 .chain([&s.cost, &s.lyapunov])
                 .chain(&s.s[..self.n_sliding]);
             for v in rest.chain(&s.output_point) {
-                line.push(',');
+                line.push(b',');
                 push_f64(&mut line, &mut buf, *v);
             }
-            line.push('\n');
-            w.write_all(line.as_bytes())?;
+            line.push(b'\n');
+            w.write_all(&line)?;
         }
         Ok(())
     }
@@ -77,36 +77,50 @@ impl Recording {
 /// except on an exact tie at the last digit (Ryū rounds half to even, `core::fmt` half
 /// up; about 1 in 10⁴ random bit patterns), where the two texts read back to the same
 /// `f64` (pinned by a test).
-pub fn push_f64(out: &mut String, buf: &mut ryu::Buffer, v: f64) {
+pub fn push_f64(out: &mut Vec<u8>, buf: &mut ryu::Buffer, v: f64) {
     if !v.is_finite() {
-        out.push_str(if v.is_nan() {
-            "NaN"
+        out.extend_from_slice(if v.is_nan() {
+            b"NaN"
         } else if v > 0.0 {
-            "inf"
+            b"inf"
         } else {
-            "-inf"
+            b"-inf"
         });
         return;
     }
-    // Ryū writes `[-]d.ddd`, `[-]d.ddde±x` or `[-]de±x`.
-    let r = buf.format_finite(v);
-    let (neg, r) = match r.strip_prefix('-') {
-        Some(r) => (true, r),
-        None => (false, r),
-    };
-    let (mantissa, exp) = match r.split_once('e') {
-        Some((m, e)) => (m, e.parse::<i32>().unwrap_or(0)),
-        None => (r, 0),
-    };
-    let (int, frac) = mantissa.split_once('.').unwrap_or((mantissa, ""));
-    // All significant digits, and the position of the decimal point among them.
-    let mut digits = [0u8; 40];
-    let mut n = 0;
-    for b in int.bytes().chain(frac.bytes()) {
-        digits[n] = b;
-        n += 1;
+    // Ryū writes `[-]d.ddd`, `[-]d.ddde[-]x` or `[-]de[-]x`: collect the significant
+    // digits, the number of them before the point, and the exponent, in one pass.
+    let r = buf.format_finite(v).as_bytes();
+    let neg = r[0] == b'-';
+    let mut digits = [0u8; 24];
+    let (mut n, mut int_len, mut exp) = (0usize, 0i32, 0i32);
+    let mut in_fraction = false;
+    let mut i = neg as usize;
+    while i < r.len() {
+        match r[i] {
+            b'.' => in_fraction = true,
+            b'e' => {
+                let (sign, from) = if r[i + 1] == b'-' {
+                    (-1, i + 2)
+                } else {
+                    (1, i + 1)
+                };
+                exp = sign
+                    * r[from..]
+                        .iter()
+                        .fold(0i32, |e, &d| 10 * e + (d - b'0') as i32);
+                break;
+            }
+            d => {
+                digits[n] = d;
+                n += 1;
+                int_len += !in_fraction as i32;
+            }
+        }
+        i += 1;
     }
-    let mut point = int.len() as i32 + exp;
+    // Position of the decimal point among the significant digits.
+    let mut point = int_len + exp;
     let mut start = 0;
     while start < n && digits[start] == b'0' {
         start += 1;
@@ -116,28 +130,23 @@ pub fn push_f64(out: &mut String, buf: &mut ryu::Buffer, v: f64) {
         n -= 1;
     }
     if neg {
-        out.push('-');
+        out.push(b'-');
     }
     let d = &digits[start..n];
-    // ASCII digits only, so the byte-to-char conversions below are exact.
     if d.is_empty() {
-        out.push('0');
+        out.push(b'0');
     } else if point <= 0 {
-        out.push_str("0.");
-        for _ in 0..-point {
-            out.push('0');
-        }
-        d.iter().for_each(|&b| out.push(b as char));
+        out.extend_from_slice(b"0.");
+        out.resize(out.len() + (-point) as usize, b'0');
+        out.extend_from_slice(d);
     } else if point as usize >= d.len() {
-        d.iter().for_each(|&b| out.push(b as char));
-        for _ in 0..point as usize - d.len() {
-            out.push('0');
-        }
+        out.extend_from_slice(d);
+        out.resize(out.len() + point as usize - d.len(), b'0');
     } else {
         let (a, b) = d.split_at(point as usize);
-        a.iter().for_each(|&c| out.push(c as char));
-        out.push('.');
-        b.iter().for_each(|&c| out.push(c as char));
+        out.extend_from_slice(a);
+        out.push(b'.');
+        out.extend_from_slice(b);
     }
 }
 
@@ -149,8 +158,9 @@ mod tests {
     /// to even and `core::fmt` half up — text of the same shape and length that reads
     /// back to the same bits. Returns whether the text differed.
     fn check(v: f64) -> bool {
-        let mut s = String::new();
-        push_f64(&mut s, &mut ryu::Buffer::new(), v);
+        let mut bytes = Vec::new();
+        push_f64(&mut bytes, &mut ryu::Buffer::new(), v);
+        let s = String::from_utf8(bytes).unwrap();
         let want = format!("{v}");
         if s == want {
             return false;
