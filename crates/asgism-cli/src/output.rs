@@ -37,3 +37,30 @@ pub fn write_atomic(
 pub fn write_string(path: &Path, s: &str) -> Result<()> {
     write_atomic(path, |w| w.write_all(s.as_bytes()))
 }
+
+/// Creates `dir` if needed and removes temporary files (`.NAME.tmpPID`) left there by a
+/// killed earlier run whose process no longer exists. Nothing else is touched.
+pub fn prepare_dir(dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Ok(());
+    };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(pid) = name
+            .strip_prefix('.')
+            .and_then(|n| n.rsplit_once(".tmp"))
+            .map(|(_, p)| p)
+        else {
+            continue;
+        };
+        let Ok(pid) = pid.parse::<u32>() else {
+            continue;
+        };
+        let alive = Path::new("/proc").exists() && Path::new(&format!("/proc/{pid}")).exists();
+        if pid != std::process::id() && !alive {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
+    Ok(())
+}

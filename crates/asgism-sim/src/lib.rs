@@ -8,6 +8,7 @@
 pub mod checks;
 pub mod constrained;
 pub mod desired;
+pub mod fuzzing;
 pub mod integrate;
 pub mod metrics;
 pub mod record;
@@ -15,6 +16,7 @@ pub mod run;
 pub mod scenario;
 pub mod scene;
 pub mod simulation;
+pub mod sweep;
 
 pub use metrics::Summary;
 pub use record::{Recording, Sample};

@@ -198,7 +198,8 @@ pub struct Summary {
     pub reached: bool,
     /// Time from which the axle midpoint stayed within the goal tolerance to the end (s).
     pub time_to_goal: Option<f64>,
-    /// Minimum signed clearance of the footprint over the run (m; negative = inside an obstacle).
+    /// Minimum signed clearance of the footprint over the run (m; negative = inside an
+    /// obstacle; `null` in JSON when the scene has no obstacle).
     pub min_clearance: f64,
     /// Minimum signed clearance per obstacle (m), in scenario order.
     pub min_clearance_per_obstacle: Vec<f64>,

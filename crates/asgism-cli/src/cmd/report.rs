@@ -4,7 +4,7 @@
 
 use super::common::progress_bar;
 use crate::output::write_string;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use asgism_core::{Penalty, PenaltyCost};
 use asgism_sim::checks::{cost_minimum, desired_clearance, lemma1, LemmaCheck};
 use asgism_sim::scenario::{self, Scenario};
@@ -107,7 +107,7 @@ fn desired_recording(traj: &[desired::DesiredSample<2>], goal: Vector2<f64>) -> 
 /// Runs the subcommand.
 pub fn main(args: ReportArgs) -> Result<()> {
     let dir = args.out;
-    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    crate::output::prepare_dir(&dir)?;
     let md = build(&dir, args.fast)?;
     write_string(&dir.join("reproduction.md"), &md)?;
     println!("wrote {}", dir.join("reproduction.md").display());

@@ -22,10 +22,29 @@ pub struct RunArgs {
     /// Do not draw the figures.
     #[arg(long)]
     pub no_figures: bool,
+    /// Rerun one sample of the sweep in DIR alone (with --sample, optionally
+    /// --controller), with the same metrics as its row of DIR/samples.csv.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["scenario", "sets"], requires = "sample")]
+    pub from_sweep: Option<PathBuf>,
+    /// Sample index for --from-sweep.
+    #[arg(long, value_name = "I", requires = "from_sweep")]
+    pub sample: Option<u64>,
+    /// Controller for --from-sweep [default: the campaign's first].
+    #[arg(long, value_name = "NAME", requires = "from_sweep")]
+    pub controller: Option<String>,
 }
 
 /// Runs the subcommand.
 pub fn main(args: RunArgs) -> Result<()> {
+    if let Some(dir) = &args.from_sweep {
+        return super::sweep::rerun(
+            dir,
+            args.sample,
+            args.controller.as_deref(),
+            args.out.as_deref(),
+            args.no_figures,
+        );
+    }
     let sc = load_scenario(args.scenario.as_deref(), &args.sets)?;
     let dir = args
         .out
@@ -51,7 +70,7 @@ pub fn main(args: RunArgs) -> Result<()> {
     );
     pb.finish_and_clear();
 
-    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    crate::output::prepare_dir(&dir)?;
     write_atomic(&dir.join("trajectory.csv"), |w| {
         result.recording.write_csv(w)
     })?;
