@@ -39,7 +39,7 @@ pub struct CompareArgs {
     pub sets: Vec<String>,
     /// Radius of the vehicle footprint disc for the clearances (m) [default: the
     /// scenario's simulation.footprint_radius, or 0.2 when that is 0].
-    #[arg(long, value_name = "METRES")]
+    #[arg(long, value_name = "METRES", allow_negative_numbers = true)]
     pub footprint: Option<f64>,
     /// Do not draw the figures.
     #[arg(long)]
@@ -171,14 +171,16 @@ fn markdown(sc: &Scenario, footprint: f64, rows: &[Row]) -> String {
 /// Runs the subcommand.
 pub fn main(args: CompareArgs) -> Result<()> {
     let names = controllers(&args)?;
-    let mut sc = load_scenario(args.scenario.as_deref(), &args.sets)?;
-    let footprint = match args.footprint {
-        Some(f) if f.is_finite() && f >= 0.0 => f,
-        Some(f) => {
+    if let Some(f) = args.footprint {
+        if !(f.is_finite() && f >= 0.0) {
             return Err(
                 UserError(format!("--footprint {f}: must be a finite number ≥ 0 (m)")).into(),
-            )
+            );
         }
+    }
+    let mut sc = load_scenario(args.scenario.as_deref(), &args.sets)?;
+    let footprint = match args.footprint {
+        Some(f) => f,
         None if sc.scene.footprint_radius > 0.0 => sc.scene.footprint_radius,
         None => DEFAULT_FOOTPRINT,
     };

@@ -1,0 +1,132 @@
+//! `asgism compare`: on the paper scene it writes the comparison table (CSV and
+//! Markdown, one row per controller) and the four overlay figure files; its numbers do
+//! not depend on the number of threads; bad input exits with status 2 and writes nothing.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+const PNG_SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', b'\r', b'\n', 0x1a, b'\n'];
+
+const HEADER: &str = "controller,status,reached,time_to_goal_s,final_distance_m,min_clearance_m,\
+time_in_obstacles_s,collisions,control_effort_N2m2s,peak_torque_Nm,chattering_Nm_per_s,mean_update_us";
+
+fn asgism(cwd: &Path, args: &[&str], threads: Option<&str>) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_asgism"));
+    c.args(args).current_dir(cwd);
+    if let Some(n) = threads {
+        c.env("RAYON_NUM_THREADS", n);
+    }
+    c.output().expect("cannot start the asgism binary")
+}
+
+fn describe(o: &Output) -> String {
+    format!(
+        "exit {:?}\n--- stdout\n{}\n--- stderr\n{}",
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+#[test]
+fn compare_on_the_paper_scene_writes_the_table_and_the_figures() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = asgism(tmp.path(), &["compare"], None);
+    assert_eq!(o.status.code(), Some(0), "{}", describe(&o));
+    let dir = tmp.path().join("out/paper/compare");
+
+    let csv = std::fs::read_to_string(dir.join("comparison.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines[0], HEADER);
+    let names: Vec<&str> = lines[1..]
+        .iter()
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "asg-ism/full-state",
+            "asg-ism/look-ahead",
+            "apf",
+            "cbf",
+            "smc",
+            "dwa"
+        ]
+    );
+    for l in &lines[1..] {
+        assert_eq!(l.split(',').count(), 12, "{l}");
+    }
+
+    let md = std::fs::read_to_string(dir.join("comparison.md")).unwrap();
+    assert!(md.contains("footprint disc radius 0.2 m"), "{md}");
+    for n in &names {
+        assert!(md.contains(&format!("| {n} |")), "{n} missing from\n{md}");
+    }
+    assert!(String::from_utf8_lossy(&o.stdout).contains("| controller | status |"));
+
+    for stem in ["compare_paths", "compare_torques"] {
+        let png = std::fs::read(dir.join(format!("{stem}.png"))).unwrap();
+        assert_eq!(png[..8], PNG_SIGNATURE, "{stem}.png");
+        let svg = std::fs::read_to_string(dir.join(format!("{stem}.svg"))).unwrap();
+        assert!(svg.contains("<svg"), "{stem}.svg");
+    }
+    assert!(dir.join("scenario.toml").is_file());
+}
+
+/// Every column but the wall-clock update time is the same on one thread and on two.
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let tmp = tempfile::tempdir().unwrap();
+    let table = |threads: &str| {
+        let out = format!("t{threads}");
+        let o = asgism(
+            tmp.path(),
+            &[
+                "compare",
+                "--controllers",
+                "asg-ism/look-ahead,cbf,dwa,smc",
+                "--no-figures",
+                "--out",
+                &out,
+            ],
+            Some(threads),
+        );
+        assert_eq!(o.status.code(), Some(0), "{}", describe(&o));
+        let csv = std::fs::read_to_string(tmp.path().join(&out).join("comparison.csv")).unwrap();
+        csv.lines()
+            .map(|l| l.rsplit_once(',').unwrap().0.to_string())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(table("1"), table("2"));
+}
+
+#[test]
+fn bad_input_exits_2_and_writes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (args, want) in [
+        (
+            vec!["compare", "--controllers", "apf,pid"],
+            "--controllers pid: unknown controller",
+        ),
+        (
+            vec!["compare", "--controllers", "apf,apf"],
+            "--controllers: apf is listed twice",
+        ),
+        (
+            vec!["compare", "--footprint", "-1"],
+            "--footprint -1: must be a finite number ≥ 0",
+        ),
+        (
+            vec!["compare", "--set", "controller.cbf.k0=-1"],
+            "controller.cbf.k0 = -1",
+        ),
+    ] {
+        let o = asgism(tmp.path(), &args, None);
+        assert_eq!(o.status.code(), Some(2), "{args:?}\n{}", describe(&o));
+        let err = String::from_utf8_lossy(&o.stderr);
+        let errors: Vec<&str> = err.lines().filter(|l| l.starts_with("error:")).collect();
+        assert_eq!(errors.len(), 1, "{args:?}: {err}");
+        assert!(errors[0].contains(want), "{args:?}: {err}");
+    }
+    assert!(!tmp.path().join("out").exists());
+}
