@@ -1,0 +1,876 @@
+//! Loading and validating a campaign: file → [`CampaignFile`] → [`Campaign`].
+//!
+//! Errors are one line naming the file, the field and the value, like scenario errors.
+
+use super::file::{CampaignFile, DistFile};
+use super::rng::Rng;
+use crate::scenario::{self, Scenario, ScenarioError, PAPER_TOML};
+use std::fmt::Display;
+use std::path::Path;
+
+/// The name of the built-in base scenario in a campaign's `scenario` field.
+pub const BUILTIN_PAPER: &str = "builtin:paper";
+
+/// Largest number of samples of a campaign.
+pub const MAX_SAMPLES: u64 = 100_000_000;
+
+/// Largest number of random circles per sample.
+pub const MAX_CIRCLES: usize = 64;
+
+/// A campaign that could not be loaded. Every message is one line.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum CampaignError {
+    /// The file could not be read.
+    #[error("{file}: cannot read the file: {reason}")]
+    Read {
+        /// File name.
+        file: String,
+        /// OS reason.
+        reason: String,
+    },
+    /// TOML syntax, an unknown field or a wrong type.
+    #[error("{file}:{line}:{column}: {field}: {message}")]
+    Parse {
+        /// File name.
+        file: String,
+        /// 1-based line (0 if unknown).
+        line: usize,
+        /// 1-based column (0 if unknown).
+        column: usize,
+        /// Dotted path of the field (`.` for the whole document).
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A field has a value outside its valid range.
+    #[error("{file}: {field} = {value}: {message}")]
+    Invalid {
+        /// File name.
+        file: String,
+        /// Dotted path of the field.
+        field: String,
+        /// The offending value.
+        value: String,
+        /// The valid range or the reason.
+        message: String,
+    },
+    /// The base scenario (with the campaign's `set` and a controller) is invalid.
+    #[error("{file}: {field} = {value}: {source}")]
+    Scenario {
+        /// Campaign file name.
+        file: String,
+        /// The campaign field that led to the scenario (`scenario`, `set[i]`, `controllers[i]`).
+        field: String,
+        /// Its value.
+        value: String,
+        /// The scenario's own one-line error.
+        source: Box<ScenarioError>,
+    },
+}
+
+fn one_line(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+fn line_col(src: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(src.len());
+    let before = &src[..offset];
+    let line = before.matches('\n').count() + 1;
+    let col = before
+        .rsplit('\n')
+        .next()
+        .map(|l| l.chars().count())
+        .unwrap_or(0)
+        + 1;
+    (line, col)
+}
+
+/// Parses campaign text into the file structure; `file` names it in messages.
+pub fn parse(src: &str, file: &str) -> Result<CampaignFile, CampaignError> {
+    let err = |field: &str, e: &toml::de::Error| {
+        let (line, column) = e.span().map(|s| line_col(src, s.start)).unwrap_or((0, 0));
+        let mut message = one_line(e.message());
+        if line > 0 {
+            if let Some(text) = src.lines().nth(line - 1).map(str::trim) {
+                if !text.is_empty() {
+                    let shown: String = text.chars().take(80).collect();
+                    message = format!("{message} (in `{shown}`)");
+                }
+            }
+        }
+        CampaignError::Parse {
+            file: file.into(),
+            line,
+            column,
+            field: if field.is_empty() {
+                ".".into()
+            } else {
+                field.into()
+            },
+            message,
+        }
+    };
+    let de = toml::de::Deserializer::parse(src).map_err(|e| err(".", &e))?;
+    serde_path_to_error::deserialize::<_, CampaignFile>(de)
+        .map_err(|e| err(&e.path().to_string(), e.inner()))
+}
+
+/// A validated distribution of one scalar.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Dist {
+    /// `base · (1 + U(−r, r))`.
+    Rel(f64),
+    /// `base + U(−a, a)`.
+    Abs(f64),
+    /// `U(lo, hi)`.
+    Uniform(f64, f64),
+    /// One of the values, equally likely.
+    Choice(Vec<f64>),
+    /// A fixed value.
+    Value(f64),
+}
+
+impl Dist {
+    /// One draw around `base` (used by `rel` and `abs` only).
+    pub fn sample(&self, base: f64, rng: &mut Rng) -> f64 {
+        match self {
+            Dist::Rel(r) => base * (1.0 + rng.uniform(-r, *r)),
+            Dist::Abs(a) => base + rng.uniform(-a, *a),
+            Dist::Uniform(lo, hi) => rng.uniform(*lo, *hi),
+            Dist::Choice(v) => v[rng.below(v.len())],
+            Dist::Value(v) => *v,
+        }
+    }
+
+    /// The values a draw can take: `[lo, hi]`, or the listed values for a choice.
+    pub fn support(&self, base: f64) -> Vec<f64> {
+        match self {
+            Dist::Rel(r) => vec![base * (1.0 - r), base * (1.0 + r)],
+            Dist::Abs(a) => vec![base - a, base + a],
+            Dist::Uniform(lo, hi) => vec![*lo, *hi],
+            Dist::Choice(v) => v.clone(),
+            Dist::Value(v) => vec![*v],
+        }
+    }
+}
+
+/// The domain a sampled field must stay in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Domain {
+    Finite,
+    Positive,
+    NonNegative,
+}
+
+impl Domain {
+    fn holds(self, v: f64) -> bool {
+        match self {
+            Domain::Finite => v.is_finite(),
+            Domain::Positive => v.is_finite() && v > 0.0,
+            Domain::NonNegative => v.is_finite() && v >= 0.0,
+        }
+    }
+    fn describe(self) -> &'static str {
+        match self {
+            Domain::Finite => "finite",
+            Domain::Positive => "> 0",
+            Domain::NonNegative => "≥ 0",
+        }
+    }
+}
+
+/// What success means for a run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Success {
+    /// Reached the goal, never collided, no numerical failure.
+    ReachedSafe,
+    /// Reached the goal, no numerical failure.
+    Reached,
+    /// Never collided, no numerical failure.
+    Safe,
+}
+
+impl Success {
+    /// The name used in campaign files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Success::ReachedSafe => "reached-safe",
+            Success::Reached => "reached",
+            Success::Safe => "safe",
+        }
+    }
+    /// A sentence for reports.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Success::ReachedSafe => {
+                "the goal reached (within its tolerance at the end), no collision, no numerical failure"
+            }
+            Success::Reached => "the goal reached (within its tolerance at the end), no numerical failure",
+            Success::Safe => "no collision and no numerical failure",
+        }
+    }
+    /// Whether a run with these outcomes succeeded.
+    pub fn judge(self, reached: bool, collided: bool, failed: bool) -> bool {
+        !failed
+            && match self {
+                Success::ReachedSafe => reached && !collided,
+                Success::Reached => reached,
+                Success::Safe => !collided,
+            }
+    }
+}
+
+/// One sampled scalar field: where it goes, its distribution and its base value.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Field {
+    /// Dotted name, also the `samples.csv` column (e.g. `plant.m_c`).
+    pub name: String,
+    /// The distribution.
+    pub dist: Dist,
+    /// The base scenario's value (for `rel` and `abs`).
+    pub base: f64,
+}
+
+/// The random obstacle field, validated.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObstacleField {
+    /// Number of circles (rounded).
+    pub count: Dist,
+    /// Radius per circle (m).
+    pub radius: Dist,
+    /// Lower-left and upper-right corners of the centre region (m).
+    pub region: [[f64; 2]; 2],
+    /// Least distance of a forbidden disc to start and goal (m).
+    pub keep_clear: f64,
+    /// Penalty weight `μ`.
+    pub mu: f64,
+    /// Penalty offset `ε`.
+    pub eps: f64,
+    /// Margin `χ`.
+    pub chi: f64,
+}
+
+/// One controller of the campaign and the base scenario that runs it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ControllerEntry {
+    /// The name given in the campaign (the `controller` column of `samples.csv`).
+    pub name: String,
+    /// The base scenario with the campaign's `set` and this controller selected.
+    pub scenario: Scenario,
+}
+
+/// A validated campaign, ready to sample and run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Campaign {
+    /// Name.
+    pub name: String,
+    /// Free text.
+    pub description: String,
+    /// The campaign file's text, verbatim.
+    pub text: String,
+    /// How the campaign file is named in messages.
+    pub file: String,
+    /// The `scenario` field as written.
+    pub scenario_ref: String,
+    /// The base scenario's text, verbatim (the built-in text for `builtin:paper`).
+    pub base_text: String,
+    /// How the base scenario is named in messages.
+    pub base_file: String,
+    /// The base scenario with the campaign's `set` (and its own controller).
+    pub base: Scenario,
+    /// Number of samples.
+    pub samples: u64,
+    /// Campaign seed.
+    pub seed: u64,
+    /// Controllers, in campaign order.
+    pub controllers: Vec<ControllerEntry>,
+    /// Success criterion.
+    pub success: Success,
+    /// Bins of the uncertainty level.
+    pub bins: usize,
+    /// Sampled plant parameters (`plant.*`), in the order m_c, m_w, i_c, i_w, i_m, d, l, r.
+    pub plant: Vec<Field>,
+    /// `disturbance.scale`.
+    pub disturbance_scale: Option<Field>,
+    /// `disturbance.piecewise.{amplitude, period}`.
+    pub piecewise: Option<[Field; 2]>,
+    /// `disturbance.sinusoidal.{amplitude, frequency, phase}`.
+    pub sinusoidal: Option<[Field; 3]>,
+    /// `noise.{position, heading, wheel_angle, wheel_rate}` (None = exact measurements).
+    pub noise: [Option<Field>; 4],
+    /// `simulation.control_period`.
+    pub control_period: Option<Field>,
+    /// `simulation.torque_limit`.
+    pub torque_limit: Option<Field>,
+    /// `start.{x, y, heading}`.
+    pub start: Vec<Field>,
+    /// The random obstacle field.
+    pub obstacles: Option<ObstacleField>,
+    /// Upper bound of the uncertainty level implied by the `[plant]` distributions.
+    pub uncertainty_bound: f64,
+}
+
+/// Where the base scenario comes from.
+#[derive(Clone, Copy, Debug)]
+pub enum BaseSource<'a> {
+    /// Resolve the campaign's `scenario` field (relative to this directory).
+    Resolve(&'a Path),
+    /// Use this text, named by this label (a stored sweep's `base-scenario.toml`).
+    Text(&'a str, &'a str),
+}
+
+/// The `--set` overrides that select controller `name` in a scenario.
+///
+/// `base` keeps the scenario's own controller; `kind/output` sets `controller.kind`
+/// and `controller.output` (`asg-ism/full-state`, `asg-ism/look-ahead`); any other name
+/// sets `controller.kind`, so every controller kind the scenario format knows (the
+/// baselines included) is a valid campaign controller without changes here. Whether
+/// the kind exists is for the scenario validator to say.
+pub fn controller_overrides(name: &str) -> Vec<(String, String)> {
+    let kv = |k: &str, v: &str| (k.to_string(), v.to_string());
+    match name.split_once('/') {
+        _ if name == "base" => Vec::new(),
+        Some((kind, output)) => vec![kv("controller.kind", kind), kv("controller.output", output)],
+        None => vec![kv("controller.kind", name)],
+    }
+}
+
+struct Check<'a> {
+    file: &'a str,
+}
+
+impl Check<'_> {
+    fn fail(&self, field: &str, value: impl Display, message: &str) -> CampaignError {
+        CampaignError::Invalid {
+            file: self.file.into(),
+            field: field.into(),
+            value: value.to_string(),
+            message: message.into(),
+        }
+    }
+
+    fn dist(&self, field: &str, d: &DistFile) -> Result<Dist, CampaignError> {
+        let set = [
+            d.rel.is_some(),
+            d.abs.is_some(),
+            d.uniform.is_some(),
+            d.choice.is_some(),
+            d.value.is_some(),
+        ];
+        let shown = toml::to_string(d)
+            .map(|s| {
+                format!(
+                    "{{ {} }}",
+                    one_line(&s.replace('\n', ", ")).trim_end_matches(',')
+                )
+            })
+            .unwrap_or_else(|_| format!("{d:?}"));
+        if set.iter().filter(|b| **b).count() != 1 {
+            return Err(self.fail(
+                field,
+                shown,
+                "needs exactly one of rel, abs, uniform, choice, value",
+            ));
+        }
+        let finite = |v: f64, what: &str| {
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err(self.fail(&format!("{field}.{what}"), v, "must be finite"))
+            }
+        };
+        if let Some(r) = d.rel {
+            if !(r.is_finite() && r >= 0.0) {
+                return Err(self.fail(&format!("{field}.rel"), r, "must be a finite number ≥ 0"));
+            }
+            return Ok(Dist::Rel(r));
+        }
+        if let Some(a) = d.abs {
+            if !(a.is_finite() && a >= 0.0) {
+                return Err(self.fail(&format!("{field}.abs"), a, "must be a finite number ≥ 0"));
+            }
+            return Ok(Dist::Abs(a));
+        }
+        if let Some([lo, hi]) = d.uniform {
+            finite(lo, "uniform[0]")?;
+            finite(hi, "uniform[1]")?;
+            if lo > hi {
+                return Err(self.fail(
+                    &format!("{field}.uniform"),
+                    format!("[{lo}, {hi}]"),
+                    "needs lo ≤ hi",
+                ));
+            }
+            return Ok(Dist::Uniform(lo, hi));
+        }
+        if let Some(v) = &d.choice {
+            if v.is_empty() {
+                return Err(self.fail(
+                    &format!("{field}.choice"),
+                    "[]",
+                    "needs at least one value",
+                ));
+            }
+            for (k, x) in v.iter().enumerate() {
+                finite(*x, &format!("choice[{k}]"))?;
+            }
+            return Ok(Dist::Choice(v.clone()));
+        }
+        Ok(Dist::Value(finite(d.value.unwrap_or(f64::NAN), "value")?))
+    }
+
+    /// A distribution whose every draw lies in `domain`.
+    fn field(
+        &self,
+        name: &str,
+        d: &DistFile,
+        base: f64,
+        domain: Domain,
+    ) -> Result<Field, CampaignError> {
+        let dist = self.dist(name, d)?;
+        self.in_domain(name, &dist, base, domain)?;
+        Ok(Field {
+            name: name.into(),
+            dist,
+            base,
+        })
+    }
+
+    fn in_domain(
+        &self,
+        name: &str,
+        dist: &Dist,
+        base: f64,
+        domain: Domain,
+    ) -> Result<(), CampaignError> {
+        for v in dist.support(base) {
+            if !domain.holds(v) {
+                let what = match dist {
+                    Dist::Rel(r) => format!("{{ rel = {r} }} around the base value {base}"),
+                    Dist::Abs(a) => format!("{{ abs = {a} }} around the base value {base}"),
+                    Dist::Uniform(lo, hi) => format!("{{ uniform = [{lo}, {hi}] }}"),
+                    Dist::Choice(c) => format!("{{ choice = {c:?} }}"),
+                    Dist::Value(v) => format!("{{ value = {v} }}"),
+                };
+                return Err(self.fail(
+                    name,
+                    what,
+                    &format!("can give {v}; every sample must be {}", domain.describe()),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// A distribution that needs no base value (`rel` and `abs` are refused).
+    fn absolute(&self, name: &str, d: &DistFile, domain: Domain) -> Result<Field, CampaignError> {
+        let dist = self.dist(name, d)?;
+        if matches!(dist, Dist::Rel(_) | Dist::Abs(_)) {
+            return Err(self.fail(
+                name,
+                if d.rel.is_some() { "rel" } else { "abs" },
+                "has no base value: use uniform, choice or value",
+            ));
+        }
+        self.in_domain(name, &dist, 0.0, domain)?;
+        Ok(Field {
+            name: name.into(),
+            dist,
+            base: f64::NAN,
+        })
+    }
+}
+
+impl Campaign {
+    /// Loads a campaign file and its base scenario.
+    pub fn load(path: &Path) -> Result<Campaign, CampaignError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| CampaignError::Read {
+            file: file.clone(),
+            reason: e.to_string(),
+        })?;
+        let dir = path.parent().unwrap_or(Path::new(""));
+        let stem = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "campaign".into());
+        Campaign::from_text(&text, &file, &stem, BaseSource::Resolve(dir))
+    }
+
+    /// Validates campaign text; `file` names it in messages, `stem` is the default name.
+    pub fn from_text(
+        text: &str,
+        file: &str,
+        stem: &str,
+        base: BaseSource<'_>,
+    ) -> Result<Campaign, CampaignError> {
+        let f = parse(text, file)?;
+        let c = Check { file };
+        let scenario_err =
+            |field: &str, value: &str, source: ScenarioError| CampaignError::Scenario {
+                file: file.into(),
+                field: field.into(),
+                value: format!("\"{value}\""),
+                source: Box::new(source),
+            };
+
+        // The base scenario.
+        let (base_text, base_file) = match base {
+            BaseSource::Text(t, label) => (t.to_string(), label.to_string()),
+            BaseSource::Resolve(dir) if f.scenario == BUILTIN_PAPER => {
+                let _ = dir;
+                (PAPER_TOML.to_string(), BUILTIN_PAPER.to_string())
+            }
+            BaseSource::Resolve(dir) => {
+                if f.scenario.trim().is_empty() {
+                    return Err(c.fail(
+                        "scenario",
+                        "\"\"",
+                        "must name a scenario file (relative to the campaign) or builtin:paper",
+                    ));
+                }
+                let p = dir.join(&f.scenario);
+                let label = p.display().to_string();
+                let t = std::fs::read_to_string(&p).map_err(|e| {
+                    scenario_err(
+                        "scenario",
+                        &f.scenario,
+                        ScenarioError::Read {
+                            file: label.clone(),
+                            reason: e.to_string(),
+                        },
+                    )
+                })?;
+                (t, label)
+            }
+        };
+        let mut sets = Vec::with_capacity(f.set.len());
+        for (i, s) in f.set.iter().enumerate() {
+            match s.split_once('=') {
+                Some((k, v)) if !k.trim().is_empty() => {
+                    sets.push((k.trim().to_string(), v.trim().to_string()))
+                }
+                _ => {
+                    return Err(c.fail(
+                        &format!("set[{i}]"),
+                        format!("\"{s}\""),
+                        "expected \"KEY=VALUE\", e.g. \"simulation.duration=10\"",
+                    ))
+                }
+            }
+        }
+        let base_sc = scenario::from_str(&base_text, &base_file, &sets).map_err(|e| {
+            if f.set.is_empty() {
+                scenario_err("scenario", &f.scenario, e)
+            } else {
+                scenario_err("set", &f.set.join(", "), e)
+            }
+        })?;
+
+        // Controllers.
+        if f.controllers.is_empty() {
+            return Err(c.fail("controllers", "[]", "needs at least one controller"));
+        }
+        let mut controllers: Vec<ControllerEntry> = Vec::new();
+        for (i, name) in f.controllers.iter().enumerate() {
+            let field = format!("controllers[{i}]");
+            if name.trim().is_empty()
+                || name.contains(',')
+                || name.contains('"')
+                || name.contains('\n')
+            {
+                return Err(c.fail(
+                    &field,
+                    format!("\"{name}\""),
+                    "must be a controller name such as asg-ism/look-ahead (no commas or quotes)",
+                ));
+            }
+            if controllers.iter().any(|e| &e.name == name) {
+                return Err(c.fail(&field, format!("\"{name}\""), "is listed twice"));
+            }
+            let mut o = sets.clone();
+            o.extend(controller_overrides(name));
+            let sc = scenario::from_str(&base_text, &base_file, &o)
+                .map_err(|e| scenario_err(&field, name, e))?;
+            controllers.push(ControllerEntry {
+                name: name.clone(),
+                scenario: sc,
+            });
+        }
+
+        if f.samples == 0 || f.samples > MAX_SAMPLES {
+            return Err(c.fail(
+                "samples",
+                f.samples,
+                &format!("must be in 1..={MAX_SAMPLES}"),
+            ));
+        }
+        if f.seed > i64::MAX as u64 {
+            return Err(c.fail("seed", f.seed, "must be in 0..=9223372036854775807"));
+        }
+        let success = match f.success.as_str() {
+            "reached-safe" => Success::ReachedSafe,
+            "reached" => Success::Reached,
+            "safe" => Success::Safe,
+            other => {
+                return Err(c.fail(
+                    "success",
+                    format!("\"{other}\""),
+                    "must be one of reached-safe, reached, safe",
+                ))
+            }
+        };
+        if !(1..=100).contains(&f.bins) {
+            return Err(c.fail("bins", f.bins, "must be in 1..=100"));
+        }
+
+        // [plant]
+        let p = &f.plant;
+        let bp = base_sc.plant;
+        let nominal = base_sc.nominal;
+        let plant_fields: [(&str, &Option<DistFile>, f64, f64, Domain); 8] = [
+            ("m_c", &p.m_c, bp.m_c, nominal.m_c, Domain::Positive),
+            ("m_w", &p.m_w, bp.m_w, nominal.m_w, Domain::Positive),
+            ("i_c", &p.i_c, bp.i_c, nominal.i_c, Domain::Positive),
+            ("i_w", &p.i_w, bp.i_w, nominal.i_w, Domain::Positive),
+            ("i_m", &p.i_m, bp.i_m, nominal.i_m, Domain::Positive),
+            ("d", &p.d, bp.d, nominal.d, Domain::Finite),
+            ("l", &p.l, bp.l, nominal.l, Domain::Positive),
+            ("r", &p.r, bp.r, nominal.r, Domain::Positive),
+        ];
+        let mut plant = Vec::new();
+        let mut uncertainty_bound: f64 = 0.0;
+        for (n, d, b, nom, dom) in plant_fields {
+            let support = match d {
+                Some(d) => {
+                    let fld = c.field(&format!("plant.{n}"), d, b, dom)?;
+                    let s = fld.dist.support(b);
+                    plant.push(fld);
+                    s
+                }
+                None => vec![b],
+            };
+            if nom != 0.0 {
+                for v in support {
+                    uncertainty_bound = uncertainty_bound.max((v / nom - 1.0).abs());
+                }
+            }
+        }
+
+        // [disturbance]
+        let dd = &f.disturbance;
+        let disturbance_scale = dd
+            .scale
+            .as_ref()
+            .map(|d| c.field("disturbance.scale", d, 1.0, Domain::NonNegative))
+            .transpose()?;
+        let piecewise = match &dd.piecewise {
+            Some(pw) => Some([
+                c.absolute(
+                    "disturbance.piecewise.amplitude",
+                    &pw.amplitude,
+                    Domain::NonNegative,
+                )?,
+                c.absolute("disturbance.piecewise.period", &pw.period, Domain::Positive)?,
+            ]),
+            None => None,
+        };
+        let sinusoidal = match &dd.sinusoidal {
+            Some(s) => Some([
+                c.absolute(
+                    "disturbance.sinusoidal.amplitude",
+                    &s.amplitude,
+                    Domain::NonNegative,
+                )?,
+                c.absolute(
+                    "disturbance.sinusoidal.frequency",
+                    &s.frequency,
+                    Domain::NonNegative,
+                )?,
+                c.absolute("disturbance.sinusoidal.phase", &s.phase, Domain::Finite)?,
+            ]),
+            None => None,
+        };
+
+        // [noise]
+        let nz = &f.noise;
+        let mut noise: [Option<Field>; 4] = Default::default();
+        for (k, (n, d)) in [
+            ("position", &nz.position),
+            ("heading", &nz.heading),
+            ("wheel_angle", &nz.wheel_angle),
+            ("wheel_rate", &nz.wheel_rate),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            if let Some(d) = d {
+                noise[k] = Some(c.absolute(&format!("noise.{n}"), d, Domain::NonNegative)?);
+            }
+        }
+
+        // [simulation]
+        let sim = &f.simulation;
+        let dt = base_sc.sim.dt;
+        let control_period = match &sim.control_period {
+            Some(d) => {
+                let fld = c.field(
+                    "simulation.control_period",
+                    d,
+                    base_sc.sim.control_period(),
+                    Domain::Positive,
+                )?;
+                if let Dist::Choice(v) = &fld.dist {
+                    for (k, x) in v.iter().enumerate() {
+                        let r = x / dt;
+                        if *x < dt * (1.0 - 1e-9) || (r - r.round()).abs() > 1e-6 * r.max(1.0) {
+                            return Err(c.fail(
+                                &format!("simulation.control_period.choice[{k}]"),
+                                x,
+                                &format!(
+                                    "must be a whole multiple of the base simulation.dt = {dt}"
+                                ),
+                            ));
+                        }
+                    }
+                }
+                Some(fld)
+            }
+            None => None,
+        };
+        let torque_limit = sim
+            .torque_limit
+            .as_ref()
+            .map(|d| {
+                c.field(
+                    "simulation.torque_limit",
+                    d,
+                    base_sc.sim.torque_limit.unwrap_or(0.0),
+                    Domain::NonNegative,
+                )
+            })
+            .transpose()?;
+
+        // [start]
+        let st = &f.start;
+        let mut start = Vec::new();
+        for (n, d, b) in [
+            ("x", &st.x, base_sc.scene.start.x),
+            ("y", &st.y, base_sc.scene.start.y),
+            ("heading", &st.heading, base_sc.scene.start_heading),
+        ] {
+            if let Some(d) = d {
+                start.push(c.field(&format!("start.{n}"), d, b, Domain::Finite)?);
+            }
+        }
+
+        // [obstacles]
+        let obstacles = match &f.obstacles {
+            Some(o) => {
+                let count = c
+                    .absolute("obstacles.count", &o.count, Domain::NonNegative)?
+                    .dist;
+                for v in count.support(0.0) {
+                    if v.round() > MAX_CIRCLES as f64 {
+                        return Err(c.fail(
+                            "obstacles.count",
+                            v,
+                            &format!("can be at most {MAX_CIRCLES}"),
+                        ));
+                    }
+                }
+                let radius = c
+                    .absolute("obstacles.radius", &o.radius, Domain::Positive)?
+                    .dist;
+                let (s, g) = (base_sc.scene.start, base_sc.scene.goal);
+                let region = o.region.unwrap_or([
+                    [s.x.min(g.x) - 2.0, s.y.min(g.y) - 2.0],
+                    [s.x.max(g.x) + 2.0, s.y.max(g.y) + 2.0],
+                ]);
+                let [[x0, y0], [x1, y1]] = region;
+                if ![x0, y0, x1, y1].iter().all(|v| v.is_finite()) || x0 > x1 || y0 > y1 {
+                    return Err(c.fail(
+                        "obstacles.region",
+                        format!("[[{x0}, {y0}], [{x1}, {y1}]]"),
+                        "must be finite [[x_min, y_min], [x_max, y_max]] with min ≤ max",
+                    ));
+                }
+                if !(o.keep_clear.is_finite() && o.keep_clear >= 0.0) {
+                    return Err(c.fail(
+                        "obstacles.keep_clear",
+                        o.keep_clear,
+                        "must be a finite number ≥ 0",
+                    ));
+                }
+                let cost = &base_sc.file.cost;
+                let mu = o.mu.unwrap_or(cost.mu);
+                if !(mu.is_finite() && mu >= 0.0) {
+                    return Err(c.fail("obstacles.mu", mu, "must be a finite number ≥ 0"));
+                }
+                let eps = o.eps.unwrap_or(cost.eps);
+                if !(eps.is_finite() && eps > 0.0) {
+                    return Err(c.fail("obstacles.eps", eps, "must be a finite number > 0"));
+                }
+                let chi = o.chi.unwrap_or(cost.chi);
+                if !(chi.is_finite() && (0.0..1.0).contains(&chi)) {
+                    return Err(c.fail("obstacles.chi", chi, "must be in [0, 1)"));
+                }
+                Some(ObstacleField {
+                    count,
+                    radius,
+                    region,
+                    keep_clear: o.keep_clear,
+                    mu,
+                    eps,
+                    chi,
+                })
+            }
+            None => None,
+        };
+
+        let name = f.name.clone().unwrap_or_else(|| stem.to_string());
+        if name.trim().is_empty() || name.contains(['/', '\\']) {
+            return Err(c.fail(
+                "name",
+                format!("\"{name}\""),
+                "must be a non-empty name without slashes (it names the output directory)",
+            ));
+        }
+        Ok(Campaign {
+            name,
+            description: f.description.clone(),
+            text: text.to_string(),
+            file: file.to_string(),
+            scenario_ref: f.scenario.clone(),
+            base_text,
+            base_file,
+            base: base_sc,
+            samples: f.samples,
+            seed: f.seed,
+            controllers,
+            success,
+            bins: f.bins,
+            plant,
+            disturbance_scale,
+            piecewise,
+            sinusoidal,
+            noise,
+            control_period,
+            torque_limit,
+            start,
+            obstacles,
+            uncertainty_bound,
+        })
+    }
+
+    /// The controller names, in campaign order.
+    pub fn controller_names(&self) -> Vec<&str> {
+        self.controllers.iter().map(|c| c.name.as_str()).collect()
+    }
+
+    /// The position of controller `name`, if the campaign runs it.
+    pub fn controller_index(&self, name: &str) -> Option<usize> {
+        self.controllers.iter().position(|c| c.name == name)
+    }
+}

@@ -1,0 +1,473 @@
+//! Drawing one sample of a campaign and running it with one controller.
+
+use super::campaign::{Campaign, Dist, Field};
+use super::rng::{sample_seed, stream_seed, Rng};
+use crate::metrics::{Metrics, Summary};
+use crate::record::{Recorder, Recording};
+use crate::scenario::file::ObstacleFile;
+use crate::scenario::Scenario;
+use crate::simulation::{simulate, Observer, PerfectSensor, RunStatus, Sensor, Step, Timing};
+use asgism_core::disturbance::DisturbanceModel;
+use asgism_core::{DiffDriveParams, Disturbance, Obstacle, Penalty, Plant, State};
+use nalgebra::{Vector2, Vector5};
+use std::ops::ControlFlow;
+
+/// One draw of a campaign's distributions: everything that differs between samples.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sample {
+    /// Sample index.
+    pub index: u64,
+    /// Its seed, `hash(campaign seed, index)`.
+    pub seed: u64,
+    /// The sampled values, in the campaign's column order (`samples.csv` columns).
+    pub values: Vec<(String, f64)>,
+    /// Uncertainty level: the largest relative deviation `|p/p₀ − 1|` of a plant
+    /// parameter `p` from the controller's nominal `p₀` (parameters with `p₀ = 0`
+    /// excluded).
+    pub uncertainty: f64,
+    /// True plant parameters.
+    pub plant: DiffDriveParams,
+    /// The components of the plant's disturbance, summed: the scaled base disturbance,
+    /// the piecewise-constant torque, the sinusoid (each possibly `None`).
+    pub disturbance: [Disturbance; 3],
+    /// Standard deviations of the measurement noise on `(x, y)`, `θ`, `(φ_R, φ_L)`,
+    /// `(φ̇_R, φ̇_L)`; `None` for exact measurements.
+    pub noise: Option<[f64; 4]>,
+    /// Seed of the measurement noise.
+    pub noise_seed: u64,
+    /// Integration steps per control period.
+    pub steps_per_control: Option<usize>,
+    /// Actuator saturation (N m), if sampled (`Some(None)` = sampled as none).
+    pub torque_limit: Option<Option<f64>>,
+    /// Start position (m) and heading (rad).
+    pub start: (Vector2<f64>, f64),
+    /// Random circles added to the obstacles.
+    pub circles: Vec<Penalty>,
+}
+
+/// The sum of a sample's disturbance components.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SampleDisturbance(pub [Disturbance; 3]);
+
+impl DisturbanceModel for SampleDisturbance {
+    #[inline]
+    fn force(&self, t: f64, state: &State, qdot: &Vector5<f64>) -> Vector2<f64> {
+        let mut f = Vector2::zeros();
+        for d in &self.0 {
+            if *d != Disturbance::None {
+                f += d.force(t, state, qdot);
+            }
+        }
+        f
+    }
+}
+
+/// Zero-mean Gaussian measurement noise, seeded (Marsaglia's polar method; the second
+/// deviate of each pair is kept for the next draw).
+#[derive(Clone, Debug)]
+pub struct NoisySensor {
+    rng: Rng,
+    sigma: [f64; 4],
+    spare: Option<f64>,
+}
+
+impl NoisySensor {
+    /// Noise with standard deviations `sigma` on `(x, y)`, `θ`, `(φ_R, φ_L)`,
+    /// `(φ̇_R, φ̇_L)` (m, rad, rad, rad/s), from `seed`.
+    pub fn new(seed: u64, sigma: [f64; 4]) -> Self {
+        NoisySensor {
+            rng: Rng::new(seed),
+            sigma,
+            spare: None,
+        }
+    }
+
+    #[inline]
+    fn normal(&mut self) -> f64 {
+        if let Some(z) = self.spare.take() {
+            return z;
+        }
+        loop {
+            let u = 2.0 * self.rng.unit() - 1.0;
+            let v = 2.0 * self.rng.unit() - 1.0;
+            let s = u * u + v * v;
+            if s > 0.0 && s < 1.0 {
+                let k = libm::sqrt(-2.0 * libm::log(s) / s);
+                self.spare = Some(v * k);
+                return u * k;
+            }
+        }
+    }
+}
+
+impl Sensor for NoisySensor {
+    fn measure(&mut self, _t: f64, state: &State) -> State {
+        let mut m = *state;
+        let [sp, sh, sa, sr] = self.sigma;
+        if sp > 0.0 {
+            m.q[0] += sp * self.normal();
+            m.q[1] += sp * self.normal();
+        }
+        if sh > 0.0 {
+            m.q[2] += sh * self.normal();
+        }
+        if sa > 0.0 {
+            m.q[3] += sa * self.normal();
+            m.q[4] += sa * self.normal();
+        }
+        if sr > 0.0 {
+            m.dphi[0] += sr * self.normal();
+            m.dphi[1] += sr * self.normal();
+        }
+        m
+    }
+}
+
+fn draw(f: &Field, seed: u64) -> f64 {
+    f.dist.sample(f.base, &mut Rng::stream(seed, &f.name))
+}
+
+fn scaled(d: Disturbance, s: f64) -> Disturbance {
+    match d {
+        Disturbance::None => Disturbance::None,
+        Disturbance::Viscous { gain, theta } => Disturbance::Viscous {
+            gain: gain * s,
+            theta,
+        },
+        Disturbance::Sinusoidal {
+            amplitude,
+            frequency,
+            phase,
+        } => Disturbance::Sinusoidal {
+            amplitude: amplitude * s,
+            frequency,
+            phase,
+        },
+        Disturbance::PiecewiseConstant {
+            seed,
+            period,
+            amplitude,
+        } => Disturbance::PiecewiseConstant {
+            seed,
+            period,
+            amplitude: amplitude * s,
+        },
+    }
+}
+
+/// The result of running one sample with one controller.
+#[derive(Clone, Debug)]
+pub struct SampleRun {
+    /// How the run ended.
+    pub status: RunStatus,
+    /// Metrics (as in `summary.json` of `asgism run`; `mean_update_ns` is 0: update
+    /// times are not measured in campaigns, so every number is deterministic).
+    pub summary: Summary,
+    /// The recording, if asked for.
+    pub recording: Option<Recording>,
+}
+
+impl Campaign {
+    /// The column names of the sampled values (a prefix-free, fixed order).
+    pub fn value_columns(&self) -> Vec<String> {
+        self.sample(0).values.into_iter().map(|(n, _)| n).collect()
+    }
+
+    /// Draws sample `index`. Depends on the campaign and `index` only.
+    pub fn sample(&self, index: u64) -> Sample {
+        let seed = sample_seed(self.seed, index);
+        let mut values = Vec::new();
+        let mut put = |name: &str, v: f64| values.push((name.to_string(), v));
+
+        let mut plant = self.base.plant;
+        for f in &self.plant {
+            let v = draw(f, seed);
+            match f.name.as_str() {
+                "plant.m_c" => plant.m_c = v,
+                "plant.m_w" => plant.m_w = v,
+                "plant.i_c" => plant.i_c = v,
+                "plant.i_w" => plant.i_w = v,
+                "plant.i_m" => plant.i_m = v,
+                "plant.d" => plant.d = v,
+                "plant.l" => plant.l = v,
+                _ => plant.r = v,
+            }
+            put(&f.name, v);
+        }
+        let nom = self.base.nominal;
+        let uncertainty = [
+            (plant.m_c, nom.m_c),
+            (plant.m_w, nom.m_w),
+            (plant.i_c, nom.i_c),
+            (plant.i_w, nom.i_w),
+            (plant.i_m, nom.i_m),
+            (plant.d, nom.d),
+            (plant.l, nom.l),
+            (plant.r, nom.r),
+        ]
+        .iter()
+        .filter(|(_, n)| *n != 0.0)
+        .map(|(p, n)| (p / n - 1.0).abs())
+        .fold(0.0, f64::max);
+
+        let mut disturbance = [self.base.disturbance, Disturbance::None, Disturbance::None];
+        if let Some(f) = &self.disturbance_scale {
+            let s = draw(f, seed);
+            disturbance[0] = scaled(self.base.disturbance, s);
+            put(&f.name, s);
+        }
+        if let Some([amp, period]) = &self.piecewise {
+            let (a, p) = (draw(amp, seed), draw(period, seed));
+            disturbance[1] = Disturbance::PiecewiseConstant {
+                seed: stream_seed(seed, "disturbance.piecewise.seed"),
+                period: p,
+                amplitude: a,
+            };
+            put(&amp.name, a);
+            put(&period.name, p);
+        }
+        if let Some([amp, freq, phase]) = &self.sinusoidal {
+            let (a, fr) = (draw(amp, seed), draw(freq, seed));
+            let mut rng = Rng::stream(seed, &phase.name);
+            let (pr, pl) = (
+                phase.dist.sample(phase.base, &mut rng),
+                phase.dist.sample(phase.base, &mut rng),
+            );
+            disturbance[2] = Disturbance::Sinusoidal {
+                amplitude: Vector2::new(a, a),
+                frequency: fr,
+                phase: Vector2::new(pr, pl),
+            };
+            put(&amp.name, a);
+            put(&freq.name, fr);
+            put("disturbance.sinusoidal.phase_r", pr);
+            put("disturbance.sinusoidal.phase_l", pl);
+        }
+
+        let noise = if self.noise.iter().any(Option::is_some) {
+            let mut sigma = [0.0; 4];
+            for (k, f) in self.noise.iter().enumerate() {
+                if let Some(f) = f {
+                    sigma[k] = draw(f, seed);
+                    put(&f.name, sigma[k]);
+                }
+            }
+            Some(sigma)
+        } else {
+            None
+        };
+
+        let dt = self.base.sim.dt;
+        let steps_per_control = self.control_period.as_ref().map(|f| {
+            let v = draw(f, seed);
+            let steps = ((v / dt).round() as usize).max(1);
+            put(&f.name, steps as f64 * dt);
+            steps
+        });
+        let torque_limit = self.torque_limit.as_ref().map(|f| {
+            let v = draw(f, seed);
+            put(&f.name, v);
+            (v > 0.0).then_some(v)
+        });
+
+        let mut start = (self.base.scene.start, self.base.scene.start_heading);
+        for f in &self.start {
+            let v = draw(f, seed);
+            match f.name.as_str() {
+                "start.x" => start.0.x = v,
+                "start.y" => start.0.y = v,
+                _ => start.1 = v,
+            }
+            put(&f.name, v);
+        }
+
+        let mut circles = Vec::new();
+        if let Some(o) = &self.obstacles {
+            let mut rng = Rng::stream(seed, "obstacles");
+            let count = o.count.sample(0.0, &mut rng).round().max(0.0) as usize;
+            let goal = self.base.scene.goal;
+            let shrink = libm::sqrt(1.0 - o.chi);
+            let [[x0, y0], [x1, y1]] = o.region;
+            for _ in 0..count {
+                for _attempt in 0..100 {
+                    let c = Vector2::new(rng.uniform(x0, x1), rng.uniform(y0, y1));
+                    let r = o.radius.sample(0.0, &mut rng);
+                    let forbidden = r * shrink;
+                    if (c - start.0).norm() - forbidden >= o.keep_clear
+                        && (c - goal).norm() - forbidden >= o.keep_clear
+                    {
+                        circles.push(Penalty {
+                            obstacle: Obstacle::Circle {
+                                center: c,
+                                radius: r,
+                                chi: o.chi,
+                            },
+                            mu: o.mu,
+                            eps: o.eps,
+                        });
+                        break;
+                    }
+                }
+            }
+            put("obstacles.count", circles.len() as f64);
+        }
+
+        Sample {
+            index,
+            seed,
+            values,
+            uncertainty,
+            plant,
+            disturbance,
+            noise,
+            noise_seed: stream_seed(seed, "noise"),
+            steps_per_control,
+            torque_limit,
+            start,
+            circles,
+        }
+    }
+
+    /// The scenario of `sample` with controller `controller` (an index into
+    /// [`Campaign::controllers`]): the base with the sampled plant, start, timing,
+    /// actuator limit and extra obstacles, and its effective file updated where the
+    /// scenario format can say it (not the extra disturbance components or the noise).
+    /// `disturbance` holds the scaled base disturbance only; the run adds the rest.
+    pub fn scenario_for(&self, sample: &Sample, controller: usize) -> Scenario {
+        let mut sc = self.controllers[controller].scenario.clone();
+        sc.plant = sample.plant;
+        sc.disturbance = sample.disturbance[0];
+        sc.scene.start = sample.start.0;
+        sc.scene.start_heading = sample.start.1;
+        if let Some(n) = sample.steps_per_control {
+            sc.sim.steps_per_control = n;
+        }
+        if let Some(l) = sample.torque_limit {
+            sc.sim.torque_limit = l;
+        }
+        sc.scene.penalties.extend(sample.circles.iter().copied());
+
+        let f = &mut sc.file;
+        let p = sample.plant;
+        f.plant.m_c = Some(p.m_c);
+        f.plant.m_w = Some(p.m_w);
+        f.plant.i_c = Some(p.i_c);
+        f.plant.i_w = Some(p.i_w);
+        f.plant.i_m = Some(p.i_m);
+        f.plant.d = Some(p.d);
+        f.plant.l = Some(p.l);
+        f.plant.r = Some(p.r);
+        match sample.disturbance[0] {
+            Disturbance::None => f.disturbance.kind = "none".into(),
+            Disturbance::Viscous { gain, .. } => f.disturbance.gain = gain,
+            Disturbance::Sinusoidal { amplitude, .. } => {
+                f.disturbance.amplitude = [amplitude.x, amplitude.y]
+            }
+            Disturbance::PiecewiseConstant { .. } => {}
+        }
+        f.start.x = sample.start.0.x;
+        f.start.y = sample.start.0.y;
+        f.start.heading = sample.start.1;
+        f.simulation.control_period = sc.sim.control_period();
+        f.simulation.torque_limit = sc.sim.torque_limit.unwrap_or(0.0);
+        for pen in &sample.circles {
+            if let Obstacle::Circle {
+                center,
+                radius,
+                chi,
+            } = pen.obstacle
+            {
+                f.obstacles.push(ObstacleFile {
+                    kind: "circle".into(),
+                    center: Some([center.x, center.y]),
+                    a: None,
+                    radius: Some(radius),
+                    half_planes: None,
+                    mu: Some(pen.mu),
+                    eps: Some(pen.eps),
+                    chi: Some(chi),
+                });
+            }
+        }
+        sc
+    }
+
+    /// Runs `sample` with controller `controller`; with `record`, also keeps the
+    /// recording (which does not change the metrics).
+    pub fn run_sample(&self, sample: &Sample, controller: usize, record: bool) -> SampleRun {
+        let sc = self.scenario_for(sample, controller);
+        let plant = Plant {
+            params: sc.plant,
+            disturbance: SampleDisturbance(sample.disturbance),
+        };
+        let mut ctrl = sc.controller();
+        let mut noisy;
+        let mut perfect = PerfectSensor;
+        let sensor: &mut dyn Sensor = match sample.noise {
+            Some(sigma) => {
+                noisy = NoisySensor::new(sample.noise_seed, sigma);
+                &mut noisy
+            }
+            None => &mut perfect,
+        };
+        let x0 = sc.initial_state();
+        let mut metrics = Metrics::new(&sc.scene);
+        metrics.stop_at_goal = sc.stop_at_goal;
+        let (status, recording) = if record {
+            let n = sc.sim.n_steps();
+            let rec = Recorder::new(
+                sc.controller.sliding_dim(),
+                sc.controller.output_lookahead(),
+                sc.record_every,
+                n / sc.record_every + 2,
+            );
+            let mut obs = (Keep(rec), &mut metrics);
+            let status = simulate(
+                &plant,
+                ctrl.as_mut(),
+                sensor,
+                &x0,
+                &sc.sim,
+                Timing::Off,
+                &mut obs,
+            );
+            (status, Some(obs.0 .0.recording))
+        } else {
+            let status = simulate(
+                &plant,
+                ctrl.as_mut(),
+                sensor,
+                &x0,
+                &sc.sim,
+                Timing::Off,
+                &mut metrics,
+            );
+            (status, None)
+        };
+        SampleRun {
+            status,
+            summary: metrics.summary(&status),
+            recording,
+        }
+    }
+}
+
+/// A recorder kept by value in an observer pair.
+struct Keep(Recorder);
+
+impl Observer for Keep {
+    fn on_step(&mut self, step: &Step) -> ControlFlow<()> {
+        self.0.on_step(step)
+    }
+}
+
+/// Whether a distribution always gives the same value (used in reports).
+pub fn is_fixed(d: &Dist) -> bool {
+    match d {
+        Dist::Value(_) => true,
+        Dist::Rel(r) => *r == 0.0,
+        Dist::Abs(a) => *a == 0.0,
+        Dist::Uniform(lo, hi) => lo == hi,
+        Dist::Choice(v) => v.iter().all(|x| *x == v[0]),
+    }
+}
