@@ -318,7 +318,7 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
             for k in 0..pr.samples_omega.max(1) {
                 let wk = grid(w_lo, w_hi, pr.samples_omega, k);
                 if let Some(g) = self.score(pose, vi, wk) {
-                    if best.map_or(true, |(b, _)| g > b) {
+                    if !matches!(best, Some((b, _)) if g <= b) {
                         best = Some((g, (vi, wk)));
                     }
                 }

@@ -17,7 +17,7 @@
 //!
 //! with `∂v_d/∂e = −λ I` on the linear part and `−(v_max/‖e‖)(I − ê êᵀ)` on the
 //! saturated part. Then `ṡ = −k SIGN(s) + J D⁻¹ F̄`: `s` reaches zero in finite time
-//! (the reaching phase: `s_0 = λ e_0 ≠ 0` from rest, unlike ASG-ISM whose `η` makes
+//! (the reaching phase: `s_0 = −v_d(e_0) ≠ 0` from rest, unlike ASG-ISM whose `η` makes
 //! `s_0 = 0`) as long as every component of `J D⁻¹ F̄` stays below `k`, and then
 //! `ė = v_d(e)`: a straight run at `v_max` towards the goal followed by exponential
 //! convergence with rate `λ`. The speed limit is the classic saturated surface; it
