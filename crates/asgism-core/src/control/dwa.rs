@@ -27,11 +27,14 @@
 //! back out), with `d_j` the exact signed distance [`Obstacle::signed_distance`], `m`
 //! the margin and `c` the cap of the distance term; without a collision within `H`,
 //! `s_free = c`. A sample is admissible if the vehicle can still brake before the
-//! collision, `v ≤ √(2 a s_free)` (Fox et al.'s admissible velocities), and — an
-//! addition to the paper, which has no notion of stopping — before the goal,
+//! collision: Fox et al.'s admissible velocities `v ≤ √(2 a s_free)`, with the distance
+//! covered before braking can start — one re-planning period later — added,
+//! `v T + v²/(2a) ≤ s_free` (without that term a sample admissible at one re-plan can
+//! leave no admissible sample at the next). As an addition to the paper, which has no
+//! notion of stopping, the vehicle must also be able to stop at the goal,
 //! `v ≤ √(2 a ‖p* − p‖)`. The best admissible sample is the command `(v_c, ω_c)`; with
-//! none admissible the command is the hardest braking the window allows (speed towards
-//! 0, yaw rate towards 0).
+//! none admissible the command is the hardest braking the window allows along the
+//! current arc (speed `max(v − aT, 0)`, curvature `ω/v` kept).
 //!
 //! A computed-torque PI loop on the wheel rates tracks the command on the nominal
 //! model. The wheel-rate reference ramps from its value at the re-plan to the new
@@ -282,7 +285,7 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
             // Standing still inside the margin is never admissible.
             return None;
         }
-        if v > sqrt(2.0 * pr.accel * free) {
+        if v * pr.period + v * v / (2.0 * pr.accel) > free {
             return None;
         }
         let bearing = atan2(self.goal.y - end.1, self.goal.x - end.0);
@@ -327,13 +330,10 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
         match best {
             Some((g, c)) => (c, Some(g)),
             None => {
-                // Hardest braking the window allows.
-                let wb = if w > 0.0 {
-                    (w - pr.yaw_accel * t).max(0.0)
-                } else {
-                    (w + pr.yaw_accel * t).min(0.0)
-                };
-                (((v - pr.accel * t).max(0.0), wb), None)
+                // Hardest braking the window allows, along the current arc.
+                let vb = (v - pr.accel * t).max(0.0);
+                let wb = if v > 1e-9 { w * vb / v } else { 0.0 };
+                ((vb, wb), None)
             }
         }
     }
