@@ -5,7 +5,8 @@
 //!   the goal tolerance in 60 s and stays there, without entering an obstacle. This
 //!   checks the laws, not their robustness: with the paper's viscous force the PD-based
 //!   APF and CBF, which do not compensate it, cruise at about 0.43 m/s instead of 1 m/s
-//!   and are still ≈0.5 m short at 60 s (see `asgism compare`).
+//!   and end 0.53 m short at 60 s
+//!   (`asgism compare --controllers apf,cbf --set 'obstacles=[]'`).
 //! * The CBF condition `ḧ + k₁ḣ + k₀h ≥ 0` keeps every barrier `h_j ≥ 0` along the
 //!   sampled-data run on the nominal plant whenever the QP is feasible.
 //! * A configuration whose constraints contradict each other ends the run with the
