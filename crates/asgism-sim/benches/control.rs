@@ -15,6 +15,10 @@ fn main() {
     divan::main();
 }
 
+// Fixed sample sizes: divan's automatic sizing drops to one call per sample when the
+// first samples are preempted (other builds on the 2-core machine), and one call is too
+// short to time.
+
 /// Obstacle counts for the linearity check.
 const COUNTS: &[usize] = &[0, 3, 10, 25, 50, 100];
 
@@ -61,20 +65,20 @@ fn look_ahead(pens: Vec<Penalty>) -> AsgIsm<LookAhead, PenaltyCost<Vec<Penalty>,
 }
 
 /// One control update, look-ahead output (N = 2), `n` obstacles.
-#[divan::bench(args = COUNTS)]
+#[divan::bench(args = COUNTS, sample_count = 200, sample_size = 1000)]
 fn update_look_ahead(bencher: Bencher, n: usize) {
     bench_updates(bencher, &mut look_ahead(common::obstacles(n)));
 }
 
 /// One control update, full-state output (N = 5, the paper's law), `n` obstacles.
-#[divan::bench(args = COUNTS)]
+#[divan::bench(args = COUNTS, sample_count = 200, sample_size = 1000)]
 fn update_full_state(bencher: Bencher, n: usize) {
     bench_updates(bencher, &mut full_state(common::obstacles(n)));
 }
 
 /// One control update through the scenario's boxed controller (dynamic dispatch), as
 /// the simulator calls it, paper scene.
-#[divan::bench(args = ["look-ahead", "full-state"])]
+#[divan::bench(args = ["look-ahead", "full-state"], sample_count = 200, sample_size = 1000)]
 fn update_boxed(bencher: Bencher, output: &str) {
     bench_updates(bencher, common::paper(output).controller().as_mut());
 }
@@ -108,19 +112,19 @@ fn bench_steps(bencher: Bencher, output: &str, n: usize) {
 }
 
 /// One closed-loop step, look-ahead output.
-#[divan::bench(args = [3, 50])]
+#[divan::bench(args = [3, 50], sample_count = 200, sample_size = 1000)]
 fn step_look_ahead(bencher: Bencher, n: usize) {
     bench_steps(bencher, "look-ahead", n);
 }
 
 /// One closed-loop step, full-state output.
-#[divan::bench(args = [3, 50])]
+#[divan::bench(args = [3, 50], sample_count = 200, sample_size = 1000)]
 fn step_full_state(bencher: Bencher, n: usize) {
     bench_steps(bencher, "full-state", n);
 }
 
 /// The plant alone: one RK4 step (four dynamics evaluations) with a fixed torque.
-#[divan::bench]
+#[divan::bench(sample_count = 200, sample_size = 1000)]
 fn rk4_only(bencher: Bencher) {
     let sc = common::paper("look-ahead");
     let plant = sc.plant();
