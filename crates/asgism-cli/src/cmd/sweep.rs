@@ -418,7 +418,13 @@ fn sweep_main(args: SweepArgs) -> Result<()> {
         .filter(|i| in_shard(*i, k, n) && !done.contains(i))
         .collect();
 
-    // Everything is valid: write.
+    // Everything is valid: warn once about the base scenario (as `asgism run` does),
+    // then write.
+    for e in &c.controllers {
+        for w in e.scenario.warnings() {
+            eprintln!("warning: {}: {} on the base scenario: {w}", c.file, e.name);
+        }
+    }
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     write_string(&dir.join(CAMPAIGN_FILE), &c.text)?;
     write_string(&dir.join(BASE_FILE), &c.base_text)?;
