@@ -22,7 +22,12 @@ cases=(
 
 echo "nproc $(nproc), $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), load $(cut -d' ' -f1-3 /proc/loadavg)"
 if command -v hyperfine >/dev/null; then
-    hyperfine -N --warmup 3 --runs "$runs" "${cases[@]}"
+    hyperfine -N --warmup 3 --runs "$runs" --export-json "$out/hf.json" "${cases[@]}"
+    if command -v python3 >/dev/null; then
+        python3 -c 'import json, sys
+for r in json.load(open(sys.argv[1]))["results"]:
+    print("median %6.1f ms  min %6.1f ms  user %5.1f ms  %s" % (r["median"] * 1e3, r["min"] * 1e3, r["user"] * 1e3, r["command"]))' "$out/hf.json"
+    fi
 else
     for c in "${cases[@]}"; do
         $c >/dev/null
