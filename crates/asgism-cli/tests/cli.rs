@@ -56,10 +56,17 @@ fn asgism_in(cwd: &Path, args: &[&str]) -> Run {
         .current_dir(cwd)
         .output()
         .expect("cannot start the asgism binary");
+    // Scenario warnings (`warning: …` lines) are legal extra output; the assertions
+    // below are about errors, so they see stderr without them.
+    let stderr: String = String::from_utf8_lossy(&out.stderr)
+        .lines()
+        .filter(|l| !l.starts_with("warning:"))
+        .map(|l| format!("{l}\n"))
+        .collect();
     Run {
         code: out.status.code(),
         stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+        stderr,
     }
 }
 

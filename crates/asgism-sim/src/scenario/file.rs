@@ -189,7 +189,7 @@ pub struct GoalFile {
     pub y: f64,
     /// Target heading θ* used by the full-state output (rad). Default 0.
     pub heading: f64,
-    /// Distance counted as reached (m). Default 0.25.
+    /// Distance counted as reached (m). Default 0.5 (above the look-ahead ℓ = 0.3 m).
     pub tolerance: f64,
 }
 
@@ -199,7 +199,7 @@ impl Default for GoalFile {
             x: 8.0,
             y: 13.0,
             heading: 0.0,
-            tolerance: 0.25,
+            tolerance: 0.5,
         }
     }
 }

@@ -313,7 +313,7 @@ pub fn locate(src: &str, field: &str) -> Option<(usize, usize)> {
     for seg in &segs {
         let next = match (table, value.map(|v| v.get_ref())) {
             (Some(t), _) => t.iter().find(|(k, _)| k.get_ref().as_ref() == seg.as_str()).map(|(_, v)| v),
-            (None, Some(DeValue::Array(a))) => seg.parse::<usize>().ok().and_then(|i| a.iter().nth(i)),
+            (None, Some(DeValue::Array(a))) => seg.parse::<usize>().ok().and_then(|i| a.get(i)),
             _ => None,
         }?;
         value = Some(next);
