@@ -88,9 +88,14 @@ pub fn push_f64(out: &mut Vec<u8>, buf: &mut ryu::Buffer, v: f64) {
         });
         return;
     }
-    // Ryū writes `[-]d.ddd`, `[-]d.ddde[-]x` or `[-]de[-]x`: collect the significant
+    // Otherwise Ryū wrote `[-]d.ddde[-]x` or `[-]de[-]x`: collect the significant
     // digits, the number of them before the point, and the exponent, in one pass.
     let r = buf.format_finite(v).as_bytes();
+    // Without an exponent Ryū's layout is Display's, except that integers end in `.0`.
+    if !r.contains(&b'e') {
+        out.extend_from_slice(r.strip_suffix(b".0").unwrap_or(r));
+        return;
+    }
     let neg = r[0] == b'-';
     let mut digits = [0u8; 24];
     let (mut n, mut int_len, mut exp) = (0usize, 0i32, 0i32);
