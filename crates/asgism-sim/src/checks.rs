@@ -116,27 +116,43 @@ pub fn lemma1<const N: usize>(
     }
 }
 
-/// Minimum signed clearance of the desired-dynamics positions to each obstacle, and
-/// the time spent inside any (samples `dt_sample` apart).
-pub fn desired_clearance<const N: usize>(
-    samples: &[DesiredSample<N>],
-    goal: Vector2<f64>,
-    penalties: &[Penalty],
-    dt_sample: f64,
-) -> (Vec<f64>, f64) {
-    let mut per = vec![f64::INFINITY; penalties.len()];
-    let mut inside = 0.0;
-    for s in samples {
-        let p = Vector2::new(s.delta[0], s.delta[1]) + goal;
+/// Clearances along a sampled path.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PathClearance {
+    /// Minimum signed clearance to each obstacle (m; negative = inside).
+    pub min_per_obstacle: Vec<f64>,
+    /// Time inside each obstacle (s).
+    pub time_per_obstacle: Vec<f64>,
+    /// Time inside any obstacle (s).
+    pub time_inside: f64,
+}
+
+/// Clearances of positions sampled `dt_sample` apart against the obstacles' forbidden
+/// areas (exact Euclidean distances).
+pub fn path_clearance(points: impl IntoIterator<Item = Vector2<f64>>, penalties: &[Penalty], dt_sample: f64) -> PathClearance {
+    let mut c = PathClearance {
+        min_per_obstacle: vec![f64::INFINITY; penalties.len()],
+        time_per_obstacle: vec![0.0; penalties.len()],
+        time_inside: 0.0,
+    };
+    for p in points {
         let mut any = false;
         for (k, pen) in penalties.iter().enumerate() {
             let d = pen.obstacle.signed_distance(&p);
-            per[k] = per[k].min(d);
-            any |= d < 0.0;
+            c.min_per_obstacle[k] = c.min_per_obstacle[k].min(d);
+            if d < 0.0 {
+                c.time_per_obstacle[k] += dt_sample;
+                any = true;
+            }
         }
         if any {
-            inside += dt_sample;
+            c.time_inside += dt_sample;
         }
     }
-    (per, inside)
+    c
+}
+
+/// [`path_clearance`] of the positions of a desired-dynamics trajectory.
+pub fn desired_clearance<const N: usize>(samples: &[DesiredSample<N>], goal: Vector2<f64>, penalties: &[Penalty], dt_sample: f64) -> PathClearance {
+    path_clearance(samples.iter().map(|s| Vector2::new(s.delta[0], s.delta[1]) + goal), penalties, dt_sample)
 }

@@ -6,7 +6,7 @@ use super::common::progress_bar;
 use crate::output::write_string;
 use anyhow::Result;
 use asgism_core::{Penalty, PenaltyCost};
-use asgism_sim::checks::{cost_minimum, desired_clearance, lemma1, LemmaCheck};
+use asgism_sim::checks::{cost_minimum, desired_clearance, lemma1, path_clearance, LemmaCheck, PathClearance};
 use asgism_sim::scenario::{self, Scenario};
 use asgism_sim::{constrained, desired, run, Recording, RunOptions, Sample, Summary};
 use clap::Args;
@@ -279,7 +279,8 @@ fn build(dir: &Path, fast: bool) -> Result<String> {
     let lk = &outcomes[1];
     let ideal_last = ideal.last().expect("samples");
     let ideal_dist = (ideal_last.delta).norm();
-    let (ideal_clear, ideal_inside) = desired_clearance(&ideal, goal, &base.scene.penalties, 0.01);
+    let ideal_c = desired_clearance(&ideal, goal, &base.scene.penalties, 0.01);
+    let (ideal_clear, ideal_inside) = (ideal_c.min_per_obstacle.clone(), ideal_c.time_inside);
     let f_star = f_star_paper.0;
     writeln!(w, "## 1. The paper's claims against measurement\n")?;
     writeln!(w, "`F*` = {} (the infimum of the paper's cost (49) over the free plane, grid search, at ({}, {}) m). \"V → 0\" and \"s → 0\" read the last recorded sample; the sliding variable of the ideal dynamics is 0 by construction.\n", f3(f_star), f3(f_star_paper.1.x), f3(f_star_paper.1.y))?;
@@ -338,9 +339,10 @@ fn build(dir: &Path, fast: bool) -> Result<String> {
 
     // Obstacle avoidance.
     writeln!(w, "## 4. Obstacle avoidance (Fig. 2)\n")?;
-    writeln!(w, "Minimum signed clearance (m) of the axle midpoint to each obstacle's forbidden area (exact Euclidean distance; negative = inside) and the time spent inside any obstacle. Published values: μ_j = 1, ε₀ = 0.5.\n")?;
-    writeln!(w, "| trajectory | μ | ε | ellipse 1 | ellipse 2 | triangle | time inside (s) | reached | final distance (m) |")?;
+    writeln!(w, "For each obstacle: the minimum signed clearance (m) of the axle midpoint to its forbidden area (exact Euclidean distance; negative = inside) / the time spent inside it (s), both from the 10 ms samples; then the time inside any obstacle (closed loops: from every 1 ms step). Published values: μ_j = 1, ε₀ = 0.5.\n")?;
+    writeln!(w, "| trajectory | μ | ε | ellipse 1 | ellipse 2 | triangle | time inside any (s) | reached | final distance (m) |")?;
     writeln!(w, "|---|---|---|---|---|---|---|---|---|")?;
+    let cell = |c: &PathClearance, k: usize| format!("{} / {}", f3(c.min_per_obstacle[k]), f3(c.time_per_obstacle[k]));
     for &(mu, eps) in &penalties {
         let mut s = base.scene.penalties.clone();
         for p in &mut s {
@@ -348,17 +350,17 @@ fn build(dir: &Path, fast: bool) -> Result<String> {
             p.eps = eps;
         }
         let tr = desired::integrate(&cost2(s.clone()), theta, d0, SVector::<f64, 2>::zeros(), 60.0, 1e-3, 10);
-        let (per, inside) = desired_clearance(&tr, goal, &s, 0.01);
+        let c = desired_clearance(&tr, goal, &s, 0.01);
         let dist = tr.last().map(|x| x.delta.norm()).unwrap_or(f64::NAN);
-        writeln!(w, "| ideal desired dynamics (37) | {mu} | {eps} | {} | {} | {} | {} | {} | {} |", f3(per[0]), f3(per[1]), f3(per[2]), f3(inside), yes(dist <= base.scene.goal_tolerance), f3(dist))?;
+        writeln!(w, "| ideal desired dynamics (37) | {mu} | {eps} | {} | {} | {} | {} | {} | {} |", cell(&c, 0), cell(&c, 1), cell(&c, 2), f3(c.time_inside), yes(dist <= base.scene.goal_tolerance), f3(dist))?;
     }
     let mut idx = avoid_first;
     for out in ["full-state", "look-ahead"] {
         for &(mu, eps) in &penalties {
             let o = &outcomes[idx];
             idx += 1;
-            let p = &o.summary.min_clearance_per_obstacle;
-            writeln!(w, "| {out} closed loop | {mu} | {eps} | {} | {} | {} | {} | {} | {} |", f3(p[0]), f3(p[1]), f3(p[2]), f3(o.summary.time_in_obstacles), yes(o.summary.reached), f3(o.summary.final_distance))?;
+            let c = path_clearance(o.recording.samples.iter().map(|x| Vector2::new(x.q[0], x.q[1])), &o.sc.scene.penalties, 0.01);
+            writeln!(w, "| {out} closed loop | {mu} | {eps} | {} | {} | {} | {} | {} | {} |", cell(&c, 0), cell(&c, 1), cell(&c, 2), f3(o.summary.time_in_obstacles), yes(o.summary.reached), f3(o.summary.final_distance))?;
         }
     }
     writeln!(w, "\nWith the published values the ideal desired dynamics themselves {} the obstacles (time inside {} s, minimum clearance {} m).\n", if ideal_inside > 0.0 { "**do not avoid**" } else { "avoid" }, f3(ideal_inside), f3(min_ideal))?;
