@@ -96,8 +96,9 @@ impl<S: AsRef<[Penalty]>, const N: usize> PenaltyCost<S, N> {
     }
 }
 
+/// `sign v` with the subgradient choice `sign 0 = 0` (eqs. (43), (50)).
 #[inline]
-fn sign(v: f64) -> f64 {
+pub(crate) fn sign(v: f64) -> f64 {
     if v > 0.0 {
         1.0
     } else if v < 0.0 {

@@ -67,15 +67,7 @@ impl Switching {
     #[inline]
     pub fn apply(&self, v: f64) -> f64 {
         match self {
-            Switching::Sign => {
-                if v > 0.0 {
-                    1.0
-                } else if v < 0.0 {
-                    -1.0
-                } else {
-                    0.0
-                }
-            }
+            Switching::Sign => crate::cost::sign(v),
             Switching::Saturation { width } => (v / width).clamp(-1.0, 1.0),
         }
     }
