@@ -272,51 +272,119 @@ impl Obstacle {
     }
 }
 
+/// The principal frame of the ellipse `eᵀAe = level`: everything a distance query
+/// needs that depends only on the obstacle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct EllipseFrame {
+    a: Matrix2<f64>,
+    level: f64,
+    /// Unit major and minor axis directions.
+    v0: Vector2<f64>,
+    v1: Vector2<f64>,
+    /// Semi-axes `e0 ≥ e1`.
+    e0: f64,
+    e1: f64,
+}
+
+impl EllipseFrame {
+    fn new(a: &Matrix2<f64>, level: f64) -> Self {
+        // Eigen-decomposition of the symmetric 2×2 A: A = Q diag(λ0, λ1) Qᵀ, λ0 ≤ λ1.
+        let (p, q, r) = (a[(0, 0)], a[(0, 1)], a[(1, 1)]);
+        let mean = 0.5 * (p + r);
+        let rad = sqrt(0.25 * (p - r) * (p - r) + q * q);
+        let l0 = mean - rad; // smaller eigenvalue: major axis
+        let l1 = mean + rad;
+        let v0 = if fabs(q) > 1e-300 {
+            Vector2::new(q, l0 - p).normalize()
+        } else if p <= r {
+            Vector2::new(1.0, 0.0)
+        } else {
+            Vector2::new(0.0, 1.0)
+        };
+        let v1 = Vector2::new(-v0.y, v0.x);
+        EllipseFrame {
+            a: *a,
+            level,
+            v0,
+            v1,
+            e0: sqrt(level / l0),
+            e1: sqrt(level / l1),
+        }
+    }
+
+    /// Signed distance from `e` (relative to the centre), with Newton started at
+    /// `start` when that lies in the bracket; also the Lagrange parameter found (NaN
+    /// when none was needed).
+    fn signed_distance(&self, e: Vector2<f64>, start: f64) -> (f64, f64) {
+        let y0 = fabs(e.dot(&self.v0));
+        let y1 = fabs(e.dot(&self.v1));
+        let inside = e.dot(&(self.a * e)) < self.level;
+        let (d, s) = distance_point_ellipse(self.e0, self.e1, y0, y1, start);
+        (if inside { -d } else { d }, s)
+    }
+}
+
 /// Signed distance from `e` (relative to the centre) to the ellipse `eᵀAe = level`.
 fn ellipse_signed_distance(e: Vector2<f64>, a: &Matrix2<f64>, level: f64) -> f64 {
-    // Eigen-decomposition of the symmetric 2×2 A: A = Q diag(λ0, λ1) Qᵀ, λ0 ≤ λ1.
-    let (p, q, r) = (a[(0, 0)], a[(0, 1)], a[(1, 1)]);
-    let mean = 0.5 * (p + r);
-    let rad = sqrt(0.25 * (p - r) * (p - r) + q * q);
-    let l0 = mean - rad; // smaller eigenvalue: major axis
-    let l1 = mean + rad;
-    let v0 = if fabs(q) > 1e-300 {
-        Vector2::new(q, l0 - p).normalize()
-    } else if p <= r {
-        Vector2::new(1.0, 0.0)
-    } else {
-        Vector2::new(0.0, 1.0)
-    };
-    let v1 = Vector2::new(-v0.y, v0.x);
-    // Semi-axes e0 ≥ e1.
-    let e0 = sqrt(level / l0);
-    let e1 = sqrt(level / l1);
-    let y0 = fabs(e.dot(&v0));
-    let y1 = fabs(e.dot(&v1));
-    let inside = e.dot(&(a * e)) < level;
-    let d = distance_point_ellipse(e0, e1, y0, y1);
-    if inside {
-        -d
-    } else {
-        d
+    EllipseFrame::new(a, level).signed_distance(e, f64::NAN).0
+}
+
+/// What [`Obstacle::signed_distance_hinted`] keeps between queries of one obstacle:
+/// the ellipse's principal frame (computed once) and the last Lagrange parameter
+/// (Newton's starting point for the next, nearby, query). `Default` is empty.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DistanceHint {
+    frame: Option<EllipseFrame>,
+    s: Option<f64>,
+}
+
+impl Obstacle {
+    /// [`Obstacle::signed_distance`] for repeated queries of this obstacle at nearby
+    /// points (a trajectory), reusing `hint` (one per obstacle; a hint given another
+    /// ellipse notices and starts afresh). The frame is computed exactly as there and
+    /// Newton converges to the same root from its warm start, so the value is the same
+    /// to rounding (pinned by a test); circles and polygons ignore the hint.
+    pub fn signed_distance_hinted(&self, p: &Vector2<f64>, hint: &mut DistanceHint) -> f64 {
+        match self {
+            Obstacle::Ellipse { center, a, chi } => {
+                let level = 1.0 - chi;
+                let frame = match hint.frame {
+                    Some(f) if f.a == *a && f.level == level => f,
+                    _ => {
+                        let f = EllipseFrame::new(a, level);
+                        *hint = DistanceHint {
+                            frame: Some(f),
+                            s: None,
+                        };
+                        f
+                    }
+                };
+                let (d, s) = frame.signed_distance(p - center, hint.s.unwrap_or(f64::NAN));
+                if s.is_finite() {
+                    hint.s = Some(s);
+                }
+                d
+            }
+            _ => self.signed_distance(p),
+        }
     }
 }
 
 /// Distance from `(y0, y1)` (first quadrant) to the ellipse with semi-axes `e0 ≥ e1`
-/// (D. Eberly, "Distance from a point to an ellipse", bisection on the Lagrange
-/// parameter).
-fn distance_point_ellipse(e0: f64, e1: f64, y0: f64, y1: f64) -> f64 {
-    if y1 > 0.0 {
+/// (D. Eberly, "Distance from a point to an ellipse", root of the Lagrange parameter),
+/// and that parameter (NaN when the closed form needs none).
+fn distance_point_ellipse(e0: f64, e1: f64, y0: f64, y1: f64, start: f64) -> (f64, f64) {
+    let d = if y1 > 0.0 {
         if y0 > 0.0 {
             let z0 = y0 / e0;
             let z1 = y1 / e1;
             let g = z0 * z0 + z1 * z1 - 1.0;
             if g != 0.0 {
                 let r0 = (e0 / e1) * (e0 / e1);
-                let sbar = root_newton(r0, z0, z1, g);
+                let sbar = root_newton(r0, z0, z1, g, start);
                 let x0 = r0 * y0 / (sbar + r0);
                 let x1 = y1 / (sbar + 1.0);
-                sqrt((x0 - y0) * (x0 - y0) + (x1 - y1) * (x1 - y1))
+                return (sqrt((x0 - y0) * (x0 - y0) + (x1 - y1) * (x1 - y1)), sbar);
             } else {
                 0.0
             }
@@ -334,7 +402,8 @@ fn distance_point_ellipse(e0: f64, e1: f64, y0: f64, y1: f64) -> f64 {
         } else {
             fabs(y0 - e0)
         }
-    }
+    };
+    (d, f64::NAN)
 }
 
 /// The root `s̄` of `G(s) = (r₀z₀/(s + r₀))² + (z₁/(s + 1))² − 1` on Eberly's bracket
@@ -344,8 +413,10 @@ fn distance_point_ellipse(e0: f64, e1: f64, y0: f64, y1: f64) -> f64 {
 /// there; any step that leaves the bracket is replaced by a bisection. It reaches the
 /// root of the plain bisection [`root_bisect`] to rounding (pinned by a test) in about
 /// 5–10 iterations instead of 50–60: this is the metrics' and the APF/DWA laws' hot
-/// path.
-fn root_newton(r0: f64, z0: f64, z1: f64, g: f64) -> f64 {
+/// path. Newton starts at `start` when it lies strictly inside the bracket (a warm
+/// start from a nearby query: from either side of the root convexity makes it
+/// converge as above), else at `s₁`.
+fn root_newton(r0: f64, z0: f64, z1: f64, g: f64, start: f64) -> f64 {
     let n0 = r0 * z0;
     let mut lo = z1 - 1.0;
     let mut hi = if g < 0.0 {
@@ -353,7 +424,7 @@ fn root_newton(r0: f64, z0: f64, z1: f64, g: f64) -> f64 {
     } else {
         sqrt(n0 * n0 + z1 * z1) - 1.0
     };
-    let mut s = hi;
+    let mut s = if start > lo && start < hi { start } else { hi };
     for _ in 0..200 {
         let (a, b) = (s + r0, s + 1.0);
         let ratio0 = n0 / a;
@@ -598,7 +669,10 @@ mod tests {
                 let x1 = y1 / (s + 1.0);
                 sqrt((x0 - y0) * (x0 - y0) + (x1 - y1) * (x1 - y1))
             };
-            let (sn, sb) = (root_newton(r0, z0, z1, g), root_bisect(r0, z0, z1, g));
+            let (sn, sb) = (
+                root_newton(r0, z0, z1, g, f64::NAN),
+                root_bisect(r0, z0, z1, g),
+            );
             let (a, b) = (dist(sn), dist(sb));
             // In ulps of s, or of s + 1 near s = 0 where G itself is known to ±ε.
             let ulps = fabs(sn - sb) / (f64::EPSILON * fabs(sb).max(fabs(sb + 1.0)));
@@ -609,6 +683,63 @@ mod tests {
         }
         assert!(worst_ulps <= 32.0, "roots differ by {worst_ulps} ulps");
         assert!(worst < 1e-14, "worst relative difference {worst}");
+    }
+
+    /// Hinted queries along a trajectory (a random walk in and out of ellipses, the
+    /// hint shared across two ellipses for part of it) give the cold query's distance to
+    /// rounding.
+    #[test]
+    fn hinted_distance_matches_cold_distance() {
+        let shapes = [
+            Obstacle::Ellipse {
+                center: Vector2::new(0.5, -0.2),
+                a: Matrix2::new(0.3, 0.4, 0.4, 0.9),
+                chi: 0.01,
+            },
+            Obstacle::Ellipse {
+                center: Vector2::new(14.0, 7.0),
+                a: Matrix2::new(0.9, 0.0, 0.0, 0.3),
+                chi: 0.01,
+            },
+            Obstacle::Ellipse {
+                center: Vector2::zeros(),
+                a: Matrix2::new(0.01, 0.0, 0.0, 4.0),
+                chi: 0.0,
+            },
+        ];
+        let mut state = 0x0bad_5eed_u64;
+        let mut step = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.2
+        };
+        let mut worst: f64 = 0.0;
+        let mut shared = DistanceHint::default();
+        for (k, ob) in shapes.iter().enumerate() {
+            let Obstacle::Ellipse { center, .. } = ob else {
+                unreachable!()
+            };
+            let mut hint = DistanceHint::default();
+            let mut p = center + Vector2::new(6.0, -4.0);
+            for i in 0..40_000 {
+                // Drift towards the centre and back out, with jitter.
+                let towards = if i < 20_000 { 1.0 } else { -1.0 } * 0.0003 * (center - p);
+                p += towards + Vector2::new(step(), step());
+                let cold = ob.signed_distance(&p);
+                let warm = ob.signed_distance_hinted(&p, &mut hint);
+                let other = if k < 2 && i % 3 == 0 {
+                    ob.signed_distance_hinted(&p, &mut shared)
+                } else {
+                    cold
+                };
+                let scale = 1.0 + (p - center).norm();
+                worst = worst
+                    .max(fabs(warm - cold) / scale)
+                    .max(fabs(other - cold) / scale);
+            }
+        }
+        assert!(worst < 1e-13, "worst relative difference {worst}");
     }
 
     #[test]

@@ -2,6 +2,7 @@
 
 use crate::scene::Scene;
 use crate::simulation::{Observer, RunStatus, Step};
+use asgism_core::obstacle::DistanceHint;
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 use std::ops::ControlFlow;
@@ -31,6 +32,8 @@ pub struct Metrics<'a> {
     per_obstacle: Vec<f64>,
     /// Last exact signed distance per obstacle (NaN until the first step).
     anchors: Vec<Anchor>,
+    /// Warm starts of the exact distances, per obstacle.
+    hints: Vec<DistanceHint>,
     time_in_obstacles: f64,
     inside: Vec<bool>,
     collisions: u64,
@@ -64,6 +67,7 @@ impl<'a> Metrics<'a> {
                 };
                 scene.penalties.len()
             ],
+            hints: vec![DistanceHint::default(); scene.penalties.len()],
             time_in_obstacles: 0.0,
             inside: vec![false; scene.penalties.len()],
             collisions: 0,
@@ -134,14 +138,15 @@ impl Observer for Metrics<'_> {
             // d(p) ≥ d_a − |p − p_a|. When that bound (less a margin far above rounding)
             // shows the clearance positive and above this obstacle's minimum so far, the
             // exact value could change no metric and is not computed: the summary is
-            // bit-for-bit that of evaluating every step.
+            // that of evaluating every step (bit for bit with cold evaluations; the
+            // warm-started ones agree to rounding).
             let a = self.anchors[k];
             let lower = a.d - (p - a.p).norm() - LIPSCHITZ_MARGIN - fr;
             if lower > 0.0 && lower > self.per_obstacle[k] {
                 self.inside[k] = false;
                 continue;
             }
-            let d = pen.obstacle.signed_distance(&p);
+            let d = pen.obstacle.signed_distance_hinted(&p, &mut self.hints[k]);
             self.anchors[k] = Anchor { p, d };
             let c = d - fr;
             self.per_obstacle[k] = self.per_obstacle[k].min(c);
