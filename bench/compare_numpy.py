@@ -23,7 +23,7 @@ checked (exit status 1 if not met):
   ~20 s at 1e-6. The first time each threshold is crossed is printed.
 * full-state, saturation: reported only. With k ~ 132 and a boundary layer of 0.05
   the sampled loop inside the layer is unstable at 1 kHz (gain k/phi * dt > 2), so
-  rounding differences grow about tenfold every 20 ms from the first steps.
+  rounding differences grow about tenfold every 13 ms from the first steps.
 """
 
 import argparse
