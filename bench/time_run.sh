@@ -30,11 +30,11 @@ for r in json.load(open(sys.argv[1]))["results"]:
     fi
 else
     for c in "${cases[@]}"; do
-        $c >/dev/null
+        $c >/dev/null 2>&1
         times=()
         for _ in $(seq "$runs"); do
             t0=$(date +%s%N)
-            $c >/dev/null
+            $c >/dev/null 2>&1
             t1=$(date +%s%N)
             times+=($(( (t1 - t0) / 1000 )))
         done
