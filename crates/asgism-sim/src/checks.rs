@@ -129,7 +129,11 @@ pub struct PathClearance {
 
 /// Clearances of positions sampled `dt_sample` apart against the obstacles' forbidden
 /// areas (exact Euclidean distances).
-pub fn path_clearance(points: impl IntoIterator<Item = Vector2<f64>>, penalties: &[Penalty], dt_sample: f64) -> PathClearance {
+pub fn path_clearance(
+    points: impl IntoIterator<Item = Vector2<f64>>,
+    penalties: &[Penalty],
+    dt_sample: f64,
+) -> PathClearance {
     let mut c = PathClearance {
         min_per_obstacle: vec![f64::INFINITY; penalties.len()],
         time_per_obstacle: vec![0.0; penalties.len()],
@@ -153,6 +157,17 @@ pub fn path_clearance(points: impl IntoIterator<Item = Vector2<f64>>, penalties:
 }
 
 /// [`path_clearance`] of the positions of a desired-dynamics trajectory.
-pub fn desired_clearance<const N: usize>(samples: &[DesiredSample<N>], goal: Vector2<f64>, penalties: &[Penalty], dt_sample: f64) -> PathClearance {
-    path_clearance(samples.iter().map(|s| Vector2::new(s.delta[0], s.delta[1]) + goal), penalties, dt_sample)
+pub fn desired_clearance<const N: usize>(
+    samples: &[DesiredSample<N>],
+    goal: Vector2<f64>,
+    penalties: &[Penalty],
+    dt_sample: f64,
+) -> PathClearance {
+    path_clearance(
+        samples
+            .iter()
+            .map(|s| Vector2::new(s.delta[0], s.delta[1]) + goal),
+        penalties,
+        dt_sample,
+    )
 }

@@ -88,3 +88,31 @@ fn lemma1_check_detects_a_violation() {
     );
     assert!(check.worst_ratio > 1.0);
 }
+
+/// Finding (docs/reproduction.md, section 4): with the published penalties (μ_j = 1,
+/// ε₀ = 0.5) the ideal desired dynamics (37) themselves pass through the first ellipse
+/// and the triangle; with μ_j = 10 they stay out of every obstacle.
+#[test]
+fn desired_dynamics_with_published_penalties_enter_obstacles() {
+    use asgism_sim::checks::desired_clearance;
+    let sc = scenario::paper();
+    let goal = sc.scene.goal;
+    let d0 = sc.scene.start - goal;
+    let run_with = |mu: f64| {
+        let mut pens = sc.scene.penalties.clone();
+        for p in &mut pens {
+            p.mu = mu;
+        }
+        let cost = PenaltyCost::new(Vector2::new(1.0, 1.0), goal, pens.clone());
+        let tr = desired::integrate(&cost, 0.1, d0, SVector::<f64, 2>::zeros(), 60.0, 1e-3, 10);
+        desired_clearance(&tr, goal, &pens, 0.01)
+    };
+    let published = run_with(1.0);
+    assert!(
+        published.min_per_obstacle[0] < 0.0 && published.min_per_obstacle[2] < 0.0,
+        "{published:?}"
+    );
+    assert!(published.time_inside > 5.0, "{published:?}");
+    let strong = run_with(10.0);
+    assert_eq!(strong.time_inside, 0.0, "{strong:?}");
+}

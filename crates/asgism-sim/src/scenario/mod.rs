@@ -283,14 +283,22 @@ pub fn from_str(
     };
     validate(effective, &origin).map_err(|e| match e {
         // Point at the value in the file, unless an override supplied it.
-        ScenarioError::Invalid { file: f, field, value, message }
-            if !overrides.iter().any(|(k, _)| same_prefix(k, &field)) =>
-        {
+        ScenarioError::Invalid {
+            file: f,
+            field,
+            value,
+            message,
+        } if !overrides.iter().any(|(k, _)| same_prefix(k, &field)) => {
             let file = match locate(src, &field) {
                 Some((line, col)) => format!("{file}:{line}:{col}"),
                 None => f,
             };
-            ScenarioError::Invalid { file, field, value, message }
+            ScenarioError::Invalid {
+                file,
+                field,
+                value,
+                message,
+            }
         }
         other => other,
     })
@@ -312,7 +320,10 @@ pub fn locate(src: &str, field: &str) -> Option<(usize, usize)> {
     let mut value: Option<&toml::Spanned<DeValue>> = None;
     for seg in &segs {
         let next = match (table, value.map(|v| v.get_ref())) {
-            (Some(t), _) => t.iter().find(|(k, _)| k.get_ref().as_ref() == seg.as_str()).map(|(_, v)| v),
+            (Some(t), _) => t
+                .iter()
+                .find(|(k, _)| k.get_ref().as_ref() == seg.as_str())
+                .map(|(_, v)| v),
             (None, Some(DeValue::Array(a))) => seg.parse::<usize>().ok().and_then(|i| a.get(i)),
             _ => None,
         }?;

@@ -499,7 +499,36 @@ impl Campaign {
     }
 
     /// Validates campaign text; `file` names it in messages, `stem` is the default name.
+    /// An out-of-range value is located (`file:line:column`) in the text.
     pub fn from_text(
+        text: &str,
+        file: &str,
+        stem: &str,
+        base: BaseSource<'_>,
+    ) -> Result<Campaign, CampaignError> {
+        Campaign::from_text_unlocated(text, file, stem, base).map_err(|e| match e {
+            CampaignError::Invalid {
+                file: f,
+                field,
+                value,
+                message,
+            } => {
+                let file = match crate::scenario::locate(text, &field) {
+                    Some((line, col)) if f == file => format!("{f}:{line}:{col}"),
+                    _ => f,
+                };
+                CampaignError::Invalid {
+                    file,
+                    field,
+                    value,
+                    message,
+                }
+            }
+            other => other,
+        })
+    }
+
+    fn from_text_unlocated(
         text: &str,
         file: &str,
         stem: &str,
