@@ -70,7 +70,8 @@ pub enum ScenarioError {
     },
 }
 
-fn one_line(s: &str) -> String {
+/// Folds white space so a message is one line.
+pub(crate) fn one_line(s: &str) -> String {
     s.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
@@ -349,7 +350,15 @@ fn parse_file(src: &str, file: &str) -> Result<ScenarioFile, ScenarioError> {
     })
 }
 
-fn toml_error(src: &str, file: &str, field: &str, e: &toml::de::Error) -> ScenarioError {
+/// Where a TOML error points and what it says, as `(line, column, field, message)`:
+/// 1-based position (0 if unknown), the dotted field (`.` for the document) and a
+/// one-line message quoting the offending source line. Shared by scenario and campaign
+/// files.
+pub(crate) fn describe_toml_error(
+    src: &str,
+    field: &str,
+    e: &toml::de::Error,
+) -> (usize, usize, String, String) {
     let (line, column) = e.span().map(|s| line_col(src, s.start)).unwrap_or((0, 0));
     // Quote the offending source line so the message names the value too.
     let mut message = one_line(e.message());
@@ -362,15 +371,21 @@ fn toml_error(src: &str, file: &str, field: &str, e: &toml::de::Error) -> Scenar
             }
         }
     }
+    let field = if field.is_empty() {
+        ".".into()
+    } else {
+        field.into()
+    };
+    (line, column, field, message)
+}
+
+fn toml_error(src: &str, file: &str, field: &str, e: &toml::de::Error) -> ScenarioError {
+    let (line, column, field, message) = describe_toml_error(src, field, e);
     ScenarioError::Parse {
         file: file.into(),
         line,
         column,
-        field: if field.is_empty() {
-            ".".into()
-        } else {
-            field.into()
-        },
+        field,
         message,
     }
 }

@@ -69,45 +69,15 @@ pub enum CampaignError {
     },
 }
 
-fn one_line(s: &str) -> String {
-    s.split_whitespace().collect::<Vec<_>>().join(" ")
-}
-
-fn line_col(src: &str, offset: usize) -> (usize, usize) {
-    let offset = offset.min(src.len());
-    let before = &src[..offset];
-    let line = before.matches('\n').count() + 1;
-    let col = before
-        .rsplit('\n')
-        .next()
-        .map(|l| l.chars().count())
-        .unwrap_or(0)
-        + 1;
-    (line, col)
-}
-
 /// Parses campaign text into the file structure; `file` names it in messages.
 pub fn parse(src: &str, file: &str) -> Result<CampaignFile, CampaignError> {
     let err = |field: &str, e: &toml::de::Error| {
-        let (line, column) = e.span().map(|s| line_col(src, s.start)).unwrap_or((0, 0));
-        let mut message = one_line(e.message());
-        if line > 0 {
-            if let Some(text) = src.lines().nth(line - 1).map(str::trim) {
-                if !text.is_empty() {
-                    let shown: String = text.chars().take(80).collect();
-                    message = format!("{message} (in `{shown}`)");
-                }
-            }
-        }
+        let (line, column, field, message) = scenario::describe_toml_error(src, field, e);
         CampaignError::Parse {
             file: file.into(),
             line,
             column,
-            field: if field.is_empty() {
-                ".".into()
-            } else {
-                field.into()
-            },
+            field,
             message,
         }
     };
@@ -362,7 +332,7 @@ impl Check<'_> {
             .map(|s| {
                 format!(
                     "{{ {} }}",
-                    one_line(&s.replace('\n', ", ")).trim_end_matches(',')
+                    scenario::one_line(&s.replace('\n', ", ")).trim_end_matches(',')
                 )
             })
             .unwrap_or_else(|_| format!("{d:?}"));
