@@ -12,7 +12,12 @@ use std::process::ExitCode;
 /// ASG-ISM control of a nonholonomic differential-drive vehicle avoiding obstacles
 /// (Vargas, Meda, Poznyak): simulate, check, compare.
 #[derive(Parser, Debug)]
-#[command(name = "asgism", version, about, long_about = None)]
+#[command(
+    name = "asgism",
+    version,
+    about = "ASG-ISM control of a nonholonomic differential-drive vehicle avoiding obstacles (Vargas, Meda, Poznyak): simulate, check the paper's claims, compare with baselines, run robustness campaigns",
+    long_about = None
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
