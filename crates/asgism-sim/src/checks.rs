@@ -116,6 +116,26 @@ pub fn lemma1<const N: usize>(
     }
 }
 
+/// [`lemma1`] along a recorded closed loop that started at rest: `F(δ_t)` is the
+/// recorded cost and `η = −δ_0` (eq. (45) with `δ̇_0 = 0`) comes from the first
+/// recorded output point.
+pub fn lemma1_of_recording(
+    rec: &crate::Recording,
+    goal: Vector2<f64>,
+    f_star: f64,
+    theta: f64,
+    delta_star: &SVector<f64, 2>,
+) -> LemmaCheck {
+    let samples: Vec<(f64, f64)> = rec.samples.iter().map(|s| (s.t, s.cost)).collect();
+    let p0 = rec
+        .samples
+        .first()
+        .map(|s| s.output_point)
+        .unwrap_or([f64::NAN; 2]);
+    let eta = goal - Vector2::new(p0[0], p0[1]);
+    lemma1(&samples, f_star, theta, delta_star, &eta)
+}
+
 /// Clearances along a sampled path.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PathClearance {

@@ -3,7 +3,7 @@
 //! `F(δ_t) − F* ≤ Φ_0/(t + θ)` for all t, with `F* = 0`, `δ* = 0`, `η` from (45).
 
 use asgism_core::{Penalty, PenaltyCost};
-use asgism_sim::checks::lemma1;
+use asgism_sim::checks::{lemma1, lemma1_of_recording, LemmaCheck};
 use asgism_sim::scenario::{self, ControllerSpec};
 use asgism_sim::{desired, run, RunOptions};
 use nalgebra::{SVector, Vector2};
@@ -19,6 +19,18 @@ fn no_obstacles(output: &str) -> scenario::Scenario {
     sc
 }
 
+/// The bound holds, and the cost fell by more than 85 % (slowly: the bound only
+/// promises O(1/t)), so the check is not vacuous.
+fn assert_lemma1_holds(check: &LemmaCheck, f0: f64) {
+    assert!(
+        check.worst_ratio <= 1.0,
+        "Lemma 1 violated: ratio {} at t = {}",
+        check.worst_ratio,
+        check.worst_t
+    );
+    assert!(check.final_gap < 0.15 * f0, "final gap {}", check.final_gap);
+}
+
 #[test]
 fn lemma1_holds_along_the_ideal_desired_dynamics() {
     let sc = no_obstacles("look-ahead");
@@ -29,18 +41,7 @@ fn lemma1_holds_along_the_ideal_desired_dynamics() {
     let samples: Vec<(f64, f64)> = traj.iter().map(|s| (s.t, s.cost)).collect();
     let eta = -y0;
     let check = lemma1(&samples, 0.0, theta, &SVector::<f64, 2>::zeros(), &eta);
-    assert!(
-        check.worst_ratio <= 1.0,
-        "Lemma 1 violated: ratio {} at t = {}",
-        check.worst_ratio,
-        check.worst_t
-    );
-    // Not vacuous: the cost fell by more than 85 % (slowly: the bound only promises O(1/t)).
-    assert!(
-        check.final_gap < 0.15 * samples[0].1,
-        "final gap {}",
-        check.final_gap
-    );
+    assert_lemma1_holds(&check, samples[0].1);
 }
 
 #[test]
@@ -51,28 +52,14 @@ fn lemma1_holds_along_the_look_ahead_closed_loop() {
     let ControllerSpec::AsgIsm { params, .. } = sc.controller else {
         unreachable!("the scenario is ASG-ISM")
     };
-    let samples: Vec<(f64, f64)> = r.recording.samples.iter().map(|s| (s.t, s.cost)).collect();
-    let p0 = r.recording.samples[0].output_point;
-    let delta0 = Vector2::new(p0[0], p0[1]) - sc.scene.goal;
-    let eta = -delta0; // at rest: η = −θ·0 − δ_0
-    let check = lemma1(
-        &samples,
+    let check = lemma1_of_recording(
+        &r.recording,
+        sc.scene.goal,
         0.0,
         params.theta,
         &SVector::<f64, 2>::zeros(),
-        &eta,
     );
-    assert!(
-        check.worst_ratio <= 1.0,
-        "Lemma 1 violated: ratio {} at t = {}",
-        check.worst_ratio,
-        check.worst_t
-    );
-    assert!(
-        check.final_gap < 0.15 * samples[0].1,
-        "final gap {}",
-        check.final_gap
-    );
+    assert_lemma1_holds(&check, r.recording.samples[0].cost);
 }
 
 /// The check can fail: a cost that does not decrease violates the bound.

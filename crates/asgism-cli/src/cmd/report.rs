@@ -7,7 +7,8 @@ use crate::output::write_string;
 use anyhow::Result;
 use asgism_core::{Penalty, PenaltyCost};
 use asgism_sim::checks::{
-    cost_minimum, desired_clearance, lemma1, path_clearance, LemmaCheck, PathClearance,
+    cost_minimum, desired_clearance, lemma1, lemma1_of_recording, path_clearance, LemmaCheck,
+    PathClearance,
 };
 use asgism_sim::scenario::{self, Scenario};
 use asgism_sim::{constrained, desired, run, Recording, RunOptions, Sample, Summary};
@@ -365,18 +366,14 @@ fn build(dir: &Path, fast: bool) -> Result<String> {
             "ideal desired dynamics (37), goal-only cost".to_string(),
             lemma1(&free, 0.0, theta, &SVector::<f64, 2>::zeros(), &eta_axle),
         ));
+        let zero = SVector::<f64, 2>::zeros();
         for (k, name) in [
             (3usize, "look-ahead closed loop, goal-only cost"),
             (2, "full-state closed loop, goal-only cost"),
         ] {
-            let o = &outcomes[k];
-            let samples: Vec<(f64, f64)> =
-                o.recording.samples.iter().map(|s| (s.t, s.cost)).collect();
-            let p0 = o.recording.samples[0].output_point;
-            let e = -(Vector2::new(p0[0], p0[1]) - goal);
             rows.push((
                 name.to_string(),
-                lemma1(&samples, 0.0, theta, &SVector::<f64, 2>::zeros(), &e),
+                lemma1_of_recording(&outcomes[k].recording, goal, 0.0, theta, &zero),
             ));
         }
         let with: Vec<(f64, f64)> = ideal.iter().map(|s| (s.t, s.cost)).collect();
@@ -385,13 +382,9 @@ fn build(dir: &Path, fast: bool) -> Result<String> {
             "ideal desired dynamics (37), paper cost (not convex)".to_string(),
             lemma1(&with, f_star_paper.0, theta, &ds, &eta_axle),
         ));
-        let o = &outcomes[1];
-        let samples: Vec<(f64, f64)> = o.recording.samples.iter().map(|s| (s.t, s.cost)).collect();
-        let p0 = o.recording.samples[0].output_point;
-        let e = -(Vector2::new(p0[0], p0[1]) - goal);
         rows.push((
             "look-ahead closed loop, paper cost (not convex)".to_string(),
-            lemma1(&samples, f_star_paper.0, theta, &ds, &e),
+            lemma1_of_recording(&outcomes[1].recording, goal, f_star_paper.0, theta, &ds),
         ));
         rows
     };
