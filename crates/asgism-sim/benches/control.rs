@@ -6,8 +6,8 @@
 mod common;
 
 use asgism_core::{AsgIsm, Controller, FullState, LookAhead, Penalty, PenaltyCost, State};
+use asgism_sim::controllers::asg_ism::AsgIsmSpec;
 use asgism_sim::integrate::rk4_step;
-use asgism_sim::scenario::ControllerSpec;
 use divan::{black_box, Bencher};
 use nalgebra::{Vector2, Vector5};
 
@@ -23,10 +23,9 @@ fn main() {
 const COUNTS: &[usize] = &[0, 3, 10, 25, 50, 100];
 
 fn params() -> asgism_core::AsgIsmParams {
-    match common::paper("full-state").controller {
-        ControllerSpec::AsgIsm { params, .. } => params,
-        #[allow(unreachable_patterns)]
-        _ => unreachable!(),
+    match common::paper("full-state").controller.get::<AsgIsmSpec>() {
+        Some(spec) => spec.params,
+        None => unreachable!(),
     }
 }
 

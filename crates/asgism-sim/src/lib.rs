@@ -7,6 +7,7 @@
 
 pub mod checks;
 pub mod constrained;
+pub mod controllers;
 pub mod desired;
 pub mod fuzzing;
 pub mod integrate;

@@ -2,14 +2,9 @@
 
 use crate::metrics::{Metrics, Summary};
 use crate::record::{Recorder, Recording};
-use crate::scenario::{ControllerSpec, OutputSpec, Scenario};
+use crate::scenario::{ControllerSpec, Scenario};
 use crate::simulation::{simulate, Observer, PerfectSensor, RunStatus, Sensor, Step, Timing};
-use asgism_baselines::Cbf;
-use asgism_core::{
-    Apf, AsgIsm, Controller, Disturbance, Dwa, FullState, LookAhead, Obstacle, Penalty,
-    PenaltyCost, Plant, Smc, State,
-};
-use nalgebra::{Vector2, Vector5};
+use asgism_core::{Controller, Disturbance, Plant, State};
 use std::ops::ControlFlow;
 
 /// A boxed controller, as built from a scenario.
@@ -41,57 +36,7 @@ impl Scenario {
 
 /// Builds a controller for a scenario (the scenario's own or another spec).
 pub fn build_controller(spec: &ControllerSpec, sc: &Scenario) -> BoxedController {
-    let pens: Vec<Penalty> = sc.scene.penalties.clone();
-    let goal = sc.scene.goal;
-    match *spec {
-        ControllerSpec::AsgIsm {
-            output: OutputSpec::FullState,
-            params,
-        } => {
-            let w = Vector5::from(sc.weights);
-            let cost = PenaltyCost::new(w, goal, pens);
-            let target = Vector5::new(goal.x, goal.y, sc.goal_heading, 0.0, 0.0);
-            Box::new(AsgIsm::new(params, sc.nominal, FullState, cost, target))
-        }
-        ControllerSpec::AsgIsm {
-            output: OutputSpec::LookAhead(l),
-            params,
-        } => {
-            let w = Vector2::new(sc.weights[0], sc.weights[1]);
-            let cost = PenaltyCost::new(w, goal, pens);
-            Box::new(AsgIsm::new(params, sc.nominal, LookAhead { l }, cost, goal))
-        }
-        ControllerSpec::Apf { lookahead, params } => {
-            let obs: Vec<Obstacle> = sc.scene.obstacles().copied().collect();
-            Box::new(Apf::new(
-                params,
-                sc.nominal,
-                LookAhead { l: lookahead },
-                goal,
-                obs,
-            ))
-        }
-        ControllerSpec::Cbf { lookahead, params } => {
-            let obs: Vec<Obstacle> = sc.scene.obstacles().copied().collect();
-            Box::new(Cbf::new(
-                params,
-                sc.nominal,
-                LookAhead { l: lookahead },
-                goal,
-                obs,
-            ))
-        }
-        ControllerSpec::Smc { lookahead, params } => Box::new(Smc::new(
-            params,
-            sc.nominal,
-            LookAhead { l: lookahead },
-            goal,
-        )),
-        ControllerSpec::Dwa { params } => {
-            let obs: Vec<Obstacle> = sc.scene.obstacles().copied().collect();
-            Box::new(Dwa::new(params, sc.nominal, goal, obs))
-        }
-    }
+    spec.build(sc)
 }
 
 /// The result of one run.

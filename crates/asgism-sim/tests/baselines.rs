@@ -15,7 +15,8 @@
 use asgism_baselines::cbf::barrier;
 use asgism_core::control::look_ahead::kinematics;
 use asgism_core::{LookAhead, Obstacle};
-use asgism_sim::scenario::{self, ControllerSpec, Scenario};
+use asgism_sim::controllers::cbf;
+use asgism_sim::scenario::{self, Scenario};
 use asgism_sim::simulation::{simulate, Observer, PerfectSensor, Step, Timing};
 use asgism_sim::{run, RunOptions};
 use std::ops::ControlFlow;
@@ -82,7 +83,7 @@ impl Observer for MinBarrier {
 }
 
 fn min_barrier(sc: &Scenario) -> (String, f64, usize) {
-    let ControllerSpec::Cbf { lookahead, params } = sc.controller else {
+    let Some(&cbf::Spec { lookahead, params }) = sc.controller.get::<cbf::Spec>() else {
         panic!("not a CBF scenario")
     };
     let mut obs = MinBarrier {
@@ -155,7 +156,7 @@ fn infeasible_cbf_configuration_ends_with_the_status_infeasible() {
 #[test]
 fn controller_names_and_baseline_validation() {
     let sc = scenario::paper();
-    for name in scenario::CONTROLLER_NAMES {
+    for name in asgism_sim::controllers::names() {
         assert_eq!(sc.with_controller(name).unwrap().controller.label(), name);
     }
     assert!(sc.with_controller("pid").is_err());

@@ -3,7 +3,8 @@
 use asgism_core::{
     AsgIsm, Controller, Cost, FullState, LookAhead, PenaltyCost, SlidingOutput, State, Subgradient,
 };
-use asgism_sim::scenario::{self, ControllerSpec, OutputSpec, Scenario};
+use asgism_sim::controllers::asg_ism::AsgIsmSpec;
+use asgism_sim::scenario::{self, OutputSpec, Scenario};
 use asgism_sim::{desired, run, RunOptions};
 use nalgebra::{Matrix2, SMatrix, SVector, Vector2, Vector5};
 
@@ -16,9 +17,9 @@ fn lookahead_scenario(duration: f64) -> Scenario {
 }
 
 fn params_of(sc: &Scenario) -> asgism_core::AsgIsmParams {
-    match sc.controller {
-        ControllerSpec::AsgIsm { params, .. } => params,
-        _ => unreachable!("the paper scenario is ASG-ISM"),
+    match sc.controller.get::<AsgIsmSpec>() {
+        Some(spec) => spec.params,
+        None => unreachable!("the paper scenario is ASG-ISM"),
     }
 }
 
@@ -160,11 +161,11 @@ fn look_ahead_tracks_the_desired_dynamics() {
     );
 
     let params = params_of(&sc);
-    let l = match sc.controller {
-        ControllerSpec::AsgIsm {
+    let l = match sc.controller.get::<AsgIsmSpec>() {
+        Some(AsgIsmSpec {
             output: OutputSpec::LookAhead(l),
             ..
-        } => l,
+        }) => *l,
         _ => unreachable!(),
     };
     let cost = PenaltyCost::new(

@@ -4,7 +4,8 @@
 
 use asgism_core::{Penalty, PenaltyCost};
 use asgism_sim::checks::{lemma1, lemma1_of_recording, LemmaCheck};
-use asgism_sim::scenario::{self, ControllerSpec};
+use asgism_sim::controllers::asg_ism::AsgIsmSpec;
+use asgism_sim::scenario;
 use asgism_sim::{desired, run, RunOptions};
 use nalgebra::{SVector, Vector2};
 
@@ -49,7 +50,7 @@ fn lemma1_holds_along_the_look_ahead_closed_loop() {
     let sc = no_obstacles("look-ahead");
     let r = run(&sc, RunOptions::default());
     assert_eq!(r.summary.status, "completed");
-    let ControllerSpec::AsgIsm { params, .. } = sc.controller else {
+    let Some(&AsgIsmSpec { params, .. }) = sc.controller.get::<AsgIsmSpec>() else {
         unreachable!("the scenario is ASG-ISM")
     };
     let check = lemma1_of_recording(

@@ -15,8 +15,9 @@
 use asgism_core::{
     AsgIsm, Controller, FullState, LookAhead, Penalty, PenaltyCost, Plant, State, StateVector,
 };
+use asgism_sim::controllers::asg_ism::AsgIsmSpec;
 use asgism_sim::integrate::rk4_step;
-use asgism_sim::scenario::{self, ControllerSpec, Scenario};
+use asgism_sim::scenario::{self, Scenario};
 use asgism_sim::simulation::{simulate, Observer, PerfectSensor, Step, Timing};
 use nalgebra::{Vector2, Vector5};
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -64,10 +65,9 @@ fn heap_events<R>(f: impl FnOnce() -> R) -> (usize, R) {
 }
 
 fn params(sc: &Scenario) -> asgism_core::AsgIsmParams {
-    match sc.controller {
-        ControllerSpec::AsgIsm { params, .. } => params,
-        #[allow(unreachable_patterns)]
-        _ => unreachable!("the paper scenario is ASG-ISM"),
+    match sc.controller.get::<AsgIsmSpec>() {
+        Some(spec) => spec.params,
+        None => unreachable!("the paper scenario is ASG-ISM"),
     }
 }
 

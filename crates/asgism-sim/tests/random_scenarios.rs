@@ -1,7 +1,8 @@
 //! Random valid scenarios never panic: every run ends with finite metrics or with a
 //! named numerical-failure status.
 
-use asgism_sim::scenario::{self, file::ObstacleFile, file::ScenarioFile, CONTROLLER_NAMES};
+use asgism_sim::controllers;
+use asgism_sim::scenario::{self, file::ObstacleFile, file::ScenarioFile};
 use asgism_sim::{run, RunOptions};
 use proptest::prelude::*;
 
@@ -84,7 +85,7 @@ fn scenario_file() -> impl Strategy<Value = (ScenarioFile, usize)> {
             -0.5f64..0.5,
         ),
         (
-            0usize..CONTROLLER_NAMES.len(),
+            0usize..controllers::names().len(),
             prop::sample::select(vec![1usize, 2, 5]),
             0.0f64..2.0,
         ),
@@ -127,7 +128,7 @@ proptest! {
     #[test]
     fn random_valid_scenarios_never_panic((f, ctl) in scenario_file()) {
         let sc = scenario::validate(f, "random").expect("generated scenarios are valid");
-        let sc = sc.with_controller(CONTROLLER_NAMES[ctl]).expect("every controller applies");
+        let sc = sc.with_controller(controllers::names()[ctl]).expect("every controller applies");
         let _ = sc.warnings();
         let r = run(&sc, RunOptions::default());
         let s = &r.summary;

@@ -11,7 +11,8 @@ use super::common::{load_scenario, progress_bar};
 use crate::output::write_string;
 use crate::UserError;
 use anyhow::{Context, Result};
-use asgism_sim::scenario::{Scenario, CONTROLLER_NAMES};
+use asgism_sim::controllers;
+use asgism_sim::scenario::Scenario;
 use asgism_sim::simulation::Timing;
 use asgism_sim::{run, RunOptions, RunResult, Summary};
 use clap::Args;
@@ -49,20 +50,23 @@ pub struct CompareArgs {
 /// The controllers asked for, checked: known names, no duplicates.
 fn controllers(args: &CompareArgs) -> Result<Vec<String>, UserError> {
     let names: Vec<String> = match &args.controllers {
-        None => CONTROLLER_NAMES.iter().map(|s| s.to_string()).collect(),
+        None => controllers::compare_default()
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
         Some(v) => v.iter().map(|s| s.trim().to_string()).collect(),
     };
     if names.is_empty() || names.iter().any(|n| n.is_empty()) {
         return Err(UserError(format!(
             "--controllers: expected a comma-separated list from {}",
-            CONTROLLER_NAMES.join(", ")
+            controllers::names().join(", ")
         )));
     }
     for (i, n) in names.iter().enumerate() {
-        if !CONTROLLER_NAMES.contains(&n.as_str()) {
+        if controllers::descriptor(n).is_none() {
             return Err(UserError(format!(
                 "--controllers {n}: unknown controller; known: {}",
-                CONTROLLER_NAMES.join(", ")
+                controllers::names().join(", ")
             )));
         }
         if names[..i].contains(n) {

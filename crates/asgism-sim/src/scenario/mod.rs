@@ -5,14 +5,13 @@
 pub mod file;
 pub mod warnings;
 
+pub use crate::controllers::{asg_ism::OutputSpec, ControllerSpec};
+
+use crate::controllers;
 use crate::scene::Scene;
 use crate::simulation::SimConfig;
-use asgism_baselines::CbfParams;
 use asgism_core::obstacle::{Polygon, PolygonError};
-use asgism_core::{
-    ApfParams, AsgIsmParams, DiffDriveParams, Disturbance, DwaParams, Obstacle, Penalty, SmcParams,
-    Switching,
-};
+use asgism_core::{DiffDriveParams, Disturbance, Obstacle, Penalty};
 use file::ScenarioFile;
 use nalgebra::{Matrix2, SMatrix, Vector2};
 use std::fmt::Display;
@@ -88,113 +87,6 @@ fn line_col(src: &str, offset: usize) -> (usize, usize) {
     (line, col)
 }
 
-/// The controller a scenario asks for.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum ControllerSpec {
-    /// ASG-ISM (section 7) on an output.
-    AsgIsm {
-        /// Which output.
-        output: OutputSpec,
-        /// Law parameters.
-        params: AsgIsmParams,
-    },
-    /// Artificial potential field on the look-ahead point (baseline).
-    Apf {
-        /// Look-ahead distance `ℓ` (m).
-        lookahead: f64,
-        /// Law parameters.
-        params: ApfParams,
-    },
-    /// Control-barrier-function safety filter on the look-ahead point (baseline).
-    Cbf {
-        /// Look-ahead distance `ℓ` (m).
-        lookahead: f64,
-        /// Law parameters.
-        params: CbfParams,
-    },
-    /// Conventional sliding mode on the look-ahead point (baseline).
-    Smc {
-        /// Look-ahead distance `ℓ` (m).
-        lookahead: f64,
-        /// Law parameters.
-        params: SmcParams,
-    },
-    /// Dynamic window approach on the axle midpoint (baseline).
-    Dwa {
-        /// Law parameters.
-        params: DwaParams,
-    },
-}
-
-/// The controllers `asgism compare` knows, by the names it accepts and prints.
-pub const CONTROLLER_NAMES: [&str; 6] = [
-    "asg-ism/full-state",
-    "asg-ism/look-ahead",
-    "apf",
-    "cbf",
-    "smc",
-    "dwa",
-];
-
-/// Sliding output choice.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum OutputSpec {
-    /// `h(q) = q` (the paper).
-    FullState,
-    /// The point `ℓ` ahead of the axle.
-    LookAhead(f64),
-}
-
-impl ControllerSpec {
-    /// Look-ahead distance of the output point (0 for the axle midpoint).
-    pub fn output_lookahead(&self) -> f64 {
-        match self {
-            ControllerSpec::AsgIsm {
-                output: OutputSpec::LookAhead(l),
-                ..
-            } => *l,
-            ControllerSpec::Apf { lookahead, .. }
-            | ControllerSpec::Cbf { lookahead, .. }
-            | ControllerSpec::Smc { lookahead, .. } => *lookahead,
-            _ => 0.0,
-        }
-    }
-    /// Dimension of the sliding variable (0 for laws without one).
-    pub fn sliding_dim(&self) -> usize {
-        match self {
-            ControllerSpec::AsgIsm {
-                output: OutputSpec::FullState,
-                ..
-            } => 5,
-            ControllerSpec::AsgIsm {
-                output: OutputSpec::LookAhead(_),
-                ..
-            } => 2,
-            ControllerSpec::Smc { .. } => 2,
-            ControllerSpec::Apf { .. }
-            | ControllerSpec::Cbf { .. }
-            | ControllerSpec::Dwa { .. } => 0,
-        }
-    }
-    /// A short label, one of [`CONTROLLER_NAMES`], e.g. `asg-ism/full-state`.
-    pub fn label(&self) -> String {
-        match self {
-            ControllerSpec::AsgIsm {
-                output: OutputSpec::FullState,
-                ..
-            } => "asg-ism/full-state".into(),
-            ControllerSpec::AsgIsm {
-                output: OutputSpec::LookAhead(_),
-                ..
-            } => "asg-ism/look-ahead".into(),
-            ControllerSpec::Apf { .. } => "apf".into(),
-            ControllerSpec::Cbf { .. } => "cbf".into(),
-            ControllerSpec::Smc { .. } => "smc".into(),
-            ControllerSpec::Dwa { .. } => "dwa".into(),
-        }
-    }
-}
-
 /// A validated scenario, ready to build and run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scenario {
@@ -225,31 +117,40 @@ pub struct Scenario {
 }
 
 impl Scenario {
-    /// The same scenario with another controller, named as in [`CONTROLLER_NAMES`]
-    /// (`asg-ism/full-state`, `asg-ism/look-ahead`, `apf`, `cbf`, `smc`, `dwa`): the
-    /// effective file with `controller.kind` (and `controller.output`) replaced, validated
-    /// again. Every other field, including the baselines' sub-tables, is kept.
+    /// The same scenario with another controller, named as in
+    /// [`controllers::names`] (`asg-ism/full-state`, `asg-ism/look-ahead`, `apf`, `cbf`,
+    /// `smc`, `dwa`): the effective file with that name's selecting keys
+    /// ([`controllers::Descriptor::select`]: `controller.kind`, and `controller.output`
+    /// for ASG-ISM) replaced, validated again. Every other field, including every
+    /// controller's sub-table, is kept.
     pub fn with_controller(&self, name: &str) -> Result<Scenario, ScenarioError> {
-        let mut f = self.file.clone();
-        let (kind, output) = match name {
-            "asg-ism/full-state" => ("asg-ism", Some("full-state")),
-            "asg-ism/look-ahead" => ("asg-ism", Some("look-ahead")),
-            "apf" | "cbf" | "smc" | "dwa" => (name, None),
-            _ => {
-                return Err(ScenarioError::Invalid {
-                    file: self.name.clone(),
-                    field: "controller".into(),
-                    value: format!("\"{name}\""),
-                    message: format!("must be one of {}", CONTROLLER_NAMES.join(", ")),
-                })
-            }
+        let Some(d) = controllers::descriptor(name) else {
+            return Err(ScenarioError::Invalid {
+                file: self.name.clone(),
+                field: "controller".into(),
+                value: format!("\"{name}\""),
+                message: format!("must be one of {}", controllers::names().join(", ")),
+            });
         };
-        f.controller.kind = kind.into();
-        if let Some(o) = output {
-            f.controller.output = o.into();
-        }
+        let f = select(&self.file, d.select).map_err(|message| ScenarioError::Invalid {
+            file: self.name.clone(),
+            field: "controller".into(),
+            value: format!("\"{name}\""),
+            message,
+        })?;
         validate(f, &format!("{} (controller {name})", self.name))
     }
+}
+
+/// The file with `--set`-style `(dotted key, value)` pairs applied (string values).
+fn select(f: &ScenarioFile, pairs: &[(&str, &str)]) -> Result<ScenarioFile, String> {
+    let mut doc = toml::Value::try_from(f).map_err(|e| one_line(&e.to_string()))?;
+    for (key, value) in pairs {
+        let segs: Vec<&str> = key.split('.').collect();
+        set_in(&mut doc, &segs, toml::Value::String(value.to_string()))?;
+    }
+    doc.try_into()
+        .map_err(|e: toml::de::Error| one_line(e.message()))
 }
 
 /// Loads a scenario file, applies `--set` overrides and validates it.
@@ -498,12 +399,15 @@ fn set_in(node: &mut toml::Value, segs: &[&str], value: toml::Value) -> Result<(
     set_in(child, rest, value)
 }
 
-struct Check<'a> {
-    file: &'a str,
+/// The range checks of scenario fields: each returns the value or a one-line
+/// [`ScenarioError::Invalid`] naming the file, the field and the value.
+pub struct Check<'a> {
+    pub(crate) file: &'a str,
 }
 
 impl Check<'_> {
-    fn fail(&self, field: &str, value: impl Display, message: &str) -> ScenarioError {
+    /// An `Invalid` error for `field = value`.
+    pub fn fail(&self, field: &str, value: impl Display, message: &str) -> ScenarioError {
         ScenarioError::Invalid {
             file: self.file.into(),
             field: field.into(),
@@ -511,35 +415,40 @@ impl Check<'_> {
             message: message.into(),
         }
     }
-    fn positive(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
+    /// A finite number > 0.
+    pub fn positive(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
         if v.is_finite() && v > 0.0 {
             Ok(v)
         } else {
             Err(self.fail(field, v, "must be a finite number > 0"))
         }
     }
-    fn non_negative(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
+    /// A finite number ≥ 0.
+    pub fn non_negative(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
         if v.is_finite() && v >= 0.0 {
             Ok(v)
         } else {
             Err(self.fail(field, v, "must be a finite number ≥ 0"))
         }
     }
-    fn finite(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
+    /// A finite number.
+    pub fn finite(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
         if v.is_finite() {
             Ok(v)
         } else {
             Err(self.fail(field, v, "must be finite"))
         }
     }
-    fn margin(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
+    /// A number in [0, 1).
+    pub fn margin(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
         if v.is_finite() && (0.0..1.0).contains(&v) {
             Ok(v)
         } else {
             Err(self.fail(field, v, "must be in [0, 1)"))
         }
     }
-    fn one_of<'s>(
+    /// One of `options`.
+    pub fn one_of<'s>(
         &self,
         field: &str,
         v: &'s str,
@@ -555,14 +464,16 @@ impl Check<'_> {
             ))
         }
     }
-    fn count(&self, field: &str, v: usize, max: usize) -> Result<usize, ScenarioError> {
+    /// A whole number from 1 to `max`.
+    pub fn count(&self, field: &str, v: usize, max: usize) -> Result<usize, ScenarioError> {
         if (1..=max).contains(&v) {
             Ok(v)
         } else {
             Err(self.fail(field, v, &format!("must be a whole number from 1 to {max}")))
         }
     }
-    fn multiple_of(&self, field: &str, v: f64, dt: f64) -> Result<usize, ScenarioError> {
+    /// A whole multiple of `dt` (≥ `dt`), as the number of steps.
+    pub fn multiple_of(&self, field: &str, v: f64, dt: f64) -> Result<usize, ScenarioError> {
         let r = v / dt;
         if v.is_finite() && v >= dt * (1.0 - 1e-9) && (r - r.round()).abs() <= 1e-6 * r.max(1.0) {
             Ok(r.round() as usize)
@@ -687,115 +598,6 @@ fn obstacle(
     })
 }
 
-/// The validated parameters of every baseline (all sub-tables are checked, whichever
-/// controller is selected, so that `asgism compare` can run them all).
-struct Baselines {
-    apf_lookahead: f64,
-    cbf_lookahead: f64,
-    smc_lookahead: f64,
-    apf: ApfParams,
-    cbf: CbfParams,
-    smc: SmcParams,
-    dwa: DwaParams,
-}
-
-fn baseline_params(c: &Check, cf: &file::ControllerFile) -> Result<Baselines, ScenarioError> {
-    let a = &cf.apf;
-    let f = |n: &str| format!("controller.apf.{n}");
-    let apf = ApfParams {
-        kp: c.positive(&f("kp"), a.kp)?,
-        kv: c.positive(&f("kv"), a.kv)?,
-        v_max: c.positive(&f("v_max"), a.v_max)?,
-        eta: c.non_negative(&f("eta"), a.eta)?,
-        influence: c.positive(&f("influence"), a.influence)?,
-        margin: c.non_negative(&f("margin"), a.margin)?,
-    };
-    let b = &cf.cbf;
-    let f = |n: &str| format!("controller.cbf.{n}");
-    let cbf = CbfParams {
-        kp: c.positive(&f("kp"), b.kp)?,
-        kv: c.positive(&f("kv"), b.kv)?,
-        v_max: c.positive(&f("v_max"), b.v_max)?,
-        k0: c.positive(&f("k0"), b.k0)?,
-        k1: c.positive(&f("k1"), b.k1)?,
-        margin: c.non_negative(&f("margin"), b.margin)?,
-        accel_limit: c.non_negative(&f("accel_limit"), b.accel_limit)?,
-    };
-    if cbf.k1 * cbf.k1 < 4.0 * cbf.k0 {
-        return Err(c.fail(
-            &f("k1"),
-            cbf.k1,
-            &format!(
-                "must satisfy k1² ≥ 4·k0 = {} (real poles of the CBF cascade)",
-                4.0 * cbf.k0
-            ),
-        ));
-    }
-    let m = &cf.smc;
-    let f = |n: &str| format!("controller.smc.{n}");
-    let switching = match c.one_of(&f("switching"), &m.switching, &["sign", "saturation"])? {
-        "sign" => Switching::Sign,
-        _ => Switching::Saturation {
-            width: c.positive(&f("boundary_layer"), m.boundary_layer)?,
-        },
-    };
-    let smc = SmcParams {
-        lambda: c.positive(&f("lambda"), m.lambda)?,
-        v_max: c.non_negative(&f("v_max"), m.v_max)?,
-        f_plus: c.non_negative(&f("f_plus"), m.f_plus)?,
-        rho0: c.non_negative(&f("rho0"), m.rho0)?,
-        switching,
-    };
-    let d = &cf.dwa;
-    let f = |n: &str| format!("controller.dwa.{n}");
-    let dwa = DwaParams {
-        v_max: c.positive(&f("v_max"), d.v_max)?,
-        omega_max: c.positive(&f("omega_max"), d.omega_max)?,
-        accel: c.positive(&f("accel"), d.accel)?,
-        yaw_accel: c.positive(&f("yaw_accel"), d.yaw_accel)?,
-        period: c.positive(&f("period"), d.period)?,
-        horizon: c.positive(&f("horizon"), d.horizon)?,
-        rollout_step: c.positive(&f("rollout_step"), d.rollout_step)?,
-        samples_v: c.count(&f("samples_v"), d.samples_v, 1000)?,
-        samples_omega: c.count(&f("samples_omega"), d.samples_omega, 1000)?,
-        heading_weight: c.non_negative(&f("heading_weight"), d.heading_weight)?,
-        clearance_weight: c.non_negative(&f("clearance_weight"), d.clearance_weight)?,
-        velocity_weight: c.non_negative(&f("velocity_weight"), d.velocity_weight)?,
-        clearance_cap: c.positive(&f("clearance_cap"), d.clearance_cap)?,
-        margin: c.non_negative(&f("margin"), d.margin)?,
-        kp: c.non_negative(&f("kp"), d.kp)?,
-        ki: c.non_negative(&f("ki"), d.ki)?,
-    };
-    if dwa.horizon / dwa.rollout_step > 1e4 {
-        return Err(c.fail(
-            &f("rollout_step"),
-            dwa.rollout_step,
-            &format!(
-                "gives more than 10000 check points over controller.dwa.horizon = {}",
-                dwa.horizon
-            ),
-        ));
-    }
-    Ok(Baselines {
-        apf_lookahead: lookahead(c, "controller.apf.lookahead", cf.apf.lookahead)?,
-        cbf_lookahead: lookahead(c, "controller.cbf.lookahead", cf.cbf.lookahead)?,
-        smc_lookahead: lookahead(c, "controller.smc.lookahead", cf.smc.lookahead)?,
-        apf,
-        cbf,
-        smc,
-        dwa,
-    })
-}
-
-/// A look-ahead distance: finite and non-zero (the Jacobian is singular at 0).
-fn lookahead(c: &Check, field: &str, v: f64) -> Result<f64, ScenarioError> {
-    if v.is_finite() && v != 0.0 {
-        Ok(v)
-    } else {
-        Err(c.fail(field, v, "must be a finite number ≠ 0"))
-    }
-}
-
 /// Validates a parsed file; `file` names it in messages.
 pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> {
     let c = Check { file };
@@ -870,62 +672,7 @@ pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> 
         .map(|(i, o)| obstacle(&c, i, o, &f.cost))
         .collect::<Result<Vec<_>, _>>()?;
 
-    let cf = &f.controller;
-    let kind = c.one_of(
-        "controller.kind",
-        &cf.kind,
-        &["asg-ism", "apf", "cbf", "smc", "dwa"],
-    )?;
-    let output = match c.one_of(
-        "controller.output",
-        &cf.output,
-        &["full-state", "look-ahead"],
-    )? {
-        "full-state" => OutputSpec::FullState,
-        _ => OutputSpec::LookAhead(c.finite("controller.lookahead", cf.lookahead)?),
-    };
-    let switching = match c.one_of(
-        "controller.switching",
-        &cf.switching,
-        &["sign", "saturation"],
-    )? {
-        "sign" => Switching::Sign,
-        _ => Switching::Saturation {
-            width: c.positive("controller.boundary_layer", cf.boundary_layer)?,
-        },
-    };
-    let params = AsgIsmParams {
-        theta: c.positive("controller.theta", cf.theta)?,
-        rho: c.non_negative(
-            "controller.rho",
-            cf.rho.unwrap_or(match output {
-                OutputSpec::FullState => 0.01,
-                OutputSpec::LookAhead(_) => 0.0,
-            }),
-        )?,
-        rho0: c.non_negative("controller.rho0", cf.rho0)?,
-        f_plus: c.non_negative("controller.f_plus", cf.f_plus)?,
-        switching,
-    };
-    let baselines = baseline_params(&c, cf)?;
-    let controller = match kind {
-        "asg-ism" => ControllerSpec::AsgIsm { output, params },
-        "apf" => ControllerSpec::Apf {
-            lookahead: baselines.apf_lookahead,
-            params: baselines.apf,
-        },
-        "cbf" => ControllerSpec::Cbf {
-            lookahead: baselines.cbf_lookahead,
-            params: baselines.cbf,
-        },
-        "smc" => ControllerSpec::Smc {
-            lookahead: baselines.smc_lookahead,
-            params: baselines.smc,
-        },
-        _ => ControllerSpec::Dwa {
-            params: baselines.dwa,
-        },
-    };
+    let controller = controllers::validate(&c, &f)?;
 
     let s = &f.simulation;
     let duration = c.positive("simulation.duration", s.duration)?;
@@ -943,7 +690,7 @@ pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> 
     let limit = c.non_negative("simulation.torque_limit", s.torque_limit)?;
     let footprint_radius = c.non_negative("simulation.footprint_radius", s.footprint_radius)?;
 
-    Ok(Scenario {
+    let sc = Scenario {
         name: f.name.clone(),
         nominal,
         plant,
@@ -970,7 +717,9 @@ pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> 
         record_every,
         stop_at_goal: s.stop_at_goal,
         file: f,
-    })
+    };
+    sc.controller.check_scenario(&c, &sc)?;
+    Ok(sc)
 }
 
 #[cfg(test)]

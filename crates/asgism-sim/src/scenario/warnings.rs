@@ -1,6 +1,7 @@
 //! Warnings for legal but suspicious scenarios. They never stop a run.
 
-use super::{ControllerSpec, OutputSpec, Scenario};
+use super::{OutputSpec, Scenario};
+use crate::controllers::asg_ism::AsgIsmSpec;
 use asgism_core::disturbance::{Disturbance, DisturbanceModel};
 use asgism_core::{FullState, LookAhead, SlidingOutput, State};
 use nalgebra::{SMatrix, Vector2, Vector5};
@@ -33,7 +34,7 @@ impl Scenario {
                 ));
             }
         }
-        if let ControllerSpec::AsgIsm { output, params } = self.controller {
+        if let Some(&AsgIsmSpec { output, params }) = self.controller.get::<AsgIsmSpec>() {
             let m = &self.nominal;
             // The disturbance at the reference speed, straight ahead at the start heading.
             let w = REFERENCE_SPEED / self.plant.r;

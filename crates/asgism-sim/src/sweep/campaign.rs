@@ -4,6 +4,7 @@
 
 use super::file::{CampaignFile, DistFile};
 use super::rng::Rng;
+use crate::controllers;
 use crate::scenario::{self, Scenario, ScenarioError, PAPER_TOML};
 use std::fmt::Display;
 use std::path::Path;
@@ -290,19 +291,23 @@ pub enum BaseSource<'a> {
     Text(&'a str, &'a str),
 }
 
-/// The `--set` overrides that select controller `name` in a scenario.
+/// The `--set` overrides that select controller `name` in a scenario, or `None` if no
+/// controller has that name.
 ///
-/// `base` keeps the scenario's own controller; `kind/output` sets `controller.kind`
-/// and `controller.output` (`asg-ism/full-state`, `asg-ism/look-ahead`); any other name
-/// sets `controller.kind`, so every controller kind the scenario format knows (the
-/// baselines included) is a valid campaign controller without changes here. Whether
-/// the kind exists is for the scenario validator to say.
-pub fn controller_overrides(name: &str) -> Vec<(String, String)> {
+/// `base` keeps the scenario's own controller; a registered name
+/// ([`controllers::names`]) gives its [`Descriptor::select`](controllers::Descriptor)
+/// keys; a bare `controller.kind` value ([`controllers::kinds`], e.g. `asg-ism`) sets only
+/// `controller.kind`.
+pub fn controller_overrides(name: &str) -> Option<Vec<(String, String)>> {
     let kv = |k: &str, v: &str| (k.to_string(), v.to_string());
-    match name.split_once('/') {
-        _ if name == "base" => Vec::new(),
-        Some((kind, output)) => vec![kv("controller.kind", kind), kv("controller.output", output)],
-        None => vec![kv("controller.kind", name)],
+    if name == "base" {
+        Some(Vec::new())
+    } else if let Some(d) = controllers::descriptor(name) {
+        Some(d.select.iter().map(|(k, v)| kv(k, v)).collect())
+    } else if controllers::kinds().contains(&name) {
+        Some(vec![kv("controller.kind", name)])
+    } else {
+        None
     }
 }
 
@@ -589,7 +594,13 @@ impl Campaign {
                 return Err(c.fail(&field, format!("\"{name}\""), "is listed twice"));
             }
             let mut o = sets.clone();
-            o.extend(controller_overrides(name));
+            o.extend(controller_overrides(name).ok_or_else(|| {
+                c.fail(
+                    &field,
+                    format!("\"{name}\""),
+                    &format!("must be base or one of {}", controllers::names().join(", ")),
+                )
+            })?);
             let sc = scenario::from_str(&base_text, &base_file, &o)
                 .map_err(|e| scenario_err(&field, name, e))?;
             controllers.push(ControllerEntry {

@@ -1,0 +1,125 @@
+//! `cbf`: control-barrier-function safety filter (Ames et al. 2017) over a PD law on
+//! the look-ahead point, a baseline (the law: `asgism_baselines::cbf`). Table
+//! `[controller.cbf]`.
+
+use super::{lookahead, ControllerConfig, ControllerSpec, Descriptor, Kind, BASELINE_LOOKAHEAD};
+use crate::run::BoxedController;
+use crate::scenario::file::ScenarioFile;
+use crate::scenario::{Check, Scenario, ScenarioError};
+use serde::{Deserialize, Serialize};
+use asgism_baselines::{Cbf, CbfParams};
+use asgism_core::{LookAhead, Obstacle};
+
+/// The registry entry.
+pub const KIND: Kind = Kind {
+    kind: "cbf",
+    names: &[Descriptor {
+        name: "cbf",
+        label: "Control-barrier-function QP filter (Ames et al. 2017) over a PD law",
+        select: &[("controller.kind", "cbf")],
+        in_compare: true,
+    }],
+    validate,
+};
+
+/// The table type of `[controller.cbf]`.
+pub type Table = CbfFile;
+
+/// `[controller.cbf]`: control-barrier-function safety filter (Ames et al. 2017) over a
+/// PD law, on the look-ahead point.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CbfFile {
+    /// Look-ahead distance `ℓ` of the controlled point (m), ≠ 0. Default 0.15: below the
+    /// default goal tolerance 0.5 m, so that parking the point on the goal brings the
+    /// axle midpoint (`ℓ` behind it) within the tolerance.
+    pub lookahead: f64,
+    /// Nominal stiffness `k_p` (s⁻²), > 0. Default 1.
+    pub kp: f64,
+    /// Nominal damping `k_v` (s⁻¹), > 0. Default 2.
+    pub kv: f64,
+    /// Speed limit of the nominal law `v_max` (m/s), > 0. Default 1.
+    pub v_max: f64,
+    /// `k₀` of `ḧ + k₁ḣ + k₀h ≥ 0` (s⁻²), > 0. Default 1.
+    pub k0: f64,
+    /// `k₁` of `ḧ + k₁ḣ + k₀h ≥ 0` (s⁻¹), > 0, with `k₁² ≥ 4k₀` (real poles). Default 2.
+    pub k1: f64,
+    /// Margin by which every obstacle is inflated (m), ≥ 0. Default 0.5.
+    pub margin: f64,
+    /// Bound on each component of the look-ahead acceleration (m/s²), ≥ 0; 0 = none.
+    /// Default 0.
+    pub accel_limit: f64,
+}
+
+impl Default for CbfFile {
+    fn default() -> Self {
+        let p = asgism_baselines::CbfParams::default();
+        CbfFile {
+            lookahead: BASELINE_LOOKAHEAD,
+            kp: p.kp,
+            kv: p.kv,
+            v_max: p.v_max,
+            k0: p.k0,
+            k1: p.k1,
+            margin: p.margin,
+            accel_limit: p.accel_limit,
+        }
+    }
+}
+
+/// A validated `cbf` configuration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Spec {
+    /// Look-ahead distance `ℓ` of the controlled point (m).
+    pub lookahead: f64,
+    /// Law parameters.
+    pub params: CbfParams,
+}
+
+impl ControllerConfig for Spec {
+    fn name(&self) -> &'static str {
+        "cbf"
+    }
+    fn sliding_dim(&self) -> usize {
+        0
+    }
+    fn output_lookahead(&self) -> f64 {
+        self.lookahead
+    }
+    fn build(&self, sc: &Scenario) -> BoxedController {
+        let obs: Vec<Obstacle> = sc.scene.obstacles().copied().collect();
+        Box::new(Cbf::new(
+            self.params,
+            sc.nominal,
+            LookAhead { l: self.lookahead },
+            sc.scene.goal,
+            obs,
+        ))
+    }
+}
+
+fn validate(c: &Check, f: &ScenarioFile) -> Result<ControllerSpec, ScenarioError> {
+    let b = &f.controller.cbf;
+    let f = |n: &str| format!("controller.cbf.{n}");
+    let params = CbfParams {
+        kp: c.positive(&f("kp"), b.kp)?,
+        kv: c.positive(&f("kv"), b.kv)?,
+        v_max: c.positive(&f("v_max"), b.v_max)?,
+        k0: c.positive(&f("k0"), b.k0)?,
+        k1: c.positive(&f("k1"), b.k1)?,
+        margin: c.non_negative(&f("margin"), b.margin)?,
+        accel_limit: c.non_negative(&f("accel_limit"), b.accel_limit)?,
+    };
+    if params.k1 * params.k1 < 4.0 * params.k0 {
+        return Err(c.fail(
+            &f("k1"),
+            params.k1,
+            &format!(
+                "must satisfy k1² ≥ 4·k0 = {} (real poles of the CBF cascade)",
+                4.0 * params.k0
+            ),
+        ));
+    }
+    let lookahead = lookahead(c, &f("lookahead"), b.lookahead)?;
+    Ok(ControllerSpec::new(Spec { lookahead, params }))
+}
