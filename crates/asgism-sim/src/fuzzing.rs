@@ -18,8 +18,8 @@ pub fn parse_validate_run(data: &[u8]) {
     if let Some(first) = src.lines().next() {
         if let Some(rest) = first.strip_prefix("#set ") {
             for kv in rest.split(';') {
-                if let Some((k, v)) = kv.split_once('=') {
-                    sets.push((k.trim().to_string(), v.trim().to_string()));
+                if let Some(kv) = crate::input::split_key_value(kv) {
+                    sets.push(kv);
                 }
             }
         }

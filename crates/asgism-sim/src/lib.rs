@@ -10,6 +10,7 @@ pub mod constrained;
 pub mod controllers;
 pub mod desired;
 pub mod fuzzing;
+pub mod input;
 pub mod integrate;
 pub mod metrics;
 pub mod record;

@@ -1,19 +1,19 @@
 //! Argument handling shared by subcommands.
 
 use crate::UserError;
+use asgism_sim::input::split_key_value;
 use asgism_sim::scenario::{self, Scenario};
 use std::path::Path;
 
 /// Splits `KEY=VALUE` overrides.
 pub fn parse_sets(sets: &[String]) -> Result<Vec<(String, String)>, UserError> {
     sets.iter()
-        .map(|s| match s.split_once('=') {
-            Some((k, v)) if !k.trim().is_empty() => {
-                Ok((k.trim().to_string(), v.trim().to_string()))
-            }
-            _ => Err(UserError(format!(
-                "--set {s}: expected KEY=VALUE, e.g. --set controller.rho0=2"
-            ))),
+        .map(|s| {
+            split_key_value(s).ok_or_else(|| {
+                UserError(format!(
+                    "--set {s}: expected KEY=VALUE, e.g. --set controller.rho0=2"
+                ))
+            })
         })
         .collect()
 }

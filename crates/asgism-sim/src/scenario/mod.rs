@@ -6,86 +6,22 @@ pub mod file;
 pub mod warnings;
 
 pub use crate::controllers::{asg_ism::OutputSpec, ControllerSpec};
+pub use crate::input::{locate, Check};
+
+/// A scenario that could not be loaded: the input-error type shared with campaigns.
+pub type ScenarioError = crate::input::InputError;
 
 use crate::controllers;
+use crate::input::{self, one_line, toml_error};
 use crate::scene::Scene;
 use crate::simulation::SimConfig;
 use asgism_core::obstacle::{Polygon, PolygonError};
 use asgism_core::{DiffDriveParams, Disturbance, Obstacle, Penalty};
 use file::ScenarioFile;
 use nalgebra::{Matrix2, SMatrix, Vector2};
-use std::fmt::Display;
 
 /// The seed paper's example (section 8), as shipped in `scenarios/paper.toml`.
 pub const PAPER_TOML: &str = include_str!("../../../../scenarios/paper.toml");
-
-/// A scenario that could not be loaded. Every message is one line.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[non_exhaustive]
-pub enum ScenarioError {
-    /// The file could not be read.
-    #[error("{file}: cannot read the file: {reason}")]
-    Read {
-        /// File name.
-        file: String,
-        /// OS reason.
-        reason: String,
-    },
-    /// TOML syntax, an unknown field or a wrong type.
-    #[error("{file}:{line}:{column}: {field}: {message}")]
-    Parse {
-        /// File name.
-        file: String,
-        /// 1-based line (0 if unknown).
-        line: usize,
-        /// 1-based column (0 if unknown).
-        column: usize,
-        /// Dotted path of the field (`.` for the whole document).
-        field: String,
-        /// What is wrong.
-        message: String,
-    },
-    /// A field has a value outside its valid range.
-    #[error("{file}: {field} = {value}: {message}")]
-    Invalid {
-        /// File name (or `--set` when the value came from an override).
-        file: String,
-        /// Dotted path of the field.
-        field: String,
-        /// The offending value.
-        value: String,
-        /// The valid range or the reason.
-        message: String,
-    },
-    /// A `--set KEY=VALUE` that does not apply.
-    #[error("--set {key}={value}: {message}")]
-    Override {
-        /// The dotted path given.
-        key: String,
-        /// The value given.
-        value: String,
-        /// What is wrong.
-        message: String,
-    },
-}
-
-/// Folds white space so a message is one line.
-pub(crate) fn one_line(s: &str) -> String {
-    s.split_whitespace().collect::<Vec<_>>().join(" ")
-}
-
-fn line_col(src: &str, offset: usize) -> (usize, usize) {
-    let offset = offset.min(src.len());
-    let before = &src[..offset];
-    let line = before.matches('\n').count() + 1;
-    let col = before
-        .rsplit('\n')
-        .next()
-        .map(|l| l.chars().count())
-        .unwrap_or(0)
-        + 1;
-    (line, col)
-}
 
 /// A validated scenario, ready to build and run.
 #[derive(Clone, Debug, PartialEq)]
@@ -158,12 +94,8 @@ pub fn load(
     path: &std::path::Path,
     overrides: &[(String, String)],
 ) -> Result<Scenario, ScenarioError> {
-    let file = path.display().to_string();
-    let src = std::fs::read_to_string(path).map_err(|e| ScenarioError::Read {
-        file: file.clone(),
-        reason: e.to_string(),
-    })?;
-    from_str(&src, &file, overrides)
+    let src = input::read(path)?;
+    from_str(&src, &path.display().to_string(), overrides)
 }
 
 /// Parses, overrides and validates scenario text; `file` names it in messages.
@@ -185,57 +117,13 @@ pub fn from_str(
     };
     validate(effective, &origin).map_err(|e| match e {
         // Point at the value in the file, unless an override supplied it.
-        ScenarioError::Invalid {
-            file: f,
-            field,
-            value,
-            message,
-        } if !overrides.iter().any(|(k, _)| same_prefix(k, &field)) => {
-            let file = match locate(src, &field) {
-                Some((line, col)) => format!("{file}:{line}:{col}"),
-                None => f,
-            };
-            ScenarioError::Invalid {
-                file,
-                field,
-                value,
-                message,
-            }
+        ScenarioError::Invalid { ref field, .. }
+            if overrides.iter().any(|(k, _)| same_prefix(k, field)) =>
+        {
+            e
         }
-        other => other,
+        e => e.located(src, file),
     })
-}
-
-/// Line and column (1-based) of the value at a dotted path such as `vehicle.m_c`,
-/// `obstacles[1].a` or `disturbance.theta[0][2]` in TOML source.
-pub fn locate(src: &str, field: &str) -> Option<(usize, usize)> {
-    use toml::de::{DeTable, DeValue};
-    let root = DeTable::parse(src).ok()?;
-    let segs: Vec<String> = field
-        .replace('[', ".")
-        .replace(']', "")
-        .split('.')
-        .filter(|x| !x.is_empty())
-        .map(str::to_string)
-        .collect();
-    let mut table: Option<&DeTable> = Some(root.get_ref());
-    let mut value: Option<&toml::Spanned<DeValue>> = None;
-    for seg in &segs {
-        let next = match (table, value.map(|v| v.get_ref())) {
-            (Some(t), _) => t
-                .iter()
-                .find(|(k, _)| k.get_ref().as_ref() == seg.as_str())
-                .map(|(_, v)| v),
-            (None, Some(DeValue::Array(a))) => seg.parse::<usize>().ok().and_then(|i| a.get(i)),
-            _ => None,
-        }?;
-        value = Some(next);
-        table = match next.get_ref() {
-            DeValue::Table(t) => Some(t),
-            _ => None,
-        };
-    }
-    value.map(|v| line_col(src, v.span().start))
 }
 
 /// The built-in paper scenario.
@@ -244,51 +132,7 @@ pub fn paper() -> Scenario {
 }
 
 fn parse_file(src: &str, file: &str) -> Result<ScenarioFile, ScenarioError> {
-    let de = toml::de::Deserializer::parse(src).map_err(|e| toml_error(src, file, ".", &e))?;
-    serde_path_to_error::deserialize::<_, ScenarioFile>(de).map_err(|e| {
-        let field = e.path().to_string();
-        toml_error(src, file, &field, e.inner())
-    })
-}
-
-/// Where a TOML error points and what it says, as `(line, column, field, message)`:
-/// 1-based position (0 if unknown), the dotted field (`.` for the document) and a
-/// one-line message quoting the offending source line. Shared by scenario and campaign
-/// files.
-pub(crate) fn describe_toml_error(
-    src: &str,
-    field: &str,
-    e: &toml::de::Error,
-) -> (usize, usize, String, String) {
-    let (line, column) = e.span().map(|s| line_col(src, s.start)).unwrap_or((0, 0));
-    // Quote the offending source line so the message names the value too.
-    let mut message = one_line(e.message());
-    if line > 0 {
-        if let Some(text) = src.lines().nth(line - 1) {
-            let text = text.trim();
-            if !text.is_empty() {
-                let shown: String = text.chars().take(80).collect();
-                message = format!("{message} (in `{shown}`)");
-            }
-        }
-    }
-    let field = if field.is_empty() {
-        ".".into()
-    } else {
-        field.into()
-    };
-    (line, column, field, message)
-}
-
-fn toml_error(src: &str, file: &str, field: &str, e: &toml::de::Error) -> ScenarioError {
-    let (line, column, field, message) = describe_toml_error(src, field, e);
-    ScenarioError::Parse {
-        file: file.into(),
-        line,
-        column,
-        field,
-        message,
-    }
+    input::parse_toml(src, file)
 }
 
 /// Parses a `--set` value: a TOML value if it parses as one, else a bare string.
@@ -397,94 +241,6 @@ fn set_in(node: &mut toml::Value, segs: &[&str], value: toml::Value) -> Result<(
         }
     };
     set_in(child, rest, value)
-}
-
-/// The range checks of scenario fields: each returns the value or a one-line
-/// [`ScenarioError::Invalid`] naming the file, the field and the value.
-pub struct Check<'a> {
-    pub(crate) file: &'a str,
-}
-
-impl Check<'_> {
-    /// An `Invalid` error for `field = value`.
-    pub fn fail(&self, field: &str, value: impl Display, message: &str) -> ScenarioError {
-        ScenarioError::Invalid {
-            file: self.file.into(),
-            field: field.into(),
-            value: value.to_string(),
-            message: message.into(),
-        }
-    }
-    /// A finite number > 0.
-    pub fn positive(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
-        if v.is_finite() && v > 0.0 {
-            Ok(v)
-        } else {
-            Err(self.fail(field, v, "must be a finite number > 0"))
-        }
-    }
-    /// A finite number ≥ 0.
-    pub fn non_negative(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
-        if v.is_finite() && v >= 0.0 {
-            Ok(v)
-        } else {
-            Err(self.fail(field, v, "must be a finite number ≥ 0"))
-        }
-    }
-    /// A finite number.
-    pub fn finite(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            Err(self.fail(field, v, "must be finite"))
-        }
-    }
-    /// A number in [0, 1).
-    pub fn margin(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
-        if v.is_finite() && (0.0..1.0).contains(&v) {
-            Ok(v)
-        } else {
-            Err(self.fail(field, v, "must be in [0, 1)"))
-        }
-    }
-    /// One of `options`.
-    pub fn one_of<'s>(
-        &self,
-        field: &str,
-        v: &'s str,
-        options: &[&str],
-    ) -> Result<&'s str, ScenarioError> {
-        if options.contains(&v) {
-            Ok(v)
-        } else {
-            Err(self.fail(
-                field,
-                format!("\"{v}\""),
-                &format!("must be one of {}", options.join(", ")),
-            ))
-        }
-    }
-    /// A whole number from 1 to `max`.
-    pub fn count(&self, field: &str, v: usize, max: usize) -> Result<usize, ScenarioError> {
-        if (1..=max).contains(&v) {
-            Ok(v)
-        } else {
-            Err(self.fail(field, v, &format!("must be a whole number from 1 to {max}")))
-        }
-    }
-    /// A whole multiple of `dt` (≥ `dt`), as the number of steps.
-    pub fn multiple_of(&self, field: &str, v: f64, dt: f64) -> Result<usize, ScenarioError> {
-        let r = v / dt;
-        if v.is_finite() && v >= dt * (1.0 - 1e-9) && (r - r.round()).abs() <= 1e-6 * r.max(1.0) {
-            Ok(r.round() as usize)
-        } else {
-            Err(self.fail(
-                field,
-                v,
-                &format!("must be a whole multiple of simulation.dt = {dt}"),
-            ))
-        }
-    }
 }
 
 fn vehicle_params(

@@ -5,6 +5,7 @@
 use super::file::{CampaignFile, DistFile};
 use super::rng::Rng;
 use crate::controllers;
+use crate::input::{self, split_key_value, InputError};
 use crate::scenario::{self, Scenario, ScenarioError, PAPER_TOML};
 use std::fmt::Display;
 use std::path::Path;
@@ -22,40 +23,10 @@ pub const MAX_CIRCLES: usize = 64;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum CampaignError {
-    /// The file could not be read.
-    #[error("{file}: cannot read the file: {reason}")]
-    Read {
-        /// File name.
-        file: String,
-        /// OS reason.
-        reason: String,
-    },
-    /// TOML syntax, an unknown field or a wrong type.
-    #[error("{file}:{line}:{column}: {field}: {message}")]
-    Parse {
-        /// File name.
-        file: String,
-        /// 1-based line (0 if unknown).
-        line: usize,
-        /// 1-based column (0 if unknown).
-        column: usize,
-        /// Dotted path of the field (`.` for the whole document).
-        field: String,
-        /// What is wrong.
-        message: String,
-    },
-    /// A field has a value outside its valid range.
-    #[error("{file}: {field} = {value}: {message}")]
-    Invalid {
-        /// File name.
-        file: String,
-        /// Dotted path of the field.
-        field: String,
-        /// The offending value.
-        value: String,
-        /// The valid range or the reason.
-        message: String,
-    },
+    /// The campaign file itself: unreadable, malformed, or a value out of range (the
+    /// input-error type shared with scenarios).
+    #[error(transparent)]
+    Input(#[from] InputError),
     /// The base scenario (with the campaign's `set` and a controller) is invalid.
     #[error("{file}: {field} = {value}: {source}")]
     Scenario {
@@ -72,19 +43,7 @@ pub enum CampaignError {
 
 /// Parses campaign text into the file structure; `file` names it in messages.
 pub fn parse(src: &str, file: &str) -> Result<CampaignFile, CampaignError> {
-    let err = |field: &str, e: &toml::de::Error| {
-        let (line, column, field, message) = scenario::describe_toml_error(src, field, e);
-        CampaignError::Parse {
-            file: file.into(),
-            line,
-            column,
-            field,
-            message,
-        }
-    };
-    let de = toml::de::Deserializer::parse(src).map_err(|e| err(".", &e))?;
-    serde_path_to_error::deserialize::<_, CampaignFile>(de)
-        .map_err(|e| err(&e.path().to_string(), e.inner()))
+    Ok(input::parse_toml(src, file)?)
 }
 
 /// A validated distribution of one scalar.
@@ -311,18 +270,14 @@ pub fn controller_overrides(name: &str) -> Option<Vec<(String, String)>> {
     }
 }
 
+/// The shared range checks ([`input::Check`]) with the campaign's own (distributions).
 struct Check<'a> {
-    file: &'a str,
+    input: input::Check<'a>,
 }
 
 impl Check<'_> {
     fn fail(&self, field: &str, value: impl Display, message: &str) -> CampaignError {
-        CampaignError::Invalid {
-            file: self.file.into(),
-            field: field.into(),
-            value: value.to_string(),
-            message: message.into(),
-        }
+        self.input.fail(field, value, message).into()
     }
 
     fn dist(&self, field: &str, d: &DistFile) -> Result<Dist, CampaignError> {
@@ -337,7 +292,7 @@ impl Check<'_> {
             .map(|s| {
                 format!(
                     "{{ {} }}",
-                    scenario::one_line(&s.replace('\n', ", ")).trim_end_matches(',')
+                    input::one_line(&s.replace('\n', ", ")).trim_end_matches(',')
                 )
             })
             .unwrap_or_else(|_| format!("{d:?}"));
@@ -348,24 +303,16 @@ impl Check<'_> {
                 "needs exactly one of rel, abs, uniform, choice, value",
             ));
         }
-        let finite = |v: f64, what: &str| {
-            if v.is_finite() {
-                Ok(v)
-            } else {
-                Err(self.fail(&format!("{field}.{what}"), v, "must be finite"))
-            }
-        };
+        let finite = |v: f64, what: &str| self.input.finite(&format!("{field}.{what}"), v);
         if let Some(r) = d.rel {
-            if !(r.is_finite() && r >= 0.0) {
-                return Err(self.fail(&format!("{field}.rel"), r, "must be a finite number ≥ 0"));
-            }
-            return Ok(Dist::Rel(r));
+            return Ok(Dist::Rel(
+                self.input.non_negative(&format!("{field}.rel"), r)?,
+            ));
         }
         if let Some(a) = d.abs {
-            if !(a.is_finite() && a >= 0.0) {
-                return Err(self.fail(&format!("{field}.abs"), a, "must be a finite number ≥ 0"));
-            }
-            return Ok(Dist::Abs(a));
+            return Ok(Dist::Abs(
+                self.input.non_negative(&format!("{field}.abs"), a)?,
+            ));
         }
         if let Some([lo, hi]) = d.uniform {
             finite(lo, "uniform[0]")?;
@@ -461,10 +408,7 @@ impl Campaign {
     /// Loads a campaign file and its base scenario.
     pub fn load(path: &Path) -> Result<Campaign, CampaignError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| CampaignError::Read {
-            file: file.clone(),
-            reason: e.to_string(),
-        })?;
+        let text = input::read(path)?;
         let dir = path.parent().unwrap_or(Path::new(""));
         let stem = path
             .file_stem()
@@ -482,23 +426,7 @@ impl Campaign {
         base: BaseSource<'_>,
     ) -> Result<Campaign, CampaignError> {
         Campaign::from_text_unlocated(text, file, stem, base).map_err(|e| match e {
-            CampaignError::Invalid {
-                file: f,
-                field,
-                value,
-                message,
-            } => {
-                let file = match crate::scenario::locate(text, &field) {
-                    Some((line, col)) if f == file => format!("{f}:{line}:{col}"),
-                    _ => f,
-                };
-                CampaignError::Invalid {
-                    file,
-                    field,
-                    value,
-                    message,
-                }
-            }
+            CampaignError::Input(e) => CampaignError::Input(e.located(text, file)),
             other => other,
         })
     }
@@ -510,7 +438,9 @@ impl Campaign {
         base: BaseSource<'_>,
     ) -> Result<Campaign, CampaignError> {
         let f = parse(text, file)?;
-        let c = Check { file };
+        let c = Check {
+            input: input::Check { file },
+        };
         let scenario_err =
             |field: &str, value: &str, source: ScenarioError| CampaignError::Scenario {
                 file: file.into(),
@@ -551,11 +481,9 @@ impl Campaign {
         };
         let mut sets = Vec::with_capacity(f.set.len());
         for (i, s) in f.set.iter().enumerate() {
-            match s.split_once('=') {
-                Some((k, v)) if !k.trim().is_empty() => {
-                    sets.push((k.trim().to_string(), v.trim().to_string()))
-                }
-                _ => {
+            match split_key_value(s) {
+                Some(kv) => sets.push(kv),
+                None => {
                     return Err(c.fail(
                         &format!("set[{i}]"),
                         format!("\"{s}\""),
@@ -619,18 +547,15 @@ impl Campaign {
         if f.seed > i64::MAX as u64 {
             return Err(c.fail("seed", f.seed, "must be in 0..=9223372036854775807"));
         }
-        let success = match f.success.as_str() {
-            "reached-safe" => Success::ReachedSafe,
-            "reached" => Success::Reached,
-            "safe" => Success::Safe,
-            other => {
-                return Err(c.fail(
-                    "success",
-                    format!("\"{other}\""),
-                    "must be one of reached-safe, reached, safe",
-                ))
-            }
-        };
+        let success =
+            match c
+                .input
+                .one_of("success", &f.success, &["reached-safe", "reached", "safe"])?
+            {
+                "reached-safe" => Success::ReachedSafe,
+                "reached" => Success::Reached,
+                _ => Success::Safe,
+            };
         if !(1..=100).contains(&f.bins) {
             return Err(c.fail("bins", f.bins, "must be in 1..=100"));
         }
@@ -806,26 +731,15 @@ impl Campaign {
                         "must be finite [[x_min, y_min], [x_max, y_max]] with min ≤ max",
                     ));
                 }
-                if !(o.keep_clear.is_finite() && o.keep_clear >= 0.0) {
-                    return Err(c.fail(
-                        "obstacles.keep_clear",
-                        o.keep_clear,
-                        "must be a finite number ≥ 0",
-                    ));
-                }
+                c.input.non_negative("obstacles.keep_clear", o.keep_clear)?;
                 let cost = &base_sc.file.cost;
-                let mu = o.mu.unwrap_or(cost.mu);
-                if !(mu.is_finite() && mu >= 0.0) {
-                    return Err(c.fail("obstacles.mu", mu, "must be a finite number ≥ 0"));
-                }
-                let eps = o.eps.unwrap_or(cost.eps);
-                if !(eps.is_finite() && eps > 0.0) {
-                    return Err(c.fail("obstacles.eps", eps, "must be a finite number > 0"));
-                }
-                let chi = o.chi.unwrap_or(cost.chi);
-                if !(chi.is_finite() && (0.0..1.0).contains(&chi)) {
-                    return Err(c.fail("obstacles.chi", chi, "must be in [0, 1)"));
-                }
+                let mu = c
+                    .input
+                    .non_negative("obstacles.mu", o.mu.unwrap_or(cost.mu))?;
+                let eps = c
+                    .input
+                    .positive("obstacles.eps", o.eps.unwrap_or(cost.eps))?;
+                let chi = c.input.margin("obstacles.chi", o.chi.unwrap_or(cost.chi))?;
                 Some(ObstacleField {
                     count,
                     radius,
