@@ -5,6 +5,7 @@
 
 mod cmd;
 mod output;
+mod shard;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;

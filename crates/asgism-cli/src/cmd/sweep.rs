@@ -130,89 +130,6 @@ pub fn main(args: SweepArgs) -> Result<()> {
     }
 }
 
-/// Shard `K/N` from the flags or the scheduler's environment.
-fn resolve_shard(
-    shard: Option<&str>,
-    shards: Option<u64>,
-    env: &dyn Fn(&str) -> Option<String>,
-) -> Result<(u64, u64), String> {
-    let num = |what: &str, v: &str| -> Result<u64, String> {
-        v.trim()
-            .parse::<u64>()
-            .map_err(|_| format!("{what}={v}: expected a whole number ≥ 0"))
-    };
-    if let Some(n) = shards {
-        if n == 0 {
-            return Err("--shards 0: expected N ≥ 1".into());
-        }
-    }
-    let (k, n, origin) = if let Some(s) = shard {
-        let (k, n) = s
-            .split_once('/')
-            .ok_or_else(|| format!("--shard {s}: expected K/N, e.g. --shard 0/4"))?;
-        let (k, n) = (
-            num("--shard K", k)
-                .map_err(|_| format!("--shard {s}: expected K/N, e.g. --shard 0/4"))?,
-            num("--shard N", n)
-                .map_err(|_| format!("--shard {s}: expected K/N, e.g. --shard 0/4"))?,
-        );
-        if let Some(m) = shards {
-            if m != n {
-                return Err(format!(
-                    "--shard {s} and --shards {m}: the shard counts differ"
-                ));
-            }
-        }
-        (k, n, format!("--shard {s}"))
-    } else if let Some(id) = env("SLURM_ARRAY_TASK_ID") {
-        let id = num("SLURM_ARRAY_TASK_ID", &id)?;
-        let min = match env("SLURM_ARRAY_TASK_MIN") {
-            Some(m) => num("SLURM_ARRAY_TASK_MIN", &m)?,
-            None => 0,
-        };
-        let n =
-            match (shards, env("SLURM_ARRAY_TASK_COUNT")) {
-                (Some(n), _) => n,
-                (None, Some(c)) => num("SLURM_ARRAY_TASK_COUNT", &c)?,
-                (None, None) => return Err(
-                    "SLURM_ARRAY_TASK_ID is set but neither SLURM_ARRAY_TASK_COUNT nor --shards N"
-                        .into(),
-                ),
-            };
-        if id < min {
-            return Err(format!(
-                "SLURM_ARRAY_TASK_ID={id} is below SLURM_ARRAY_TASK_MIN={min}"
-            ));
-        }
-        (
-            id - min,
-            n,
-            format!("SLURM_ARRAY_TASK_ID={id} (task {} of {n})", id - min),
-        )
-    } else if let Some(idx) = env("JOB_COMPLETION_INDEX") {
-        let k = num("JOB_COMPLETION_INDEX", &idx)?;
-        let n = shards.ok_or_else(|| {
-            format!(
-                "JOB_COMPLETION_INDEX={idx} is set but --shards N is not (the Job's completions)"
-            )
-        })?;
-        (k, n, format!("JOB_COMPLETION_INDEX={idx}"))
-    } else if let Some(n) = shards {
-        return Err(format!(
-            "--shards {n} needs the shard index: --shard K/{n}, SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX"
-        ));
-    } else {
-        (0, 1, String::new())
-    };
-    if n == 0 {
-        return Err(format!("{origin}: the shard count must be ≥ 1"));
-    }
-    if k >= n {
-        return Err(format!("{origin}: shard {k} is not in 0..{n}"));
-    }
-    Ok((k, n))
-}
-
 fn read_text(path: &Path) -> Result<String, UserError> {
     std::fs::read_to_string(path)
         .map_err(|e| UserError(format!("{}: cannot read the file: {e}", path.display())))
@@ -335,7 +252,7 @@ fn sweep_main(args: SweepArgs) -> Result<()> {
         c.samples = n;
     }
     let env = |k: &str| std::env::var(k).ok().filter(|v| !v.trim().is_empty());
-    let (k, n) = resolve_shard(args.shard.as_deref(), args.shards, &env).map_err(user)?;
+    let (k, n) = crate::shard::resolve(args.shard.as_deref(), args.shards, &env).map_err(user)?;
     let jobs = match args.jobs {
         Some(0) => return Err(user("--jobs 0: expected N ≥ 1")),
         Some(j) => j,
@@ -823,40 +740,4 @@ pub fn rerun(
         .into());
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn env_of<'a>(vars: &'a [(&'a str, &'a str)]) -> impl Fn(&str) -> Option<String> + 'a {
-        move |k| {
-            vars.iter()
-                .find(|(n, _)| *n == k)
-                .map(|(_, v)| v.to_string())
-        }
-    }
-
-    #[test]
-    fn shard_from_flags_and_environment() {
-        let none = env_of(&[]);
-        assert_eq!(resolve_shard(None, None, &none), Ok((0, 1)));
-        assert_eq!(resolve_shard(Some("2/4"), None, &none), Ok((2, 4)));
-        assert!(resolve_shard(Some("4/4"), None, &none).is_err());
-        assert!(resolve_shard(Some("x"), None, &none).is_err());
-        assert!(resolve_shard(None, Some(3), &none).is_err());
-        let slurm = env_of(&[
-            ("SLURM_ARRAY_TASK_ID", "5"),
-            ("SLURM_ARRAY_TASK_MIN", "1"),
-            ("SLURM_ARRAY_TASK_COUNT", "8"),
-        ]);
-        assert_eq!(resolve_shard(None, None, &slurm), Ok((4, 8)));
-        assert_eq!(resolve_shard(None, Some(10), &slurm), Ok((4, 10)));
-        let k8s = env_of(&[("JOB_COMPLETION_INDEX", "3")]);
-        assert_eq!(resolve_shard(None, Some(4), &k8s), Ok((3, 4)));
-        assert!(resolve_shard(None, None, &k8s).is_err());
-        assert!(resolve_shard(None, Some(3), &k8s).is_err());
-        // An explicit --shard wins over the environment.
-        assert_eq!(resolve_shard(Some("1/2"), None, &k8s), Ok((1, 2)));
-    }
 }
