@@ -1,3 +1,4 @@
+# shellcheck shell=bash disable=SC2015
 # Shared by submit.sh and rerun-shard.sh (sourced, not run).
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)

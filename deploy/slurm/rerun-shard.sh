@@ -1,4 +1,5 @@
 #!/bin/bash
+# shellcheck disable=SC2015
 # deploy/slurm/rerun-shard.sh JOBID K
 #
 # Reruns task K of the sweep job JOBID (submitted by deploy/slurm/submit.sh, from the
@@ -20,6 +21,7 @@
 # Bad input (unknown job, a task still running or already completed): one line on
 # stderr, exit status 2, nothing changed.
 set -euo pipefail
+# shellcheck source=deploy/slurm/common.sh
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
 [ $# -eq 2 ] || die "usage: rerun-shard.sh JOBID K"
@@ -29,6 +31,7 @@ need_slurm
 rec=$(record_file "$jid")
 [ -f "$rec" ] || die "$rec: not found: run this from the directory submit.sh ran in"
 CAMPAIGN="" SHARDS="" OUT="" CPUS="" MERGE=""
+# shellcheck disable=SC1090,SC2034
 source "$rec"
 [[ $k =~ ^[0-9]+$ ]] && ((10#$k < SHARDS)) || die "K = $k: expected a shard 0..$((SHARDS - 1))"
 k=$((10#$k))

@@ -1,4 +1,5 @@
 #!/bin/bash
+# shellcheck disable=SC2015
 # deploy/slurm/submit.sh CAMPAIGN N [OUT]
 #
 # Runs the campaign as a Slurm job array of N shards (deploy/slurm/sweep.sbatch; task K
@@ -13,6 +14,7 @@
 # Bad input (no campaign file, N not ≥ 1, no Slurm on the PATH, ...): one line on
 # stderr, exit status 2, nothing submitted.
 set -euo pipefail
+# shellcheck source=deploy/slurm/common.sh
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
 [ $# -ge 2 ] && [ $# -le 3 ] || die "usage: submit.sh CAMPAIGN N [OUT]"

@@ -1,4 +1,5 @@
 #!/bin/bash
+# shellcheck disable=SC2015
 # deploy/slurm/test.sh [--full]: the Slurm recipe of the README ("On a cluster"), end
 # to end, on a private single-node Slurm 22.05 cluster that this script sets up on
 # this machine and tears down again. Run by .ci/run; needs root (or sudo) and Debian's
@@ -64,6 +65,7 @@ cleanup() {
             done
         fi
         jobs=$(squeue -h -o %A 2>/dev/null)
+        # shellcheck disable=SC2086
         [ -z "$jobs" ] || scancel $jobs 2>/dev/null
     fi
     # Stop the daemons this script started, newest first, by their pid files.
@@ -106,8 +108,9 @@ if [ "${#missing[@]}" -gt 0 ]; then
     fi
 fi
 
-# The binary the jobs run.
-[ -x target/release/asgism ] || cargo build --release --bin asgism
+# The binary the jobs run: target/release/asgism, built (or found up to date: after the
+# README's `cargo test --workspace --release`, this takes a second) from these sources.
+cargo build --release --bin asgism
 mkdir -p "$repo/target/slurm-bin"
 ln -sf "$repo/target/release/asgism" "$repo/target/slurm-bin/asgism"
 export PATH="$repo/target/slurm-bin:$PATH"
@@ -248,8 +251,8 @@ if $full; then
         [ "$(state "${jid}_$k")" = COMPLETED ] || fail "task ${jid}_$k is not COMPLETED"
     done
     same_bytes single out
-    awk -v a="$t0" -v b="$t1" -v c="$t2" 'BEGIN {
-        printf "wall time: single process %.1f s; submit.sh to merged result %.1f s\n", b - a, c - b }'
+    awk -v a="$t0" -v b="$t1" -v c="$t2" -v l="$(cut -d' ' -f1-3 /proc/loadavg)" 'BEGIN {
+        printf "wall time: single process %.1f s; submit.sh to merged result %.1f s (load average %s)\n", b - a, c - b, l }'
     exit 0
 fi
 
