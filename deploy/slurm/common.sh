@@ -55,5 +55,6 @@ submit_merge() { # DEPS
 # slurmctld no longer knows it (it forgets a finished job after MinJobAge, 300 s by
 # default).
 job_state() { # JOBID[_K]
-    scontrol -o show job "$1" 2>/dev/null | grep -o 'JobState=[A-Z_]*' | head -n 1 | cut -d= -f2
+    { scontrol -o show job "$1" 2>/dev/null || true; } |
+        grep -o 'JobState=[A-Z_]*' | head -n 1 | cut -d= -f2 || true
 }

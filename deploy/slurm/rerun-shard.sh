@@ -45,6 +45,9 @@ FAILED | CANCELLED | TIMEOUT | NODE_FAIL | PREEMPTED | OUT_OF_MEMORY | BOOT_FAIL
     what="requeued task $task (it was $state)"
     ;;
 "")
+    # A shard's summary.json is written once its samples are all in.
+    [ ! -e "$OUT/shard-$k/summary.json" ] ||
+        die "$OUT/shard-$k: complete (summary.json): nothing to rerun"
     new=$(submit_tasks "$k")
     task=${new}_$k
     what="slurmctld no longer knows task ${jid}_$k: submitted $task (a later rerun: rerun-shard.sh $new $k)"

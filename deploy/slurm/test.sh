@@ -5,7 +5,8 @@
 # this machine and tears down again. Run by .ci/run; needs root (or sudo) and Debian's
 # apt; takes about a minute (plus about 20 s to install the packages).
 #
-# 1. Installs slurmctld slurmd slurm-client munge if missing (services not started).
+# 1. Installs slurmctld slurmd slurm-client munge if missing (services not started);
+#    checks that README.md shows deploy/slurm/sweep.sbatch verbatim.
 # 2. Writes a munge key and a slurm.conf for this machine (its CPUs and memory, no
 #    accounting, proctrack/linuxproc, task/none, NodeName=localhost) into a temporary
 #    directory, starts munged, slurmctld and `slurmd -N localhost` there (no systemd,
@@ -108,6 +109,13 @@ if [ "${#missing[@]}" -gt 0 ]; then
     fi
 fi
 
+# The README shows deploy/slurm/sweep.sbatch verbatim.
+python3 - README.md deploy/slurm/sweep.sbatch <<'PY' || fail "README.md does not show deploy/slurm/sweep.sbatch verbatim"
+import sys
+readme, script = (open(p, encoding="utf-8").read() for p in sys.argv[1:])
+sys.exit(0 if "```bash\n" + script + "```\n" in readme else 1)
+PY
+
 # The binary the jobs run: target/release/asgism, built (or found up to date: after the
 # README's `cargo test --workspace --release`, this takes a second) from these sources.
 cargo build --release --bin asgism
@@ -172,8 +180,12 @@ cd "$T/work"
 submit=$repo/deploy/slurm/submit.sh
 rerun=$repo/deploy/slurm/rerun-shard.sh
 
-state() { scontrol -o show job "$1" 2>/dev/null | grep -o 'JobState=[A-Z_]*' | head -n 1 | cut -d= -f2; }
-reason() { scontrol -o show job "$1" 2>/dev/null | grep -o 'Reason=[^ ]*' | head -n 1 | cut -d= -f2; }
+field() { # JOBID NAME: the job's field NAME, or nothing
+    { scontrol -o show job "$1" 2>/dev/null || true; } |
+        grep -o " $2=[^ ]*" | head -n 1 | cut -d= -f2 || true
+}
+state() { field "$1" JobState; }
+reason() { field "$1" Reason; }
 
 # Waits until job $1 reaches state $2 (within $3 s); fails if it ends otherwise.
 wait_for() {
