@@ -56,4 +56,4 @@ if ! MERGE=$(submit_merge "$deps"); then
 fi
 write_record "$jid"
 echo "sweep job $jid (tasks ${jid}_0..${jid}_$((SHARDS - 1)) -> $OUT/shard-K), merge job $MERGE -> $OUT"
-echo "logs: logs/sweep-${jid}_K.out, logs/merge-$MERGE.out; rerun a failed task K: $here/rerun-shard.sh $jid K"
+echo "logs: logs/sweep-${jid}_K.out, logs/merge-$MERGE.out; rerun a failed task K: $(dirname "$0")/rerun-shard.sh $jid K"

@@ -176,9 +176,12 @@ for _ in $(seq 150); do
 done
 [ "$(sinfo -h -n localhost -o %t 2>/dev/null)" = idle ] || fail "the node did not become idle"
 
+# The work directory looks like a checkout: the commands below are the README's.
 cd "$T/work"
-submit=$repo/deploy/slurm/submit.sh
-rerun=$repo/deploy/slurm/rerun-shard.sh
+ln -s "$repo/deploy" deploy
+mkdir campaigns
+cp "$repo/campaigns/paper-robustness.toml" campaigns/
+submit=deploy/slurm/submit.sh
 
 field() { # JOBID NAME: the job's field NAME, or nothing
     { scontrol -o show job "$1" 2>/dev/null || true; } |
@@ -206,11 +209,11 @@ wait_for() {
     fail "job $1 is ${s:-unknown}, not $2, after ${3:-120} s"
 }
 
-# Submits CAMPAIGN with 4 shards into OUT; sets jid and merge from submit.sh's record.
-submit4() {
+# Runs submit.sh ARGS...; sets jid and merge from the record it wrote.
+submit() {
     local before
     before=$(ls logs/asgism-*.env 2>/dev/null || true)
-    "$submit" "$1" 4 "$2"
+    deploy/slurm/submit.sh "$@"
     local rec
     rec=$(comm -13 <(echo "$before") <(ls logs/asgism-*.env) | head -n 1)
     [ -n "$rec" ] || fail "submit.sh wrote no record"
@@ -229,14 +232,13 @@ same_bytes() {
 }
 
 # 3. submit.sh's bad input.
-cp "$repo/campaigns/paper-robustness.toml" paper-robustness.toml
 mkdir -p "$T/noslurm"
 ln -s "$(command -v dirname)" "$(command -v basename)" "$T/noslurm/"
-for args in "missing.toml 4" "paper-robustness.toml 0" "paper-robustness.toml -1" \
-    "paper-robustness.toml x" "noslurm"; do
+for args in "missing.toml 4" "campaigns/paper-robustness.toml 0" \
+    "campaigns/paper-robustness.toml -1" "campaigns/paper-robustness.toml x" noslurm; do
     set +e
     if [ "$args" = noslurm ]; then
-        err=$(PATH=$T/noslurm /bin/bash "$submit" paper-robustness.toml 4 2>&1 >/dev/null)
+        err=$(PATH=$T/noslurm /bin/bash "$submit" campaigns/paper-robustness.toml 4 2>&1 >/dev/null)
     else
         # shellcheck disable=SC2086
         err=$("$submit" $args 2>&1 >/dev/null)
@@ -253,16 +255,16 @@ done
 if $full; then
     say "the 1,000-sample campaign: a single process (--jobs $cpus)"
     t0=$(date +%s.%N)
-    asgism sweep paper-robustness.toml --jobs "$cpus" --out single >/dev/null
+    asgism sweep campaigns/paper-robustness.toml --jobs "$cpus" --out single >/dev/null
     t1=$(date +%s.%N)
     say "the same through submit.sh, 4 shards of 1 CPU on $cpus CPUs"
-    submit4 paper-robustness.toml out
+    submit campaigns/paper-robustness.toml 4
     wait_for "$merge" COMPLETED 1800
     t2=$(date +%s.%N)
     for k in 0 1 2 3; do
         [ "$(state "${jid}_$k")" = COMPLETED ] || fail "task ${jid}_$k is not COMPLETED"
     done
-    same_bytes single out
+    same_bytes single out/paper-robustness
     awk -v a="$t0" -v b="$t1" -v c="$t2" -v l="$(cut -d' ' -f1-3 /proc/loadavg)" 'BEGIN {
         printf "wall time: single process %.1f s; submit.sh to merged result %.1f s (load average %s)\n", b - a, c - b, l }'
     exit 0
@@ -279,7 +281,7 @@ asgism sweep slurm-test.toml --out single --no-figures >/dev/null 2>&1 ||
 
 # 4a. The clean run.
 say "(a) 24 samples, 4 shards, through submit.sh"
-submit4 slurm-test.toml out-a
+submit slurm-test.toml 4 out-a
 wait_for "$merge" COMPLETED
 for k in 0 1 2 3; do
     [ "$(state "${jid}_$k")" = COMPLETED ] || fail "task ${jid}_$k is not COMPLETED"
@@ -309,7 +311,7 @@ fi
 exec "\$real" "\$@"
 EOF
 chmod +x "$T/freeze/asgism"
-PATH="$T/freeze:$PATH" submit4 slurm-test.toml out-b
+PATH="$T/freeze:$PATH" submit slurm-test.toml 4 out-b
 for _ in $(seq 300); do
     [ -s frozen ] && break
     sleep 0.2
@@ -328,7 +330,7 @@ done
 [ "$(reason "$merge")" = DependencyNeverSatisfied ] ||
     fail "merge job $merge: $(reason "$merge"), not DependencyNeverSatisfied, after the cancel"
 echo "task ${jid}_1 cancelled with $rows of 12 rows written; merge job $merge: DependencyNeverSatisfied"
-"$rerun" "$jid" 1
+deploy/slurm/rerun-shard.sh "$jid" 1
 wait_for "$merge" COMPLETED
 [ "$(state "${jid}_1")" = COMPLETED ] || fail "task ${jid}_1 is not COMPLETED"
 grep -q "already done" "logs/sweep-${jid}_1.out" ||
