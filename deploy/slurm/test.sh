@@ -65,6 +65,7 @@ cleanup() {
                 [ -e "$f" ] && { echo "--- $f"; tail -n 5 "$f"; }
             done
         fi
+        export SLURM_CONF=$T/slurm.conf
         jobs=$(squeue -h -o %A 2>/dev/null)
         # shellcheck disable=SC2086
         [ -z "$jobs" ] || scancel $jobs 2>/dev/null
@@ -126,9 +127,11 @@ export PATH="$repo/target/slurm-bin:$PATH"
 # 2. The cluster: munge key, slurm.conf, daemons.
 T=$(mktemp -d /tmp/asgism-slurm.XXXXXX)
 chmod 711 "$T"
-mkdir -p "$T/munge" "$T/state" "$T/spool" "$T/work"
-head -c 1024 /dev/urandom >"$T/munge/munge.key"
-chmod 400 "$T/munge/munge.key"
+mkdir -p "$T/state" "$T/spool" "$T/work"
+# munged wants its socket directory and key owned by the user it runs as (root).
+as_root mkdir -m 755 "$T/munge"
+head -c 1024 /dev/urandom | as_root tee "$T/munge/munge.key" >/dev/null
+as_root chmod 400 "$T/munge/munge.key"
 cpus=$(nproc)
 mem=$(awk '/^MemTotal:/ { print int($2 / 1024) }' /proc/meminfo)
 cat >"$T/slurm.conf" <<EOF
