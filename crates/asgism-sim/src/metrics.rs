@@ -25,6 +25,15 @@ pub struct Metrics<'a> {
     scene: &'a Scene,
     /// Stop the run once the goal is reached.
     pub stop_at_goal: bool,
+    /// Evaluate the exact distance of every obstacle at every step, without the
+    /// Lipschitz skip (default `false`). The reference that the skipping is tested
+    /// against (`crates/asgism-sim/tests/metrics.rs`); slower, same summary.
+    pub every_step: bool,
+    /// Warm-start the exact ellipse distances from the previous query of the same
+    /// obstacle (default `true`). `false` evaluates each distance cold, so that a value
+    /// does not depend on which earlier steps were evaluated: with it, the skipping and
+    /// [`Metrics::every_step`] give bit-identical summaries.
+    pub warm_start: bool,
     last_t: f64,
     final_distance: f64,
     entered_goal: Option<f64>,
@@ -55,6 +64,8 @@ impl<'a> Metrics<'a> {
         Metrics {
             scene,
             stop_at_goal: false,
+            every_step: false,
+            warm_start: true,
             last_t: 0.0,
             final_distance: f64::NAN,
             entered_goal: None,
@@ -142,11 +153,15 @@ impl Observer for Metrics<'_> {
             // warm-started ones agree to rounding).
             let a = self.anchors[k];
             let lower = a.d - (p - a.p).norm() - LIPSCHITZ_MARGIN - fr;
-            if lower > 0.0 && lower > self.per_obstacle[k] {
+            if !self.every_step && lower > 0.0 && lower > self.per_obstacle[k] {
                 self.inside[k] = false;
                 continue;
             }
-            let d = pen.obstacle.signed_distance_hinted(&p, &mut self.hints[k]);
+            let d = if self.warm_start {
+                pen.obstacle.signed_distance_hinted(&p, &mut self.hints[k])
+            } else {
+                pen.obstacle.signed_distance(&p)
+            };
             self.anchors[k] = Anchor { p, d };
             let c = d - fr;
             self.per_obstacle[k] = self.per_obstacle[k].min(c);
