@@ -51,6 +51,59 @@ proptest! {
     }
 }
 
+/// Erratum E3: the rolling constraints derived from the wheel positions themselves
+/// (right wheel at `A + L(sin θ, −cos θ)`, to the right of the heading): the axle
+/// midpoint does not slip sideways, and each wheel centre moves along the heading at
+/// `R φ̇` of its own wheel. Their rows, linear in `q̇` and found by finite differences
+/// of the positions, must be the rows of `Λ(q)` (12), and annihilate `S(q)` (24). A
+/// model that swapped left and right in both `Λ` and `S` keeps `Λ S = 0` but fails here.
+#[test]
+fn constraints_follow_from_the_wheel_positions() {
+    let p = DiffDriveParams::default();
+    for q in [
+        Vector5::new(0.3, -2.0, 0.7, 1.0, -4.0),
+        Vector5::new(-1.0, 5.0, -2.4, 0.0, 0.3),
+        Vector5::new(4.0, 1.0, 3.0, -2.0, 2.0),
+    ] {
+        let (sn, cs) = f64::sin_cos(q[2]);
+        let heading = Vector2::new(cs, sn);
+        let normal = Vector2::new(-sn, cs);
+        // The constraint functions at velocity q̇, from point velocities.
+        let constraints = |qd: &Vector5<f64>| -> [f64; 3] {
+            let h = 1e-6;
+            let plus = points(&p, &(q + h * qd));
+            let minus = points(&p, &(q - h * qd));
+            let v = |k: usize| (plus[k] - minus[k]) / (2.0 * h);
+            let va = Vector2::new(qd[0], qd[1]);
+            [
+                va.dot(&normal),
+                v(1).dot(&heading) - p.r * qd[3],
+                v(2).dot(&heading) - p.r * qd[4],
+            ]
+        };
+        let lambda = p.lambda(&q);
+        for k in 0..5 {
+            let e = Vector5::from_fn(|r, _| if r == k { 1.0 } else { 0.0 });
+            let c = constraints(&e);
+            for (row, want) in c.iter().enumerate() {
+                assert!(
+                    (lambda[(row, k)] - want).abs() < 1e-8,
+                    "q = {q}: Λ[{row}][{k}] = {} but the wheel positions give {want}",
+                    lambda[(row, k)]
+                );
+            }
+        }
+        let s = p.s(&q);
+        for w in 0..2 {
+            let c = constraints(&s.column(w).into_owned());
+            assert!(
+                c.iter().all(|v| v.abs() < 1e-8),
+                "q = {q}: column {w} of S violates the rolling constraints: {c:?}"
+            );
+        }
+    }
+}
+
 #[test]
 fn mass_matrix_is_the_hessian_of_kinetic_energy() {
     let p = DiffDriveParams {
