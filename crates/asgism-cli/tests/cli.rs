@@ -2,8 +2,10 @@
 //! `--set` overrides, the exit statuses (0 ok, 2 bad input, 3 numerical failure) and
 //! the one-line error messages.
 
+mod common;
+
+use common::{s, tmp, Run};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 /// Every numeric column of `trajectory.csv` for the full-state output, in order.
 const FULL_STATE_HEADER: &str =
@@ -24,58 +26,11 @@ const FIGURES: [&str; 5] = [
 /// Options that keep a run short.
 const FAST: [&str; 3] = ["--no-figures", "--set", "simulation.duration=1"];
 
-/// The finished process, with its output decoded.
-struct Run {
-    code: Option<i32>,
-    stdout: String,
-    stderr: String,
-}
-
-impl Run {
-    fn describe(&self) -> String {
-        format!(
-            "exit {:?}\n--- stdout\n{}\n--- stderr\n{}",
-            self.code, self.stdout, self.stderr
-        )
-    }
-
-    fn assert_code(&self, code: i32) {
-        assert_eq!(
-            self.code,
-            Some(code),
-            "expected exit status {code}\n{}",
-            self.describe()
-        );
-    }
-}
-
-/// Runs `asgism` with `args` in `cwd` (so that a default `out/` lands there).
+/// Runs `asgism` with `args` in `cwd` (so that a default `out/` lands there). Scenario
+/// warnings (`warning: …` lines) are legal extra output; the assertions below are about
+/// errors, so they see stderr without them.
 fn asgism_in(cwd: &Path, args: &[&str]) -> Run {
-    let out: Output = Command::new(env!("CARGO_BIN_EXE_asgism"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("cannot start the asgism binary");
-    // Scenario warnings (`warning: …` lines) are legal extra output; the assertions
-    // below are about errors, so they see stderr without them.
-    let stderr: String = String::from_utf8_lossy(&out.stderr)
-        .lines()
-        .filter(|l| !l.starts_with("warning:"))
-        .map(|l| format!("{l}\n"))
-        .collect();
-    Run {
-        code: out.status.code(),
-        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr,
-    }
-}
-
-fn tmp() -> tempfile::TempDir {
-    tempfile::tempdir().expect("cannot create a temporary directory")
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().expect("temporary paths are UTF-8")
+    common::asgism(cwd, args, &[]).without_warnings()
 }
 
 /// `run` followed by `extra`, with `--out dir`.
@@ -651,13 +606,12 @@ macro_rules! set_accepted {
 
 set_accepted! {
     set_output_look_ahead: "controller.output" = "look-ahead";
-    set_output_full_state: "controller.output" = "full-state";
     set_lookahead: "controller.lookahead" = "0.4";
     set_theta: "controller.theta" = "0.2";
     set_rho: "controller.rho" = "0.02";
     set_rho0: "controller.rho0" = "2";
     set_f_plus: "controller.f_plus" = "5";
-    set_duration: "simulation.duration" = "0.5";
+    set_duration: "simulation.duration" = "0.7";
     set_dt: "simulation.dt" = "0.0005";
     set_vehicle_m_c: "vehicle.m_c" = "17.5";
     set_vehicle_m_w: "vehicle.m_w" = "1.25";
@@ -667,6 +621,75 @@ set_accepted! {
     set_vehicle_d: "vehicle.d" = "0.05";
     set_vehicle_l: "vehicle.l" = "0.17";
     set_vehicle_r: "vehicle.r" = "0.1";
+}
+
+/// `--set controller.output=full-state` on a look-ahead scenario (not the default it
+/// would be on the built-in one) switches the law: five sliding columns, the full-state
+/// header.
+#[test]
+fn set_output_full_state_switches_a_look_ahead_scenario() {
+    let t = tmp();
+    let dir = t.path().join("o");
+    let file = common::workspace_path("scenarios/paper-lookahead.toml");
+    let args = [
+        "run",
+        s(&file),
+        "--out",
+        s(&dir),
+        "--no-figures",
+        "--set",
+        "simulation.duration=0.5",
+        "--set",
+        "controller.output=full-state",
+    ];
+    asgism_in(t.path(), &args).assert_code(0);
+    let (header, _) = read_csv(&dir.join("trajectory.csv"));
+    assert!(
+        header.join(",").starts_with(FULL_STATE_HEADER),
+        "{header:?}"
+    );
+    let sc = read_toml(&dir.join("scenario.toml"));
+    assert_eq!(
+        toml_get(&sc, "controller.output").and_then(|v| v.as_str()),
+        Some("full-state")
+    );
+    // Without the override the same file runs the look-ahead output (2 sliding columns).
+    let dir2 = t.path().join("o2");
+    let args = [
+        "run",
+        s(&file),
+        "--out",
+        s(&dir2),
+        "--no-figures",
+        "--set",
+        "simulation.duration=0.5",
+    ];
+    asgism_in(t.path(), &args).assert_code(0);
+    let (header, _) = read_csv(&dir2.join("trajectory.csv"));
+    assert!(header.iter().any(|h| h == "s_2") && !header.iter().any(|h| h == "s_3"));
+}
+
+/// The last `--set simulation.duration` wins over an earlier one (0.5 s, then 0.7 s):
+/// the run lasts 0.7 s, with 700 control updates at 1 ms.
+#[test]
+fn set_duration_sets_the_horizon() {
+    let t = tmp();
+    let dir = t.path().join("o");
+    let extra = [
+        "--no-figures",
+        "--set",
+        "simulation.duration=0.5",
+        "--set",
+        "simulation.duration=0.7",
+    ];
+    asgism_in(t.path(), &run_args(&dir, &extra)).assert_code(0);
+    let summary = read_json(&dir.join("summary.json"));
+    let duration = summary["duration"].as_f64().unwrap();
+    assert!((duration - 0.7).abs() < 1e-9, "{summary}");
+    assert_eq!(summary["control_updates"], 700, "{summary}");
+    let (_, rows) = read_csv(&dir.join("trajectory.csv"));
+    let last_t = rows.last().unwrap()[0];
+    assert!((last_t - 0.7).abs() < 1e-9, "last row at t = {last_t}");
 }
 
 #[test]

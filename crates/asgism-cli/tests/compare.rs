@@ -2,37 +2,28 @@
 //! Markdown, one row per controller) and the four overlay figure files; its numbers do
 //! not depend on the number of threads; bad input exits with status 2 and writes nothing.
 
+mod common;
+
+use common::Run;
 use std::path::Path;
-use std::process::{Command, Output};
 
 const PNG_SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', b'\r', b'\n', 0x1a, b'\n'];
 
 const HEADER: &str = "controller,status,reached,time_to_goal_s,final_distance_m,min_clearance_m,\
 time_in_obstacles_s,collisions,control_effort_N2m2s,peak_torque_Nm,chattering_Nm_per_s,mean_update_us";
 
-fn asgism(cwd: &Path, args: &[&str], threads: Option<&str>) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_asgism"));
-    c.args(args).current_dir(cwd);
-    if let Some(n) = threads {
-        c.env("RAYON_NUM_THREADS", n);
+fn asgism(cwd: &Path, args: &[&str], threads: Option<&str>) -> Run {
+    match threads {
+        Some(n) => common::asgism(cwd, args, &[("RAYON_NUM_THREADS", n)]),
+        None => common::asgism(cwd, args, &[]),
     }
-    c.output().expect("cannot start the asgism binary")
-}
-
-fn describe(o: &Output) -> String {
-    format!(
-        "exit {:?}\n--- stdout\n{}\n--- stderr\n{}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
 }
 
 #[test]
 fn compare_on_the_paper_scene_writes_the_table_and_the_figures() {
     let tmp = tempfile::tempdir().unwrap();
     let o = asgism(tmp.path(), &["compare"], None);
-    assert_eq!(o.status.code(), Some(0), "{}", describe(&o));
+    o.ok();
     let dir = tmp.path().join("out/paper/compare");
 
     let csv = std::fs::read_to_string(dir.join("comparison.csv")).unwrap();
@@ -62,7 +53,7 @@ fn compare_on_the_paper_scene_writes_the_table_and_the_figures() {
     for n in &names {
         assert!(md.contains(&format!("| {n} |")), "{n} missing from\n{md}");
     }
-    assert!(String::from_utf8_lossy(&o.stdout).contains("| controller | status |"));
+    assert!(o.stdout.contains("| controller | status |"));
 
     for stem in ["compare_paths", "compare_torques"] {
         let png = std::fs::read(dir.join(format!("{stem}.png"))).unwrap();
@@ -91,7 +82,7 @@ fn results_do_not_depend_on_the_thread_count() {
             ],
             Some(threads),
         );
-        assert_eq!(o.status.code(), Some(0), "{}", describe(&o));
+        o.ok();
         let csv = std::fs::read_to_string(tmp.path().join(&out).join("comparison.csv")).unwrap();
         csv.lines()
             .map(|l| l.rsplit_once(',').unwrap().0.to_string())
@@ -122,11 +113,54 @@ fn bad_input_exits_2_and_writes_nothing() {
         ),
     ] {
         let o = asgism(tmp.path(), &args, None);
-        assert_eq!(o.status.code(), Some(2), "{args:?}\n{}", describe(&o));
-        let err = String::from_utf8_lossy(&o.stderr);
-        let errors: Vec<&str> = err.lines().filter(|l| l.starts_with("error:")).collect();
+        assert_eq!(o.code, Some(2), "{args:?}\n{}", o.describe());
+        let err = &o.stderr;
+        let errors = o.errors();
         assert_eq!(errors.len(), 1, "{args:?}: {err}");
         assert!(errors[0].contains(want), "{args:?}: {err}");
     }
     assert!(!tmp.path().join("out").exists());
+}
+
+/// README: `compare` exits 0 once the table is written, whatever each controller's
+/// status; a baseline that fails (`infeasible`) is a row with its status. The CBF
+/// configuration is the one whose inflated obstacles contradict each other at the start
+/// (`crates/asgism-sim/tests/baselines.rs`).
+#[test]
+fn a_failing_baseline_is_a_row_and_compare_exits_0() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = common::workspace_path("scenarios/narrow-passage.toml");
+    let o = asgism(
+        tmp.path(),
+        &[
+            "compare",
+            common::s(&scene),
+            "--controllers",
+            "cbf,asg-ism/look-ahead",
+            "--set",
+            "controller.cbf.margin=1.0",
+            "--set",
+            "start.x=-0.15",
+            "--set",
+            "start.y=0.0",
+            "--set",
+            "simulation.duration=2",
+            "--no-figures",
+            "--out",
+            "cmp",
+        ],
+        None,
+    );
+    o.ok();
+    let csv = std::fs::read_to_string(tmp.path().join("cmp/comparison.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 2, "{csv}");
+    assert_eq!(rows[0][..3], ["cbf", "infeasible", "false"], "{csv}");
+    assert_eq!(rows[1][..2], ["asg-ism/look-ahead", "completed"], "{csv}");
+    let md = std::fs::read_to_string(tmp.path().join("cmp/comparison.md")).unwrap();
+    assert!(md.contains("| cbf | infeasible |"), "{md}");
 }

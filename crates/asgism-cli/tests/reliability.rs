@@ -4,10 +4,10 @@
 //! happened is `docs/reliability.md`; this test produces it (set `ASGISM_BLESS=1` to
 //! rewrite the file) and fails if the committed file differs.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
 
-const BIN: &str = env!("CARGO_BIN_EXE_asgism");
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 struct Case {
     what: &'static str,
@@ -78,7 +78,7 @@ fn reliability_table_matches_docs() {
             ]
             .map(String::from),
         );
-        let out = Command::new(BIN)
+        let out = common::command()
             .args(&args)
             .current_dir(tmp.path())
             .output()
@@ -123,8 +123,8 @@ fn reliability_table_matches_docs() {
     }
     let kill = kill_mid_write_trials();
     md.push_str(&format!(
-        "\n## A run killed mid-write\n\n`asgism run` writing a 60,000-row `trajectory.csv` over a previous complete run was killed with SIGKILL after {} different delays ({}–{} ms). Every time, each output file was either byte-identical to the previous run's or the complete new one: {} kills left the old files, {} left complete new ones, {} left a mixture of complete old and new files, and none left a truncated file.\n",
-        kill.trials, kill.min_ms, kill.max_ms, kill.all_old, kill.all_new, kill.mixed
+        "\n## A run killed mid-write\n\n`asgism run` writing a 60,000-row `trajectory.csv` over a previous complete run was killed with SIGKILL after {} different delays ({}–{} ms). Had none of those kills landed mid-write, up to 40 more runs would have been killed the moment a temporary file appeared in the output directory (here: {}). Every time, each output file was either byte-identical to the previous run's or the complete new one: {} kills left the old files, {} left complete new ones, {} left a mixture of complete old and new files, and none left a truncated file. {} kills interrupted a write (a temporary file was left behind).\n",
+        kill.timed, kill.min_ms, kill.max_ms, kill.trials - kill.timed, kill.all_old, kill.all_new, kill.mixed, kill.interrupted
     ));
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../docs/reliability.md");
     // The kill timings depend on the machine: compare the table, not the kill counts.
@@ -148,6 +148,10 @@ fn reliability_table_matches_docs() {
 
 struct KillStats {
     trials: usize,
+    /// Trials killed after a fixed delay (the others: when a temporary appeared).
+    timed: usize,
+    /// Kills that left a temporary file behind: they landed mid-write.
+    interrupted: usize,
     min_ms: u64,
     max_ms: u64,
     all_old: usize,
@@ -166,7 +170,7 @@ fn kill_mid_write_trials() -> KillStats {
         "simulation.record_period=0.001",
         "--out",
     ];
-    let ok = Command::new(BIN).args(base).arg(&dir).output().unwrap();
+    let ok = common::command().args(base).arg(&dir).output().unwrap();
     assert!(ok.status.success());
     let names = ["trajectory.csv", "summary.json", "scenario.toml"];
     let old: Vec<Vec<u8>> = names
@@ -175,6 +179,8 @@ fn kill_mid_write_trials() -> KillStats {
         .collect();
     let mut stats = KillStats {
         trials: 0,
+        timed: 0,
+        interrupted: 0,
         min_ms: 0,
         max_ms: 0,
         all_old: 0,
@@ -185,8 +191,26 @@ fn kill_mid_write_trials() -> KillStats {
     stats.min_ms = delays[0];
     stats.max_ms = *delays.last().unwrap();
     let mut new_files: Option<Vec<Vec<u8>>> = None;
-    for &ms in &delays {
-        let mut child = Command::new(BIN)
+    // A temporary is any entry of the directory that is not one of the finished files.
+    let temporaries = |dir: &Path| -> Vec<String> {
+        std::fs::read_dir(dir)
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| !names.contains(&n.as_str()))
+            .collect()
+    };
+    // 40 kills after fixed delays, then up to 40 killed as soon as a temporary shows
+    // (polled every 0.2 ms) until one of those lands mid-write: at least one kill must
+    // have interrupted a write, or the test would show nothing.
+    let mut plan: Vec<Option<u64>> = delays.iter().map(|&d| Some(d)).collect();
+    plan.extend(std::iter::repeat_n(None, 40));
+    for delay in plan {
+        if delay.is_none() && stats.interrupted > 0 {
+            break;
+        }
+        let ms = delay.unwrap_or(0);
+        let mut child = common::command()
             .args(base)
             .arg(&dir)
             .args(["--set", "controller.rho0=2"])
@@ -194,9 +218,27 @@ fn kill_mid_write_trials() -> KillStats {
             .stderr(std::process::Stdio::null())
             .spawn()
             .unwrap();
-        std::thread::sleep(std::time::Duration::from_millis(ms));
+        match delay {
+            Some(ms) => std::thread::sleep(Duration::from_millis(ms)),
+            None => {
+                let t0 = Instant::now();
+                while temporaries(&dir).is_empty()
+                    && child.try_wait().unwrap().is_none()
+                    && t0.elapsed() < Duration::from_secs(60)
+                {
+                    std::thread::sleep(Duration::from_micros(200));
+                }
+            }
+        }
         let _ = child.kill();
         let _ = child.wait();
+        let left = temporaries(&dir);
+        if !left.is_empty() {
+            stats.interrupted += 1;
+        }
+        for n in &left {
+            let _ = std::fs::remove_file(dir.join(n));
+        }
         let now: Vec<Vec<u8>> = names
             .iter()
             .map(|n| std::fs::read(dir.join(n)).unwrap())
@@ -236,10 +278,18 @@ fn kill_mid_write_trials() -> KillStats {
             std::fs::write(dir.join(n), &old[k]).unwrap();
         }
         stats.trials += 1;
+        if delay.is_some() {
+            stats.timed += 1;
+        }
     }
+    assert!(
+        stats.interrupted > 0,
+        "none of {} kills landed while a file was being written",
+        stats.trials
+    );
     // A finished new run is deterministic: all complete new files are the same bytes.
     if let Some(n) = new_files {
-        let again = Command::new(BIN)
+        let again = common::command()
             .args(base)
             .arg(&dir)
             .args(["--set", "controller.rho0=2"])

@@ -5,17 +5,12 @@
 //!
 //! Every comparison is of file bytes: `samples.csv` holds no wall-clock column.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+mod common;
 
-/// Scheduler variables that would make a sweep a shard; cleared for every child.
-const SHARD_VARS: [&str; 4] = [
-    "SLURM_ARRAY_TASK_ID",
-    "SLURM_ARRAY_TASK_COUNT",
-    "SLURM_ARRAY_TASK_MIN",
-    "JOB_COMPLETION_INDEX",
-];
+use common::Run;
+use std::path::{Path, PathBuf};
+use std::process::Stdio;
+use std::time::{Duration, Instant};
 
 /// A small campaign that exercises every distribution and every sampled section.
 fn campaign(samples: u64, duration: f64) -> String {
@@ -65,41 +60,8 @@ region = [[-10.0, -7.0], [-4.0, -3.0]]
     )
 }
 
-struct Run {
-    code: Option<i32>,
-    stdout: String,
-    stderr: String,
-}
-
-impl Run {
-    fn ok(&self) -> &Self {
-        assert_eq!(
-            self.code,
-            Some(0),
-            "exit {:?}\n--- stdout\n{}\n--- stderr\n{}",
-            self.code,
-            self.stdout,
-            self.stderr
-        );
-        self
-    }
-}
-
 fn asgism(cwd: &Path, args: &[&str], env: &[(&str, &str)]) -> Run {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_asgism"));
-    cmd.args(args).current_dir(cwd);
-    for v in SHARD_VARS {
-        cmd.env_remove(v);
-    }
-    for (k, v) in env {
-        cmd.env(k, v);
-    }
-    let out: Output = cmd.output().expect("cannot start asgism");
-    Run {
-        code: out.status.code(),
-        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
-    }
+    common::asgism(cwd, args, env)
 }
 
 fn read(p: &Path) -> String {
@@ -283,9 +245,11 @@ fn sweep_resumed_from_a_partial_file_equals_an_uninterrupted_one() {
 /// The process itself killed mid-way (SIGKILL, no chance to clean up), then resumed.
 #[test]
 fn sweep_killed_mid_way_and_resumed_equals_an_uninterrupted_one() {
-    let s = setup(40, 3.0);
+    // 300 samples × 2 controllers on one worker: seconds of work, so a kill after the
+    // sixth row lands mid-way on any machine (asserted below, not assumed).
+    let s = setup(300, 3.0);
     sweep(&s, "full", &["--jobs", "2"]).ok();
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_asgism"));
+    let mut cmd = common::command();
     cmd.args([
         "sweep",
         "small.toml",
@@ -298,9 +262,6 @@ fn sweep_killed_mid_way_and_resumed_equals_an_uninterrupted_one() {
     .current_dir(&s.dir)
     .stdout(Stdio::null())
     .stderr(Stdio::null());
-    for v in SHARD_VARS {
-        cmd.env_remove(v);
-    }
     let mut child = cmd.spawn().unwrap();
     let p = s.dir.join("killed/samples.csv");
     let t0 = Instant::now();
@@ -318,13 +279,14 @@ fn sweep_killed_mid_way_and_resumed_equals_an_uninterrupted_one() {
     }
     let _ = child.wait();
     let before = data_rows(&p);
-    eprintln!("killed mid-way: {killed_early}, after {before} of 80 rows");
-    if killed_early {
-        assert!(
-            before < 80,
-            "the sweep finished before it was killed ({before} rows)"
-        );
-    }
+    assert!(
+        killed_early,
+        "the sweep finished before it was killed ({before} rows)"
+    );
+    assert!(
+        before < 600,
+        "the sweep finished before it was killed ({before} rows)"
+    );
     let r = sweep(&s, "killed", &["--resume", "--jobs", "2"]);
     r.ok();
     assert_same_sweep(&s.dir.join("full"), &s.dir.join("killed"));
@@ -511,4 +473,58 @@ fn sweep_writes_its_summary_and_figures() {
         .iter()
         .any(|m| m["metric"] == "min_clearance" && m["p50"].is_number()));
     assert_eq!(c["by_uncertainty"].as_array().unwrap().len(), 4);
+}
+
+/// README: `sweep merge` checks that the shards are of the same campaign. Shard 0/2 of
+/// one campaign and shard 1/2 of the same campaign with another seed are refused (exit
+/// 2, one line naming the odd shard), and nothing is written.
+#[test]
+fn merge_refuses_shards_of_a_different_campaign() {
+    let s = setup(4, 0.5);
+    sweep(&s, "a0", &["--shard", "0/2"]).ok();
+    std::fs::write(
+        s.dir.join("small.toml"),
+        campaign(4, 0.5).replace("seed = 11", "seed = 12"),
+    )
+    .unwrap();
+    sweep(&s, "b1", &["--shard", "1/2"]).ok();
+    let r = asgism(
+        &s.dir,
+        &[
+            "sweep",
+            "merge",
+            "a0",
+            "b1",
+            "--out",
+            "merged",
+            "--no-figures",
+        ],
+        &[],
+    );
+    assert_eq!(r.code, Some(2), "{}", r.describe());
+    let msg = r.stderr.trim_end();
+    assert_eq!(msg.lines().count(), 1, "{msg}");
+    assert!(
+        msg.contains("b1") && msg.contains("is not a shard of the same campaign"),
+        "{msg}"
+    );
+    assert!(!s.dir.join("merged").exists());
+    // The matching shard 1/2 of the first campaign merges.
+    std::fs::write(s.dir.join("small.toml"), campaign(4, 0.5)).unwrap();
+    sweep(&s, "a1", &["--shard", "1/2"]).ok();
+    asgism(
+        &s.dir,
+        &[
+            "sweep",
+            "merge",
+            "a0",
+            "a1",
+            "--out",
+            "merged",
+            "--no-figures",
+        ],
+        &[],
+    )
+    .ok();
+    assert_eq!(data_rows(&s.dir.join("merged/samples.csv")), 8);
 }

@@ -38,6 +38,41 @@ fn scene_file(name: &str, pairs: &[(&str, &str)]) -> Scenario {
     scenario::load(&path, &sets(pairs)).unwrap()
 }
 
+/// On the paper scene itself (two ellipses and the triangle across the straight path,
+/// the 0.2 m footprint of `asgism compare`, the paper's disturbance), the baselines that
+/// know the obstacles never enter one; SMC, which knows none, does (so the scene does
+/// test avoidance).
+#[test]
+fn baselines_avoid_the_obstacles_of_the_paper_scene() {
+    let sc = paper_with(&[("simulation.footprint_radius", "0.2")]);
+    std::thread::scope(|scope| {
+        for name in ["apf", "cbf", "dwa", "smc"] {
+            let s = sc.with_controller(name).unwrap();
+            scope.spawn(move || {
+                let r = run(
+                    &s,
+                    RunOptions {
+                        record: false,
+                        ..RunOptions::default()
+                    },
+                );
+                let m = &r.summary;
+                assert_eq!(m.status, "completed", "{name}");
+                assert_eq!(m.min_clearance_per_obstacle.len(), 3, "{name}");
+                if name == "smc" {
+                    assert!(m.collisions > 0 && m.min_clearance < 0.0, "{name}: {m:?}");
+                } else {
+                    assert_eq!(m.collisions, 0, "{name}: {m:?}");
+                    assert_eq!(m.time_in_obstacles, 0.0, "{name}");
+                    assert!(m.min_clearance > 0.0, "{name}: {}", m.min_clearance);
+                    // It did move past the obstacles towards the goal.
+                    assert!(m.final_distance < 20.0, "{name}: {}", m.final_distance);
+                }
+            });
+        }
+    });
+}
+
 #[test]
 fn every_baseline_reaches_the_goal_on_an_obstacle_free_scene() {
     let sc = paper_with(&[("obstacles", "[]"), ("disturbance.kind", "none")]);
