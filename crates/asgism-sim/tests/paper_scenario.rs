@@ -4,7 +4,8 @@
 //! apart from θ (E11).
 
 use asgism_core::{Disturbance, DisturbanceModel, Obstacle, State};
-use asgism_sim::scenario::{self, ControllerSpec, OutputSpec, Scenario};
+use asgism_sim::controllers::asg_ism::AsgIsmSpec;
+use asgism_sim::scenario::{self, OutputSpec, Scenario};
 use nalgebra::{Vector2, Vector5};
 
 fn with(sets: &[(&str, &str)]) -> Scenario {
@@ -16,10 +17,8 @@ fn with(sets: &[(&str, &str)]) -> Scenario {
 }
 
 fn asg_params(sc: &Scenario) -> (asgism_core::AsgIsmParams, OutputSpec) {
-    match sc.controller {
-        ControllerSpec::AsgIsm { params, output } => (params, output),
-        _ => panic!("not ASG-ISM"),
-    }
+    let spec = sc.controller.get::<AsgIsmSpec>().expect("not ASG-ISM");
+    (spec.params, spec.output)
 }
 
 fn viscous_gain(sc: &Scenario) -> f64 {
