@@ -4,11 +4,14 @@
 #   bash python/test.sh [PYTEST ARGS...]
 #
 # Runs python/setup.sh first (it creates the venv and installs only what is missing,
-# then rebuilds the extension incrementally), then pytest on python/tests. Fails when a
+# then rebuilds the extension incrementally), builds the `asgism` binary the tests
+# compare with, then pytest on python/tests. Fails when a
 # test fails, and also when no test was collected (pytest's exit status 5).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$root/python/setup.sh"
+# The tests compare with the CLI: build it from the same sources (quick when up to date).
+(cd "$root" && cargo build --release --quiet --bin asgism)
 cd "$root/python"
 set +e
 "$root/.venv/bin/python" -m pytest tests "$@"

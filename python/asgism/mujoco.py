@@ -61,7 +61,7 @@ from typing import Any, Dict, Optional, Tuple, Union
 
 import numpy as np
 
-from . import Controller, Plant, Run, Scenario, _make_run, _native, _scenario
+from . import Plant, Run, Scenario, _make_run, _native, _scenario
 
 try:
     import mujoco as _mj

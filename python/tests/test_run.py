@@ -150,3 +150,37 @@ def test_controller_diagnostics():
         k.reset(0.0, q, d)
         assert k.update(0.0, q, d).shape == (2,)
         assert k.name == kind
+
+
+@pytest.mark.parametrize("output", ["look-ahead", "full-state"])
+def test_monitor_gives_the_summary_and_recording_of_run(output):
+    """The co-simulation's metrics are the Rust metrics: a Python loop over the Rust
+    plant fed to the Monitor gives `run`'s summary and trajectory."""
+    from asgism import _native
+
+    sc = asgism.load_scenario(
+        None, {"controller.output": output, "simulation.duration": 4,
+               "simulation.footprint_radius": 0.5, "obstacles.0.center": [-7.0, -4.0]},
+    )
+    r = asgism.run(sc)
+    sim = sc.sim
+    plant = asgism.Plant(sc)
+    ctl = asgism.Controller(sc)
+    mon = _native.Monitor(sc._s, sim["record_every"])
+    dt, n = sim["dt"], round(sim["duration"] / sim["dt"])
+    ctl.reset(0.0, plant.q, plant.dphi)
+    tau = np.zeros(2)
+    for i in range(n):
+        t = i * dt
+        if i % sim["steps_per_control"] == 0:
+            tau = ctl.update(t, plant.q, plant.dphi)
+        mon.observe(t, dt, plant.q.tolist(), plant.dphi.tolist(), tau.tolist(), i % sim["steps_per_control"] == 0, ctl._c)
+        plant.step(tau, dt)
+    mon.observe(n * dt, 0.0, plant.q.tolist(), plant.dphi.tolist(), tau.tolist(), False, ctl._c)
+    m = asgism._make_run(mon.finish("completed"))
+    assert m.summary == {**r.summary, "mean_update_ns": 0.0}
+    # The scene was not trivial: the footprint entered an obstacle.
+    assert r.summary["collisions"] >= 1 and r.summary["time_in_obstacles"] > 0
+    assert m.columns == r.columns
+    for c in r.columns:
+        np.testing.assert_array_equal(m.trajectory[c], r.trajectory[c], err_msg=c)
