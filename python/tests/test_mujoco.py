@@ -125,8 +125,10 @@ def test_cosimulation_of_the_look_ahead_law_tracks_the_rust_plant():
 
 @pytest.mark.parametrize("controller", ["asg-ism/full-state", "apf", "cbf", "smc", "dwa"])
 def test_short_cosimulation_of_each_controller(controller):
-    """3 s of each law on MuJoCo: completed, same verdicts as on the Rust plant, and the
-    path within 10 cm of the Rust plant's over those 3 s."""
+    """3 s of each law on MuJoCo: completed, same verdicts as on the Rust plant, the
+    path within 10 cm of the Rust plant's over those 3 s (the tested span), and the
+    contact metrics of the 60 s runs in the README (the full-state law unloads the
+    tyres, the others do not)."""
     sc = asgism.load_scenario(None, {"simulation.duration": 3})
     r = asgism.run(sc, controller)
     m = am.cosimulate(sc, controller)
@@ -135,7 +137,13 @@ def test_short_cosimulation_of_each_controller(controller):
     assert m.summary["reached"] == r.summary["reached"]
     assert m.summary["collided"] == r.summary["collided"]
     assert path_diff(m, r) < 0.10
-    assert math.isfinite(m.contact["sliding_share"])
+    c = m.contact
+    if controller == "asg-ism/full-state":
+        # Its ±21 N m torque reversals unload a tyre about half of the time (measured
+        # 51 %): they exceed the tipping moment of the platform about a caster.
+        assert c["unloaded_share"] > 0.2 and c["sliding_share"] > 0.2
+    else:
+        assert c["unloaded_share"] < 0.01 and c["sliding_share"] < 0.01
 
 
 def test_unstable_or_failed_runs_end_with_a_named_status():
