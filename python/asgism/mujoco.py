@@ -147,6 +147,8 @@ def mjcf(
     scene = sc.scene
     m_c, m_w, i_c, i_w, i_m, d, L, R = (p[k] for k in ("m_c", "m_w", "i_c", "i_w", "i_m", "d", "l", "r"))
     x0, y0 = scene["start"]
+    gx, gy = scene["goal"]
+    tol = scene["goal_tolerance"]
     th0 = scene["start_heading"]
     rc = CASTER_RADIUS
     # The caster on the side of the centre of mass carries the static load; the other
@@ -173,7 +175,7 @@ def mjcf(
   </asset>
   <worldbody>
     <geom name="ground" type="plane" size="0 0 0.05" condim="3" friction="{_f(friction)} 0 0" rgba="0.8 0.8 0.8 1"/>
-    <geom name="goal" type="cylinder" size="{_f(scene["goal_tolerance"])} 0.001" pos="{_f(scene["goal"][0])} {_f(scene["goal"][1])} 0.001" contype="0" conaffinity="0" group="1" rgba="0.2 0.7 0.3 0.5"/>
+    <geom name="goal" type="cylinder" size="{_f(tol)} 0.001" pos="{_f(gx)} {_f(gy)} 0.001" contype="0" conaffinity="0" group="1" rgba="0.2 0.7 0.3 0.5"/>
     {obstacles}
     <body name="chassis" pos="{_f(x0)} {_f(y0)} {_f(R)}" euler="0 0 {_f(th0)}">
       <freejoint name="root"/>

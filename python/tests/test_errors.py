@@ -104,3 +104,20 @@ def test_plant_bad_calls():
     with pytest.raises(ValueError):
         p.reset(q=[0.0] * 3)
     assert p.t == 0.0
+
+
+def test_override_error_of_another_field_has_no_stale_line(tmp_path):
+    """A cross-field check triggered by `Scenario.with_overrides` names the file but no
+    line: the line would be that of the effective scenario's text, not of the file."""
+    p = tmp_path / "cbf.toml"
+    p.write_text('name = "cbf"\n\n[controller.cbf]\nk0 = 1.0\nk1 = 2.0\n')
+    sc = asgism.load_scenario(p)
+    with pytest.raises(asgism.ScenarioError) as e:
+        sc.with_overrides({"controller.cbf.k0": 100})
+    assert e.value.field == "controller.cbf.k1" and e.value.file == str(p)
+    assert e.value.line is None
+    # Loaded with the override directly, the line is that of the file.
+    with pytest.raises(asgism.ScenarioError) as e:
+        asgism.load_scenario(p, {"controller.cbf.k0": 100})
+    assert e.value.field == "controller.cbf.k1" and e.value.file == str(p)
+    assert (e.value.line, e.value.column) == (5, 6)

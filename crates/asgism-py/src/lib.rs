@@ -291,8 +291,25 @@ impl PyScenario {
     /// The same scenario with `--set`-style overrides `[(dotted.key, value text), ...]`.
     fn with_overrides(&self, py: Python<'_>, overrides: Vec<(String, String)>) -> PyResult<Self> {
         let text = self.to_toml()?;
-        let inner = scenario::from_str(&text, &self.origin, &overrides)
-            .map_err(|e| scenario_error(py, &e))?;
+        let inner = scenario::from_str(&text, &self.origin, &overrides).map_err(|e| {
+            // A line:column would point into the effective scenario's text, not into
+            // the original file: drop it.
+            let e = match e {
+                SimScenarioError::Invalid {
+                    file,
+                    field,
+                    value,
+                    message,
+                } => SimScenarioError::Invalid {
+                    file: split_location(&file).0,
+                    field,
+                    value,
+                    message,
+                },
+                other => other,
+            };
+            scenario_error(py, &e)
+        })?;
         Ok(PyScenario {
             inner,
             origin: self.origin.clone(),
