@@ -37,6 +37,7 @@ from ._native import ControlError, ScenarioError
 __version__ = "0.1.0"
 
 __all__ = [
+    "COMPARE_DEFAULT",
     "CONTROLLERS",
     "ControlError",
     "Controller",
@@ -49,8 +50,11 @@ __all__ = [
     "run",
 ]
 
-#: The controller names, in the order ``asgism compare`` runs them.
+#: Every controller name (the Rust controller registry, ``asgism_sim::controllers``).
 CONTROLLERS: Tuple[str, ...] = tuple(_native.controller_names())
+
+#: The controllers ``asgism compare`` runs by default, in its order.
+COMPARE_DEFAULT: Tuple[str, ...] = tuple(_native.compare_default())
 
 #: Footprint radius (m) that ``asgism compare`` uses when the scenario gives 0.
 COMPARE_FOOTPRINT = 0.2
@@ -317,13 +321,13 @@ def compare(
 ) -> List[Run]:
     """Runs several controllers on one scene, as ``asgism compare`` does.
 
-    ``controllers`` defaults to :data:`CONTROLLERS`. The clearances use a footprint
+    ``controllers`` defaults to :data:`COMPARE_DEFAULT`. The clearances use a footprint
     disc of radius ``footprint`` (m), by default the scenario's
     ``simulation.footprint_radius``, or :data:`COMPARE_FOOTPRINT` when that is 0 (the
     CLI's default).
     """
     sc = _scenario(scenario)
-    names = list(CONTROLLERS if controllers is None else controllers)
+    names = list(COMPARE_DEFAULT if controllers is None else controllers)
     sc = sc.with_overrides({"simulation.footprint_radius": _footprint(sc, footprint)})
     # Validate every name before running any.
     scenarios = [sc.with_controller(n) for n in names]

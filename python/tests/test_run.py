@@ -114,10 +114,11 @@ def test_plant_saturates_and_keeps_time():
 def test_compare_runs_every_controller_with_the_cli_footprint():
     sc = asgism.load_scenario(None, {"simulation.duration": 2})
     runs = asgism.compare(sc)
-    assert [r.controller for r in runs] == list(asgism.CONTROLLERS)
+    assert [r.controller for r in runs] == list(asgism.COMPARE_DEFAULT)
+    assert set(asgism.COMPARE_DEFAULT) <= set(asgism.CONTROLLERS)
     # The CLI's default footprint (0.2 m when the scenario gives 0).
     one = asgism.run(sc.with_overrides({"simulation.footprint_radius": 0.2}), "asg-ism/look-ahead")
-    la = runs[asgism.CONTROLLERS.index("asg-ism/look-ahead")]
+    la = runs[asgism.COMPARE_DEFAULT.index("asg-ism/look-ahead")]
     assert la.summary == {**one.summary, "mean_update_ns": la.summary["mean_update_ns"]}
     plain = asgism.run(sc, "asg-ism/look-ahead")
     assert plain.summary["min_clearance"] == pytest.approx(one.summary["min_clearance"] + 0.2)

@@ -17,11 +17,12 @@
 use asgism_core::obstacle::Obstacle;
 use asgism_core::{ControlError as CoreControlError, Diagnostics, Disturbance, DisturbanceModel};
 use asgism_core::{DiffDriveParams, Plant, State, StateVector};
+use asgism_sim::controllers;
 use asgism_sim::integrate::rk4_step;
 use asgism_sim::metrics::Metrics;
 use asgism_sim::record::{Recorder, Recording};
 use asgism_sim::run::BoxedController;
-use asgism_sim::scenario::{self, Scenario, ScenarioError as SimScenarioError, CONTROLLER_NAMES};
+use asgism_sim::scenario::{self, Scenario, ScenarioError as SimScenarioError};
 use asgism_sim::simulation::{Observer, RunStatus, Step};
 use asgism_sim::{run, RunOptions};
 use nalgebra::{Vector2, Vector5};
@@ -443,10 +444,17 @@ fn load_scenario(
     Ok(PyScenario { inner, origin })
 }
 
-/// The names of the controllers, in the order `asgism compare` runs them.
+/// The names of every registered controller (`asgism_sim::controllers::names`).
 #[pyfunction]
 fn controller_names() -> Vec<&'static str> {
-    CONTROLLER_NAMES.to_vec()
+    controllers::names()
+}
+
+/// The controllers `asgism compare` runs by default, in its order
+/// (`asgism_sim::controllers::compare_default`).
+#[pyfunction]
+fn compare_default() -> Vec<&'static str> {
+    controllers::compare_default()
 }
 
 /// The text of the built-in paper scenario (`scenarios/paper.toml`).
@@ -844,6 +852,7 @@ fn asgism_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyMonitor>()?;
     m.add_function(wrap_pyfunction!(load_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(controller_names, m)?)?;
+    m.add_function(wrap_pyfunction!(compare_default, m)?)?;
     m.add_function(wrap_pyfunction!(paper_toml, m)?)?;
     m.add_function(wrap_pyfunction!(run_py, m)?)?;
     Ok(())

@@ -7,8 +7,10 @@
 
 pub mod checks;
 pub mod constrained;
+pub mod controllers;
 pub mod desired;
 pub mod fuzzing;
+pub mod input;
 pub mod integrate;
 pub mod metrics;
 pub mod record;

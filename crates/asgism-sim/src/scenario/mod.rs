@@ -5,195 +5,23 @@
 pub mod file;
 pub mod warnings;
 
+pub use crate::controllers::{asg_ism::OutputSpec, ControllerSpec};
+pub use crate::input::{locate, Check};
+
+/// A scenario that could not be loaded: the input-error type shared with campaigns.
+pub type ScenarioError = crate::input::InputError;
+
+use crate::controllers;
+use crate::input::{self, one_line, toml_error};
 use crate::scene::Scene;
 use crate::simulation::SimConfig;
-use asgism_baselines::CbfParams;
 use asgism_core::obstacle::{Polygon, PolygonError};
-use asgism_core::{
-    ApfParams, AsgIsmParams, DiffDriveParams, Disturbance, DwaParams, Obstacle, Penalty, SmcParams,
-    Switching,
-};
+use asgism_core::{DiffDriveParams, Disturbance, Obstacle, Penalty};
 use file::ScenarioFile;
 use nalgebra::{Matrix2, SMatrix, Vector2};
-use std::fmt::Display;
 
 /// The seed paper's example (section 8), as shipped in `scenarios/paper.toml`.
 pub const PAPER_TOML: &str = include_str!("../../../../scenarios/paper.toml");
-
-/// A scenario that could not be loaded. Every message is one line.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[non_exhaustive]
-pub enum ScenarioError {
-    /// The file could not be read.
-    #[error("{file}: cannot read the file: {reason}")]
-    Read {
-        /// File name.
-        file: String,
-        /// OS reason.
-        reason: String,
-    },
-    /// TOML syntax, an unknown field or a wrong type.
-    #[error("{file}:{line}:{column}: {field}: {message}")]
-    Parse {
-        /// File name.
-        file: String,
-        /// 1-based line (0 if unknown).
-        line: usize,
-        /// 1-based column (0 if unknown).
-        column: usize,
-        /// Dotted path of the field (`.` for the whole document).
-        field: String,
-        /// What is wrong.
-        message: String,
-    },
-    /// A field has a value outside its valid range.
-    #[error("{file}: {field} = {value}: {message}")]
-    Invalid {
-        /// File name (or `--set` when the value came from an override).
-        file: String,
-        /// Dotted path of the field.
-        field: String,
-        /// The offending value.
-        value: String,
-        /// The valid range or the reason.
-        message: String,
-    },
-    /// A `--set KEY=VALUE` that does not apply.
-    #[error("--set {key}={value}: {message}")]
-    Override {
-        /// The dotted path given.
-        key: String,
-        /// The value given.
-        value: String,
-        /// What is wrong.
-        message: String,
-    },
-}
-
-/// Folds white space so a message is one line.
-pub(crate) fn one_line(s: &str) -> String {
-    s.split_whitespace().collect::<Vec<_>>().join(" ")
-}
-
-fn line_col(src: &str, offset: usize) -> (usize, usize) {
-    let offset = offset.min(src.len());
-    let before = &src[..offset];
-    let line = before.matches('\n').count() + 1;
-    let col = before
-        .rsplit('\n')
-        .next()
-        .map(|l| l.chars().count())
-        .unwrap_or(0)
-        + 1;
-    (line, col)
-}
-
-/// The controller a scenario asks for.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum ControllerSpec {
-    /// ASG-ISM (section 7) on an output.
-    AsgIsm {
-        /// Which output.
-        output: OutputSpec,
-        /// Law parameters.
-        params: AsgIsmParams,
-    },
-    /// Artificial potential field on the look-ahead point (baseline).
-    Apf {
-        /// Look-ahead distance `ℓ` (m).
-        lookahead: f64,
-        /// Law parameters.
-        params: ApfParams,
-    },
-    /// Control-barrier-function safety filter on the look-ahead point (baseline).
-    Cbf {
-        /// Look-ahead distance `ℓ` (m).
-        lookahead: f64,
-        /// Law parameters.
-        params: CbfParams,
-    },
-    /// Conventional sliding mode on the look-ahead point (baseline).
-    Smc {
-        /// Look-ahead distance `ℓ` (m).
-        lookahead: f64,
-        /// Law parameters.
-        params: SmcParams,
-    },
-    /// Dynamic window approach on the axle midpoint (baseline).
-    Dwa {
-        /// Law parameters.
-        params: DwaParams,
-    },
-}
-
-/// The controllers `asgism compare` knows, by the names it accepts and prints.
-pub const CONTROLLER_NAMES: [&str; 6] = [
-    "asg-ism/full-state",
-    "asg-ism/look-ahead",
-    "apf",
-    "cbf",
-    "smc",
-    "dwa",
-];
-
-/// Sliding output choice.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum OutputSpec {
-    /// `h(q) = q` (the paper).
-    FullState,
-    /// The point `ℓ` ahead of the axle.
-    LookAhead(f64),
-}
-
-impl ControllerSpec {
-    /// Look-ahead distance of the output point (0 for the axle midpoint).
-    pub fn output_lookahead(&self) -> f64 {
-        match self {
-            ControllerSpec::AsgIsm {
-                output: OutputSpec::LookAhead(l),
-                ..
-            } => *l,
-            ControllerSpec::Apf { lookahead, .. }
-            | ControllerSpec::Cbf { lookahead, .. }
-            | ControllerSpec::Smc { lookahead, .. } => *lookahead,
-            _ => 0.0,
-        }
-    }
-    /// Dimension of the sliding variable (0 for laws without one).
-    pub fn sliding_dim(&self) -> usize {
-        match self {
-            ControllerSpec::AsgIsm {
-                output: OutputSpec::FullState,
-                ..
-            } => 5,
-            ControllerSpec::AsgIsm {
-                output: OutputSpec::LookAhead(_),
-                ..
-            } => 2,
-            ControllerSpec::Smc { .. } => 2,
-            ControllerSpec::Apf { .. }
-            | ControllerSpec::Cbf { .. }
-            | ControllerSpec::Dwa { .. } => 0,
-        }
-    }
-    /// A short label, one of [`CONTROLLER_NAMES`], e.g. `asg-ism/full-state`.
-    pub fn label(&self) -> String {
-        match self {
-            ControllerSpec::AsgIsm {
-                output: OutputSpec::FullState,
-                ..
-            } => "asg-ism/full-state".into(),
-            ControllerSpec::AsgIsm {
-                output: OutputSpec::LookAhead(_),
-                ..
-            } => "asg-ism/look-ahead".into(),
-            ControllerSpec::Apf { .. } => "apf".into(),
-            ControllerSpec::Cbf { .. } => "cbf".into(),
-            ControllerSpec::Smc { .. } => "smc".into(),
-            ControllerSpec::Dwa { .. } => "dwa".into(),
-        }
-    }
-}
 
 /// A validated scenario, ready to build and run.
 #[derive(Clone, Debug, PartialEq)]
@@ -225,31 +53,40 @@ pub struct Scenario {
 }
 
 impl Scenario {
-    /// The same scenario with another controller, named as in [`CONTROLLER_NAMES`]
-    /// (`asg-ism/full-state`, `asg-ism/look-ahead`, `apf`, `cbf`, `smc`, `dwa`): the
-    /// effective file with `controller.kind` (and `controller.output`) replaced, validated
-    /// again. Every other field, including the baselines' sub-tables, is kept.
+    /// The same scenario with another controller, named as in
+    /// [`controllers::names`] (`asg-ism/full-state`, `asg-ism/look-ahead`, `apf`, `cbf`,
+    /// `smc`, `dwa`): the effective file with that name's selecting keys
+    /// ([`controllers::Descriptor::select`]: `controller.kind`, and `controller.output`
+    /// for ASG-ISM) replaced, validated again. Every other field, including every
+    /// controller's sub-table, is kept.
     pub fn with_controller(&self, name: &str) -> Result<Scenario, ScenarioError> {
-        let mut f = self.file.clone();
-        let (kind, output) = match name {
-            "asg-ism/full-state" => ("asg-ism", Some("full-state")),
-            "asg-ism/look-ahead" => ("asg-ism", Some("look-ahead")),
-            "apf" | "cbf" | "smc" | "dwa" => (name, None),
-            _ => {
-                return Err(ScenarioError::Invalid {
-                    file: self.name.clone(),
-                    field: "controller".into(),
-                    value: format!("\"{name}\""),
-                    message: format!("must be one of {}", CONTROLLER_NAMES.join(", ")),
-                })
-            }
+        let Some(d) = controllers::descriptor(name) else {
+            return Err(ScenarioError::Invalid {
+                file: self.name.clone(),
+                field: "controller".into(),
+                value: format!("\"{name}\""),
+                message: format!("must be one of {}", controllers::names().join(", ")),
+            });
         };
-        f.controller.kind = kind.into();
-        if let Some(o) = output {
-            f.controller.output = o.into();
-        }
+        let f = select(&self.file, d.select).map_err(|message| ScenarioError::Invalid {
+            file: self.name.clone(),
+            field: "controller".into(),
+            value: format!("\"{name}\""),
+            message,
+        })?;
         validate(f, &format!("{} (controller {name})", self.name))
     }
+}
+
+/// The file with `--set`-style `(dotted key, value)` pairs applied (string values).
+fn select(f: &ScenarioFile, pairs: &[(&str, &str)]) -> Result<ScenarioFile, String> {
+    let mut doc = toml::Value::try_from(f).map_err(|e| one_line(&e.to_string()))?;
+    for (key, value) in pairs {
+        let segs: Vec<&str> = key.split('.').collect();
+        set_in(&mut doc, &segs, toml::Value::String(value.to_string()))?;
+    }
+    doc.try_into()
+        .map_err(|e: toml::de::Error| one_line(e.message()))
 }
 
 /// Loads a scenario file, applies `--set` overrides and validates it.
@@ -257,12 +94,8 @@ pub fn load(
     path: &std::path::Path,
     overrides: &[(String, String)],
 ) -> Result<Scenario, ScenarioError> {
-    let file = path.display().to_string();
-    let src = std::fs::read_to_string(path).map_err(|e| ScenarioError::Read {
-        file: file.clone(),
-        reason: e.to_string(),
-    })?;
-    from_str(&src, &file, overrides)
+    let src = input::read(path)?;
+    from_str(&src, &path.display().to_string(), overrides)
 }
 
 /// Parses, overrides and validates scenario text; `file` names it in messages.
@@ -284,57 +117,13 @@ pub fn from_str(
     };
     validate(effective, &origin).map_err(|e| match e {
         // Point at the value in the file, unless an override supplied it.
-        ScenarioError::Invalid {
-            file: f,
-            field,
-            value,
-            message,
-        } if !overrides.iter().any(|(k, _)| same_prefix(k, &field)) => {
-            let file = match locate(src, &field) {
-                Some((line, col)) => format!("{file}:{line}:{col}"),
-                None => f,
-            };
-            ScenarioError::Invalid {
-                file,
-                field,
-                value,
-                message,
-            }
+        ScenarioError::Invalid { ref field, .. }
+            if overrides.iter().any(|(k, _)| same_prefix(k, field)) =>
+        {
+            e
         }
-        other => other,
+        e => e.located(src, file),
     })
-}
-
-/// Line and column (1-based) of the value at a dotted path such as `vehicle.m_c`,
-/// `obstacles[1].a` or `disturbance.theta[0][2]` in TOML source.
-pub fn locate(src: &str, field: &str) -> Option<(usize, usize)> {
-    use toml::de::{DeTable, DeValue};
-    let root = DeTable::parse(src).ok()?;
-    let segs: Vec<String> = field
-        .replace('[', ".")
-        .replace(']', "")
-        .split('.')
-        .filter(|x| !x.is_empty())
-        .map(str::to_string)
-        .collect();
-    let mut table: Option<&DeTable> = Some(root.get_ref());
-    let mut value: Option<&toml::Spanned<DeValue>> = None;
-    for seg in &segs {
-        let next = match (table, value.map(|v| v.get_ref())) {
-            (Some(t), _) => t
-                .iter()
-                .find(|(k, _)| k.get_ref().as_ref() == seg.as_str())
-                .map(|(_, v)| v),
-            (None, Some(DeValue::Array(a))) => seg.parse::<usize>().ok().and_then(|i| a.get(i)),
-            _ => None,
-        }?;
-        value = Some(next);
-        table = match next.get_ref() {
-            DeValue::Table(t) => Some(t),
-            _ => None,
-        };
-    }
-    value.map(|v| line_col(src, v.span().start))
 }
 
 /// The built-in paper scenario.
@@ -343,51 +132,7 @@ pub fn paper() -> Scenario {
 }
 
 fn parse_file(src: &str, file: &str) -> Result<ScenarioFile, ScenarioError> {
-    let de = toml::de::Deserializer::parse(src).map_err(|e| toml_error(src, file, ".", &e))?;
-    serde_path_to_error::deserialize::<_, ScenarioFile>(de).map_err(|e| {
-        let field = e.path().to_string();
-        toml_error(src, file, &field, e.inner())
-    })
-}
-
-/// Where a TOML error points and what it says, as `(line, column, field, message)`:
-/// 1-based position (0 if unknown), the dotted field (`.` for the document) and a
-/// one-line message quoting the offending source line. Shared by scenario and campaign
-/// files.
-pub(crate) fn describe_toml_error(
-    src: &str,
-    field: &str,
-    e: &toml::de::Error,
-) -> (usize, usize, String, String) {
-    let (line, column) = e.span().map(|s| line_col(src, s.start)).unwrap_or((0, 0));
-    // Quote the offending source line so the message names the value too.
-    let mut message = one_line(e.message());
-    if line > 0 {
-        if let Some(text) = src.lines().nth(line - 1) {
-            let text = text.trim();
-            if !text.is_empty() {
-                let shown: String = text.chars().take(80).collect();
-                message = format!("{message} (in `{shown}`)");
-            }
-        }
-    }
-    let field = if field.is_empty() {
-        ".".into()
-    } else {
-        field.into()
-    };
-    (line, column, field, message)
-}
-
-fn toml_error(src: &str, file: &str, field: &str, e: &toml::de::Error) -> ScenarioError {
-    let (line, column, field, message) = describe_toml_error(src, field, e);
-    ScenarioError::Parse {
-        file: file.into(),
-        line,
-        column,
-        field,
-        message,
-    }
+    input::parse_toml(src, file)
 }
 
 /// Parses a `--set` value: a TOML value if it parses as one, else a bare string.
@@ -496,84 +241,6 @@ fn set_in(node: &mut toml::Value, segs: &[&str], value: toml::Value) -> Result<(
         }
     };
     set_in(child, rest, value)
-}
-
-struct Check<'a> {
-    file: &'a str,
-}
-
-impl Check<'_> {
-    fn fail(&self, field: &str, value: impl Display, message: &str) -> ScenarioError {
-        ScenarioError::Invalid {
-            file: self.file.into(),
-            field: field.into(),
-            value: value.to_string(),
-            message: message.into(),
-        }
-    }
-    fn positive(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
-        if v.is_finite() && v > 0.0 {
-            Ok(v)
-        } else {
-            Err(self.fail(field, v, "must be a finite number > 0"))
-        }
-    }
-    fn non_negative(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
-        if v.is_finite() && v >= 0.0 {
-            Ok(v)
-        } else {
-            Err(self.fail(field, v, "must be a finite number ≥ 0"))
-        }
-    }
-    fn finite(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            Err(self.fail(field, v, "must be finite"))
-        }
-    }
-    fn margin(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
-        if v.is_finite() && (0.0..1.0).contains(&v) {
-            Ok(v)
-        } else {
-            Err(self.fail(field, v, "must be in [0, 1)"))
-        }
-    }
-    fn one_of<'s>(
-        &self,
-        field: &str,
-        v: &'s str,
-        options: &[&str],
-    ) -> Result<&'s str, ScenarioError> {
-        if options.contains(&v) {
-            Ok(v)
-        } else {
-            Err(self.fail(
-                field,
-                format!("\"{v}\""),
-                &format!("must be one of {}", options.join(", ")),
-            ))
-        }
-    }
-    fn count(&self, field: &str, v: usize, max: usize) -> Result<usize, ScenarioError> {
-        if (1..=max).contains(&v) {
-            Ok(v)
-        } else {
-            Err(self.fail(field, v, &format!("must be a whole number from 1 to {max}")))
-        }
-    }
-    fn multiple_of(&self, field: &str, v: f64, dt: f64) -> Result<usize, ScenarioError> {
-        let r = v / dt;
-        if v.is_finite() && v >= dt * (1.0 - 1e-9) && (r - r.round()).abs() <= 1e-6 * r.max(1.0) {
-            Ok(r.round() as usize)
-        } else {
-            Err(self.fail(
-                field,
-                v,
-                &format!("must be a whole multiple of simulation.dt = {dt}"),
-            ))
-        }
-    }
 }
 
 fn vehicle_params(
@@ -687,115 +354,6 @@ fn obstacle(
     })
 }
 
-/// The validated parameters of every baseline (all sub-tables are checked, whichever
-/// controller is selected, so that `asgism compare` can run them all).
-struct Baselines {
-    apf_lookahead: f64,
-    cbf_lookahead: f64,
-    smc_lookahead: f64,
-    apf: ApfParams,
-    cbf: CbfParams,
-    smc: SmcParams,
-    dwa: DwaParams,
-}
-
-fn baseline_params(c: &Check, cf: &file::ControllerFile) -> Result<Baselines, ScenarioError> {
-    let a = &cf.apf;
-    let f = |n: &str| format!("controller.apf.{n}");
-    let apf = ApfParams {
-        kp: c.positive(&f("kp"), a.kp)?,
-        kv: c.positive(&f("kv"), a.kv)?,
-        v_max: c.positive(&f("v_max"), a.v_max)?,
-        eta: c.non_negative(&f("eta"), a.eta)?,
-        influence: c.positive(&f("influence"), a.influence)?,
-        margin: c.non_negative(&f("margin"), a.margin)?,
-    };
-    let b = &cf.cbf;
-    let f = |n: &str| format!("controller.cbf.{n}");
-    let cbf = CbfParams {
-        kp: c.positive(&f("kp"), b.kp)?,
-        kv: c.positive(&f("kv"), b.kv)?,
-        v_max: c.positive(&f("v_max"), b.v_max)?,
-        k0: c.positive(&f("k0"), b.k0)?,
-        k1: c.positive(&f("k1"), b.k1)?,
-        margin: c.non_negative(&f("margin"), b.margin)?,
-        accel_limit: c.non_negative(&f("accel_limit"), b.accel_limit)?,
-    };
-    if cbf.k1 * cbf.k1 < 4.0 * cbf.k0 {
-        return Err(c.fail(
-            &f("k1"),
-            cbf.k1,
-            &format!(
-                "must satisfy k1² ≥ 4·k0 = {} (real poles of the CBF cascade)",
-                4.0 * cbf.k0
-            ),
-        ));
-    }
-    let m = &cf.smc;
-    let f = |n: &str| format!("controller.smc.{n}");
-    let switching = match c.one_of(&f("switching"), &m.switching, &["sign", "saturation"])? {
-        "sign" => Switching::Sign,
-        _ => Switching::Saturation {
-            width: c.positive(&f("boundary_layer"), m.boundary_layer)?,
-        },
-    };
-    let smc = SmcParams {
-        lambda: c.positive(&f("lambda"), m.lambda)?,
-        v_max: c.non_negative(&f("v_max"), m.v_max)?,
-        f_plus: c.non_negative(&f("f_plus"), m.f_plus)?,
-        rho0: c.non_negative(&f("rho0"), m.rho0)?,
-        switching,
-    };
-    let d = &cf.dwa;
-    let f = |n: &str| format!("controller.dwa.{n}");
-    let dwa = DwaParams {
-        v_max: c.positive(&f("v_max"), d.v_max)?,
-        omega_max: c.positive(&f("omega_max"), d.omega_max)?,
-        accel: c.positive(&f("accel"), d.accel)?,
-        yaw_accel: c.positive(&f("yaw_accel"), d.yaw_accel)?,
-        period: c.positive(&f("period"), d.period)?,
-        horizon: c.positive(&f("horizon"), d.horizon)?,
-        rollout_step: c.positive(&f("rollout_step"), d.rollout_step)?,
-        samples_v: c.count(&f("samples_v"), d.samples_v, 1000)?,
-        samples_omega: c.count(&f("samples_omega"), d.samples_omega, 1000)?,
-        heading_weight: c.non_negative(&f("heading_weight"), d.heading_weight)?,
-        clearance_weight: c.non_negative(&f("clearance_weight"), d.clearance_weight)?,
-        velocity_weight: c.non_negative(&f("velocity_weight"), d.velocity_weight)?,
-        clearance_cap: c.positive(&f("clearance_cap"), d.clearance_cap)?,
-        margin: c.non_negative(&f("margin"), d.margin)?,
-        kp: c.non_negative(&f("kp"), d.kp)?,
-        ki: c.non_negative(&f("ki"), d.ki)?,
-    };
-    if dwa.horizon / dwa.rollout_step > 1e4 {
-        return Err(c.fail(
-            &f("rollout_step"),
-            dwa.rollout_step,
-            &format!(
-                "gives more than 10000 check points over controller.dwa.horizon = {}",
-                dwa.horizon
-            ),
-        ));
-    }
-    Ok(Baselines {
-        apf_lookahead: lookahead(c, "controller.apf.lookahead", cf.apf.lookahead)?,
-        cbf_lookahead: lookahead(c, "controller.cbf.lookahead", cf.cbf.lookahead)?,
-        smc_lookahead: lookahead(c, "controller.smc.lookahead", cf.smc.lookahead)?,
-        apf,
-        cbf,
-        smc,
-        dwa,
-    })
-}
-
-/// A look-ahead distance: finite and non-zero (the Jacobian is singular at 0).
-fn lookahead(c: &Check, field: &str, v: f64) -> Result<f64, ScenarioError> {
-    if v.is_finite() && v != 0.0 {
-        Ok(v)
-    } else {
-        Err(c.fail(field, v, "must be a finite number ≠ 0"))
-    }
-}
-
 /// Validates a parsed file; `file` names it in messages.
 pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> {
     let c = Check { file };
@@ -870,62 +428,7 @@ pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> 
         .map(|(i, o)| obstacle(&c, i, o, &f.cost))
         .collect::<Result<Vec<_>, _>>()?;
 
-    let cf = &f.controller;
-    let kind = c.one_of(
-        "controller.kind",
-        &cf.kind,
-        &["asg-ism", "apf", "cbf", "smc", "dwa"],
-    )?;
-    let output = match c.one_of(
-        "controller.output",
-        &cf.output,
-        &["full-state", "look-ahead"],
-    )? {
-        "full-state" => OutputSpec::FullState,
-        _ => OutputSpec::LookAhead(c.finite("controller.lookahead", cf.lookahead)?),
-    };
-    let switching = match c.one_of(
-        "controller.switching",
-        &cf.switching,
-        &["sign", "saturation"],
-    )? {
-        "sign" => Switching::Sign,
-        _ => Switching::Saturation {
-            width: c.positive("controller.boundary_layer", cf.boundary_layer)?,
-        },
-    };
-    let params = AsgIsmParams {
-        theta: c.positive("controller.theta", cf.theta)?,
-        rho: c.non_negative(
-            "controller.rho",
-            cf.rho.unwrap_or(match output {
-                OutputSpec::FullState => 0.01,
-                OutputSpec::LookAhead(_) => 0.0,
-            }),
-        )?,
-        rho0: c.non_negative("controller.rho0", cf.rho0)?,
-        f_plus: c.non_negative("controller.f_plus", cf.f_plus)?,
-        switching,
-    };
-    let baselines = baseline_params(&c, cf)?;
-    let controller = match kind {
-        "asg-ism" => ControllerSpec::AsgIsm { output, params },
-        "apf" => ControllerSpec::Apf {
-            lookahead: baselines.apf_lookahead,
-            params: baselines.apf,
-        },
-        "cbf" => ControllerSpec::Cbf {
-            lookahead: baselines.cbf_lookahead,
-            params: baselines.cbf,
-        },
-        "smc" => ControllerSpec::Smc {
-            lookahead: baselines.smc_lookahead,
-            params: baselines.smc,
-        },
-        _ => ControllerSpec::Dwa {
-            params: baselines.dwa,
-        },
-    };
+    let controller = controllers::validate(&c, &f)?;
 
     let s = &f.simulation;
     let duration = c.positive("simulation.duration", s.duration)?;
@@ -943,7 +446,7 @@ pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> 
     let limit = c.non_negative("simulation.torque_limit", s.torque_limit)?;
     let footprint_radius = c.non_negative("simulation.footprint_radius", s.footprint_radius)?;
 
-    Ok(Scenario {
+    let sc = Scenario {
         name: f.name.clone(),
         nominal,
         plant,
@@ -970,7 +473,9 @@ pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> 
         record_every,
         stop_at_goal: s.stop_at_goal,
         file: f,
-    })
+    };
+    sc.controller.check_scenario(&c, &sc)?;
+    Ok(sc)
 }
 
 #[cfg(test)]
