@@ -24,6 +24,7 @@ use asgism_sim::{Recording, Scene};
 mod charts;
 mod data;
 mod render;
+pub mod replay;
 
 use charts::{color, Histogram, Line, LineChart, SceneFigure, Stacked};
 use data::Thin;

@@ -60,21 +60,21 @@ fn paint<DB: DrawingBackend, F: Figure>(fig: &F, root: &DrawingArea<DB, Shift>) 
 
 /// A fresh temporary path in `dir` whose name ends in `.ext` (the PNG encoder picks
 /// the format from the extension).
-fn temp_path(dir: &Path, stem: &str, ext: &str) -> PathBuf {
+pub(crate) fn temp_path(dir: &Path, stem: &str, ext: &str) -> PathBuf {
     static COUNTER: AtomicU64 = AtomicU64::new(0);
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
     dir.join(format!(".{stem}.tmp-{}-{n}.{ext}", std::process::id()))
 }
 
 /// Moves `tmp` onto `dest`, removing `tmp` on failure.
-fn commit(tmp: &Path, dest: &Path) -> Result<(), PlotError> {
+pub(crate) fn commit(tmp: &Path, dest: &Path) -> Result<(), PlotError> {
     fs::rename(tmp, dest).map_err(|e| {
         let _ = fs::remove_file(tmp);
         PlotError::Io(e)
     })
 }
 
-fn check_stem(stem: &str) -> Result<(), PlotError> {
+pub(crate) fn check_stem(stem: &str) -> Result<(), PlotError> {
     let bad = stem.is_empty() || stem.contains(['/', '\\']) || stem == "." || stem == "..";
     if bad {
         return Err(PlotError::Io(std::io::Error::new(

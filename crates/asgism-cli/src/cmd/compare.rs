@@ -259,6 +259,23 @@ pub fn main(args: CompareArgs) -> Result<()> {
             "compare_torques",
         )
         .with_context(|| format!("cannot draw the figures into {}", dir.display()))?;
+        let runs: Vec<_> = rows
+            .iter()
+            .map(|r| asgism_plot::replay::ReplayRun {
+                label: &r.name,
+                recording: &r.result.recording,
+                summary: Some(&r.result.summary),
+            })
+            .collect();
+        asgism_plot::replay::write_replay(
+            &runs,
+            &sc.scene,
+            sc.plant.into(),
+            &sc.name,
+            &dir,
+            "compare.html",
+        )
+        .with_context(|| format!("cannot write the replay into {}", dir.display()))?;
     }
     print!("{table}");
     println!("wrote {}", dir.display());

@@ -81,6 +81,20 @@ pub fn main(args: RunArgs) -> Result<()> {
         let title = format!("{} ({})", sc.name, sc.controller.label());
         asgism_plot::paper_figures(&result.recording, &sc.scene, &title, &dir)
             .with_context(|| format!("cannot draw the figures into {}", dir.display()))?;
+        let run = asgism_plot::replay::ReplayRun {
+            label: &sc.controller.label(),
+            recording: &result.recording,
+            summary: Some(&result.summary),
+        };
+        asgism_plot::replay::write_replay(
+            &[run],
+            &sc.scene,
+            sc.plant.into(),
+            &title,
+            &dir,
+            "replay.html",
+        )
+        .with_context(|| format!("cannot write the replay into {}", dir.display()))?;
     }
     let s = &result.summary;
     println!(

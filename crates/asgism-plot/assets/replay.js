@@ -1,0 +1,478 @@
+/* asgism replay viewer: draws the data of asgism_plot::replay (format
+ * "asgism-replay/1") on canvases. No dependencies, no network access.
+ * AsgReplay.create(container, data, {keyboard: true}) returns the viewer. */
+(function (global) {
+  "use strict";
+  var COLORS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
+    "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"];
+  var SPEEDS = [1, 2, 4, 8, 16];
+  var PANELS = [
+    { key: "tau_r", title: "right wheel torque τ_R", unit: "N m" },
+    { key: "tau_l", title: "left wheel torque τ_L", unit: "N m" },
+    { key: "s", title: "sliding variable ‖s‖", unit: "units of s" },
+    { key: "cost", title: "cost F(δ_t)", unit: "m + penalties" }
+  ];
+  var COLLISION = "#d00000";
+  /* Smallest drawn vehicle radius (px): a 0.2 m disc is a few pixels on a 20 m scene. */
+  var MIN_VEHICLE_PX = 11;
+
+  function color(i) { return COLORS[i % COLORS.length]; }
+
+  function el(tag, cls, parent, text) {
+    var e = document.createElement(tag);
+    if (cls) { e.className = cls; }
+    if (text !== undefined) { e.textContent = text; }
+    if (parent) { parent.appendChild(e); }
+    return e;
+  }
+
+  function finite(v) { return typeof v === "number" && isFinite(v); }
+
+  /* Largest i with a[i] <= x (0 if x < a[0]). */
+  function bsearch(a, x) {
+    var lo = 0, hi = a.length - 1;
+    if (hi < 0) { return -1; }
+    if (x >= a[hi]) { return hi; }
+    while (hi - lo > 1) {
+      var mid = (lo + hi) >> 1;
+      if (a[mid] <= x) { lo = mid; } else { hi = mid; }
+    }
+    return lo;
+  }
+
+  function niceStep(range, n) {
+    if (!(range > 0)) { return 1; }
+    var raw = range / n, p = Math.pow(10, Math.floor(Math.log10(raw))), m = raw / p;
+    return (m < 1.5 ? 1 : m < 3 ? 2 : m < 7 ? 5 : 10) * p;
+  }
+
+  function fmt(v, digits) {
+    if (!finite(v)) { return "–"; }
+    var a = Math.abs(v);
+    if (a !== 0 && (a >= 1e5 || a < 1e-3)) { return v.toExponential(2); }
+    return v.toFixed(digits === undefined ? 2 : digits);
+  }
+
+  function tickLabel(v, step) {
+    var d = Math.max(0, -Math.floor(Math.log10(step) + 1e-9));
+    var a = Math.abs(v);
+    if (a !== 0 && (a >= 1e5 || a < 1e-3)) { return v.toExponential(1); }
+    return v.toFixed(Math.min(d, 6));
+  }
+
+  /* Pose of run `run` at time t, linearly interpolated between frames. */
+  function poseAt(run, t) {
+    var f = run.frames, n = f.t.length;
+    if (n === 0) { return null; }
+    var i = bsearch(f.t, t);
+    if (i < 0) { i = 0; }
+    if (i >= n - 1 || t <= f.t[0]) {
+      var k = t <= f.t[0] ? 0 : n - 1;
+      return { i: k, a: 0, x: f.x[k], y: f.y[k], th: f.theta[k], ox: f.ox[k], oy: f.oy[k] };
+    }
+    var dt = f.t[i + 1] - f.t[i], a = dt > 0 ? (t - f.t[i]) / dt : 0;
+    function L(c) { return c[i] + a * (c[i + 1] - c[i]); }
+    return { i: i, a: a, x: L(f.x), y: L(f.y), th: L(f.theta), ox: L(f.ox), oy: L(f.oy) };
+  }
+
+  function valueAt(run, key, t) {
+    var f = run.frames, i = bsearch(f.t, t);
+    return i < 0 ? NaN : f[key][i];
+  }
+
+  function create(container, data, opts) {
+    opts = opts || {};
+    var runs = data.runs || [], sc = data.scene, veh = data.vehicle || {};
+    var tEnd = 0;
+    runs.forEach(function (r) {
+      var t = r.frames.t;
+      if (t.length && finite(t[t.length - 1])) { tEnd = Math.max(tEnd, t[t.length - 1]); }
+    });
+    var state = { t: 0, playing: false, speed: 1, last: null, raf: 0, draws: 0 };
+
+    container.innerHTML = "";
+    container.classList.add("asg-replay");
+    var main = el("div", "asg-main", container);
+    var sceneCv = el("canvas", "asg-scene", main);
+    sceneCv.width = opts.sceneWidth || 640;
+    sceneCv.height = opts.sceneHeight || 560;
+    sceneCv.setAttribute("aria-label", "scene");
+    var panelsDiv = el("div", "asg-panels", main);
+    var panelH = Math.floor(((opts.sceneHeight || 560) - 12) / PANELS.length);
+    var panels = PANELS.map(function (p) {
+      var cv = el("canvas", "asg-panel", panelsDiv);
+      cv.width = opts.panelWidth || 560;
+      cv.height = panelH;
+      cv.setAttribute("aria-label", p.title);
+      return { spec: p, cv: cv, bg: null, map: null };
+    });
+    var controls = el("div", "asg-controls", container);
+    var playBtn = el("button", "asg-play", controls, "▶ Play");
+    playBtn.type = "button";
+    var slider = el("input", "asg-slider", controls);
+    slider.type = "range";
+    slider.min = "0";
+    slider.max = String(tEnd);
+    slider.step = "0.01";
+    slider.value = "0";
+    slider.setAttribute("aria-label", "time (s)");
+    var speedSel = el("select", "asg-speed", controls);
+    SPEEDS.forEach(function (s) {
+      var o = el("option", null, speedSel, "×" + s);
+      o.value = String(s);
+    });
+    speedSel.setAttribute("aria-label", "speed");
+    var timeLbl = el("span", "asg-time", controls);
+    var legend = el("div", "asg-legend", container);
+    var info = el("div", "asg-runinfo", container);
+    el("div", "asg-help", container,
+      "Keys: space play/pause · ←/→ −/+1 s (Shift: 0.1 s) · ↑/↓ faster/slower · Home/End. " +
+      "Red crosses and ticks: the footprint enters an obstacle; red trail: inside.");
+
+    /* ---------- scene geometry ---------- */
+    var bodyTrue = sc.footprint_radius > 0 ? sc.footprint_radius : 1.25 * (veh.half_track || 0.17);
+    var bounds = { x0: Infinity, x1: -Infinity, y0: Infinity, y1: -Infinity };
+    function grow(x, y) {
+      if (!finite(x) || !finite(y) || Math.abs(x) > 1e6 || Math.abs(y) > 1e6) { return; }
+      bounds.x0 = Math.min(bounds.x0, x); bounds.x1 = Math.max(bounds.x1, x);
+      bounds.y0 = Math.min(bounds.y0, y); bounds.y1 = Math.max(bounds.y1, y);
+    }
+    (sc.obstacles || []).forEach(function (o) { o.outline.forEach(function (p) { grow(p[0], p[1]); }); });
+    grow(sc.start[0], sc.start[1]);
+    grow(sc.goal[0] - sc.goal_tolerance, sc.goal[1] - sc.goal_tolerance);
+    grow(sc.goal[0] + sc.goal_tolerance, sc.goal[1] + sc.goal_tolerance);
+    runs.forEach(function (r) {
+      for (var i = 0; i < r.frames.x.length; i++) { grow(r.frames.x[i], r.frames.y[i]); }
+    });
+    if (!(bounds.x1 >= bounds.x0)) { bounds = { x0: -1, x1: 1, y0: -1, y1: 1 }; }
+    var M = { l: 52, r: 12, t: 12, b: 40 };
+    var view = (function () {
+      var w = sceneCv.width - M.l - M.r, h = sceneCv.height - M.t - M.b;
+      var dx = Math.max(bounds.x1 - bounds.x0, 1e-3), dy = Math.max(bounds.y1 - bounds.y0, 1e-3);
+      var pad = 0.05 * Math.max(dx, dy) + bodyTrue;
+      var x0 = bounds.x0 - pad, x1 = bounds.x1 + pad, y0 = bounds.y0 - pad, y1 = bounds.y1 + pad;
+      var s = Math.min(w / (x1 - x0), h / (y1 - y0));
+      var cx = (x0 + x1) / 2, cy = (y0 + y1) / 2;
+      return {
+        s: s,
+        X: function (x) { return M.l + w / 2 + (x - cx) * s; },
+        Y: function (y) { return M.t + h / 2 - (y - cy) * s; },
+        x0: cx - w / 2 / s, x1: cx + w / 2 / s, y0: cy - h / 2 / s, y1: cy + h / 2 / s
+      };
+    })();
+    var vehScale = Math.max(1, MIN_VEHICLE_PX / (bodyTrue * view.s));
+
+    /* Static background of the scene: axes, obstacles, start, goal. */
+    var sceneBg = document.createElement("canvas");
+    sceneBg.width = sceneCv.width;
+    sceneBg.height = sceneCv.height;
+    (function drawSceneBg() {
+      var g = sceneBg.getContext("2d"), W = sceneBg.width, H = sceneBg.height;
+      g.fillStyle = "#fff"; g.fillRect(0, 0, W, H);
+      g.font = "12px sans-serif"; g.strokeStyle = "#eee"; g.fillStyle = "#333"; g.lineWidth = 1;
+      var step = niceStep(Math.max(view.x1 - view.x0, view.y1 - view.y0), 8), v;
+      g.textAlign = "center"; g.textBaseline = "top";
+      for (v = Math.ceil(view.x0 / step) * step; v <= view.x1; v += step) {
+        g.beginPath(); g.moveTo(view.X(v), M.t); g.lineTo(view.X(v), H - M.b); g.stroke();
+        g.fillText(tickLabel(v, step), view.X(v), H - M.b + 4);
+      }
+      g.textAlign = "right"; g.textBaseline = "middle";
+      for (v = Math.ceil(view.y0 / step) * step; v <= view.y1; v += step) {
+        g.beginPath(); g.moveTo(M.l, view.Y(v)); g.lineTo(W - M.r, view.Y(v)); g.stroke();
+        g.fillText(tickLabel(v, step), M.l - 4, view.Y(v));
+      }
+      g.strokeStyle = "#888"; g.strokeRect(M.l, M.t, W - M.l - M.r, H - M.t - M.b);
+      g.textAlign = "center"; g.textBaseline = "bottom"; g.fillText("x (m)", M.l + (W - M.l - M.r) / 2, H - 2);
+      g.save(); g.translate(12, M.t + (H - M.t - M.b) / 2); g.rotate(-Math.PI / 2);
+      g.textBaseline = "middle"; g.fillText("y (m)", 0, 0); g.restore();
+      (sc.obstacles || []).forEach(function (o, k) {
+        if (o.outline.length < 3) { return; }
+        g.beginPath();
+        o.outline.forEach(function (p, i) {
+          if (i === 0) { g.moveTo(view.X(p[0]), view.Y(p[1])); } else { g.lineTo(view.X(p[0]), view.Y(p[1])); }
+        });
+        g.closePath();
+        g.fillStyle = "rgba(110,110,110,0.28)"; g.fill();
+        g.strokeStyle = "#555"; g.lineWidth = 1.5; g.stroke();
+        var cx = 0, cy = 0;
+        o.outline.forEach(function (p) { cx += p[0]; cy += p[1]; });
+        g.fillStyle = "#444"; g.textAlign = "center"; g.textBaseline = "middle";
+        g.fillText("#" + (k + 1), view.X(cx / o.outline.length), view.Y(cy / o.outline.length));
+      });
+      // Goal and its tolerance.
+      g.setLineDash([5, 4]); g.strokeStyle = "#2a8a2a"; g.lineWidth = 1.5;
+      g.beginPath(); g.arc(view.X(sc.goal[0]), view.Y(sc.goal[1]), Math.max(2, sc.goal_tolerance * view.s), 0, 2 * Math.PI); g.stroke();
+      g.setLineDash([]);
+      g.fillStyle = "#2a8a2a";
+      g.beginPath(); g.arc(view.X(sc.goal[0]), view.Y(sc.goal[1]), 4, 0, 2 * Math.PI); g.fill();
+      // Start with its heading.
+      var sx = view.X(sc.start[0]), sy = view.Y(sc.start[1]), h = sc.start_heading || 0;
+      g.strokeStyle = "#000"; g.fillStyle = "#000"; g.lineWidth = 2;
+      g.beginPath(); g.rect(sx - 4, sy - 4, 8, 8); g.fill();
+      g.beginPath(); g.moveTo(sx, sy); g.lineTo(sx + 18 * Math.cos(h), sy - 18 * Math.sin(h)); g.stroke();
+    })();
+
+    function drawVehicle(g, run, k, p) {
+      var c = color(k), X = view.X(p.x), Y = view.Y(p.y);
+      var s = view.s * vehScale, R = bodyTrue * s, L = (veh.half_track || bodyTrue * 0.8) * s;
+      var wr = Math.max((veh.wheel_radius || bodyTrue * 0.5) * s, 2), ww = Math.max(wr * 0.45, 2);
+      g.save();
+      g.translate(X, Y); g.rotate(-p.th);
+      g.fillStyle = c; g.globalAlpha = 0.35;
+      g.beginPath(); g.arc(0, 0, R, 0, 2 * Math.PI); g.fill();
+      g.globalAlpha = 1; g.strokeStyle = c; g.lineWidth = 2; g.stroke();
+      // Wheels at ±L on the axle (y of the body frame), then the heading.
+      g.fillStyle = "#222";
+      g.fillRect(-wr, -L - ww / 2, 2 * wr, ww);
+      g.fillRect(-wr, L - ww / 2, 2 * wr, ww);
+      g.strokeStyle = "#000"; g.lineWidth = 2;
+      g.beginPath(); g.moveTo(0, 0); g.lineTo(R * 1.25, 0); g.stroke();
+      g.restore();
+      if (run.output_point) {
+        var ox = view.X(p.ox), oy = view.Y(p.oy);
+        g.strokeStyle = c; g.lineWidth = 1;
+        g.beginPath(); g.moveTo(X, Y); g.lineTo(ox, oy); g.stroke();
+        g.fillStyle = "#fff"; g.beginPath(); g.arc(ox, oy, 3.5, 0, 2 * Math.PI); g.fill();
+        g.strokeStyle = c; g.lineWidth = 2; g.stroke();
+      }
+    }
+
+    function drawCross(g, x, y, r) {
+      g.beginPath(); g.moveTo(x - r, y - r); g.lineTo(x + r, y + r);
+      g.moveTo(x - r, y + r); g.lineTo(x + r, y - r); g.stroke();
+    }
+
+    function drawScene() {
+      var g = sceneCv.getContext("2d"), t = state.t;
+      g.drawImage(sceneBg, 0, 0);
+      runs.forEach(function (run, k) {
+        var f = run.frames, p = poseAt(run, t);
+        if (!p) { return; }
+        // Trail up to now.
+        g.strokeStyle = color(k); g.lineWidth = 2; g.beginPath();
+        var started = false;
+        for (var i = 0; i <= p.i; i++) {
+          if (!finite(f.x[i]) || !finite(f.y[i])) { started = false; continue; }
+          if (!started) { g.moveTo(view.X(f.x[i]), view.Y(f.y[i])); started = true; } else { g.lineTo(view.X(f.x[i]), view.Y(f.y[i])); }
+        }
+        if (started && finite(p.x)) { g.lineTo(view.X(p.x), view.Y(p.y)); }
+        g.stroke();
+        // Inside an obstacle: red over the trail.
+        g.strokeStyle = COLLISION; g.lineWidth = 3.5;
+        for (var j = 0; j < p.i; j++) {
+          if (f.inside[j] && finite(f.x[j + 1])) {
+            g.beginPath(); g.moveTo(view.X(f.x[j]), view.Y(f.y[j])); g.lineTo(view.X(f.x[j + 1]), view.Y(f.y[j + 1])); g.stroke();
+          }
+        }
+        g.lineWidth = 2.5;
+        run.collisions.forEach(function (c) {
+          if (c.t <= t) { drawCross(g, view.X(c.x), view.Y(c.y), 6); }
+        });
+        if (finite(p.x) && finite(p.y)) { drawVehicle(g, run, k, p); }
+      });
+      g.fillStyle = "#333"; g.font = "13px sans-serif"; g.textAlign = "right"; g.textBaseline = "top";
+      g.fillText("t = " + state.t.toFixed(2) + " s", sceneCv.width - M.r - 6, M.t + 4);
+    }
+
+    /* ---------- time panels ---------- */
+    function panelBackground(P) {
+      var cv = document.createElement("canvas"), key = P.spec.key;
+      cv.width = P.cv.width; cv.height = P.cv.height;
+      var g = cv.getContext("2d"), W = cv.width, H = cv.height;
+      var m = { l: 58, r: 10, t: 18, b: 22 };
+      var lo = Infinity, hi = -Infinity;
+      runs.forEach(function (r) {
+        var f = r.frames, a = f[key + "_lo"] || f[key], b = f[key + "_hi"] || f[key];
+        for (var i = 0; i < a.length; i++) {
+          if (finite(a[i]) && Math.abs(a[i]) < 1e12) { lo = Math.min(lo, a[i]); }
+          if (finite(b[i]) && Math.abs(b[i]) < 1e12) { hi = Math.max(hi, b[i]); }
+        }
+      });
+      if (!(hi >= lo)) { lo = -1; hi = 1; }
+      if (hi - lo < 1e-12) { lo -= 0.5 + Math.abs(lo) * 0.05; hi += 0.5 + Math.abs(hi) * 0.05; }
+      var padv = 0.05 * (hi - lo); lo -= padv; hi += padv;
+      var T = tEnd > 0 ? tEnd : 1;
+      var map = {
+        X: function (t) { return m.l + (W - m.l - m.r) * t / T; },
+        Y: function (v) { return m.t + (H - m.t - m.b) * (hi - v) / (hi - lo); },
+        m: m, lo: lo, hi: hi
+      };
+      g.fillStyle = "#fff"; g.fillRect(0, 0, W, H);
+      g.font = "11px sans-serif"; g.lineWidth = 1;
+      var ys = niceStep(hi - lo, 4), v;
+      g.textAlign = "right"; g.textBaseline = "middle";
+      for (v = Math.ceil(lo / ys) * ys; v <= hi; v += ys) {
+        g.strokeStyle = Math.abs(v) < ys * 1e-6 ? "#bbb" : "#eee";
+        g.beginPath(); g.moveTo(m.l, map.Y(v)); g.lineTo(W - m.r, map.Y(v)); g.stroke();
+        g.fillStyle = "#333"; g.fillText(tickLabel(v, ys), m.l - 4, map.Y(v));
+      }
+      var ts = niceStep(T, 8);
+      g.textAlign = "center"; g.textBaseline = "top";
+      for (v = 0; v <= T + 1e-9; v += ts) {
+        g.strokeStyle = "#eee"; g.beginPath(); g.moveTo(map.X(v), m.t); g.lineTo(map.X(v), H - m.b); g.stroke();
+        g.fillStyle = "#333"; g.fillText(tickLabel(v, ts), map.X(v), H - m.b + 3);
+      }
+      g.strokeStyle = "#888"; g.strokeRect(m.l, m.t, W - m.l - m.r, H - m.t - m.b);
+      g.textAlign = "left"; g.textBaseline = "top"; g.font = "12px sans-serif"; g.fillStyle = "#222";
+      g.fillText(P.spec.title + " (" + P.spec.unit + ")", m.l, 2);
+      g.textAlign = "right"; g.fillText("t (s)", W - m.r, 2);
+      g.save();
+      g.beginPath(); g.rect(m.l, m.t, W - m.l - m.r, H - m.t - m.b); g.clip();
+      runs.forEach(function (r, k) {
+        var f = r.frames, ys0 = f[key], lo0 = f[key + "_lo"], hi0 = f[key + "_hi"], n = f.t.length, i;
+        if (key === "s" && r.n_sliding === 0) { return; }
+        if (lo0 && hi0) {
+          // Bucket extremes as a band: chattering stays visible.
+          g.fillStyle = color(k); g.globalAlpha = 0.25; g.beginPath();
+          for (i = 0; i < n; i++) { g.lineTo(map.X(f.t[i]), map.Y(finite(hi0[i]) ? hi0[i] : 0)); }
+          for (i = n - 1; i >= 0; i--) { g.lineTo(map.X(f.t[i]), map.Y(finite(lo0[i]) ? lo0[i] : 0)); }
+          g.closePath(); g.fill(); g.globalAlpha = 1;
+        }
+        g.strokeStyle = color(k); g.lineWidth = 1.25; g.beginPath();
+        var started = false;
+        for (i = 0; i < n; i++) {
+          if (!finite(ys0[i])) { started = false; continue; }
+          if (!started) { g.moveTo(map.X(f.t[i]), map.Y(ys0[i])); started = true; } else { g.lineTo(map.X(f.t[i]), map.Y(ys0[i])); }
+        }
+        g.stroke();
+        g.fillStyle = COLLISION;
+        r.collisions.forEach(function (c) {
+          var x = map.X(c.t);
+          g.beginPath(); g.moveTo(x - 4, m.t); g.lineTo(x + 4, m.t); g.lineTo(x, m.t + 7); g.closePath(); g.fill();
+          g.fillRect(x - 0.5, m.t, 1, H - m.t - m.b);
+        });
+      });
+      g.restore();
+      P.bg = cv; P.map = map;
+    }
+    panels.forEach(panelBackground);
+
+    function drawPanels() {
+      panels.forEach(function (P) {
+        var g = P.cv.getContext("2d"), map = P.map, x = map.X(state.t);
+        g.drawImage(P.bg, 0, 0);
+        g.strokeStyle = "#000"; g.lineWidth = 1;
+        g.beginPath(); g.moveTo(x, map.m.t); g.lineTo(x, P.cv.height - map.m.b); g.stroke();
+        g.font = "11px sans-serif"; g.textAlign = "right"; g.textBaseline = "top";
+        var shown = runs.slice(0, 6), y = 3;
+        if (shown.length === 1) {
+          var v = valueAt(shown[0], P.spec.key, state.t);
+          g.fillStyle = "#000";
+          g.fillText(fmt(v, 3) + " " + P.spec.unit, P.cv.width - map.m.r - 40, y);
+        }
+      });
+    }
+
+    /* ---------- legend ---------- */
+    (function buildLegend() {
+      runs.forEach(function (r, k) {
+        var s = el("span", null, legend);
+        var sw = el("span", "sw line", s); sw.style.background = color(k);
+        el("span", null, s, r.label);
+      });
+      function item(css, text) {
+        var s = el("span", null, legend), sw = el("span", "sw", s);
+        Object.keys(css).forEach(function (k) { sw.style[k] = css[k]; });
+        el("span", null, s, text);
+      }
+      item({ background: "rgba(110,110,110,0.28)", borderColor: "#555" }, "obstacle (forbidden area)");
+      item({ borderRadius: "50%", borderStyle: "dashed", borderColor: "#2a8a2a", background: "#fff" },
+        "goal, tolerance " + fmt(sc.goal_tolerance) + " m");
+      item({ borderRadius: "50%", background: "#fff", borderColor: "#1f77b4", width: "8px", height: "8px" }, "output (look-ahead) point");
+      item({ background: COLLISION, border: "none", height: "3px" }, "inside an obstacle / entry ×");
+      el("span", null, legend, "vehicle: footprint disc " + fmt(bodyTrue, 3) + " m" +
+        (sc.footprint_radius > 0 ? "" : " (drawn; clearances use a point)") +
+        ", wheels, heading" + (vehScale > 1.01 ? "; drawn ×" + vehScale.toFixed(1) : ""));
+      runs.forEach(function (r, k) {
+        var m = r.summary;
+        if (!m) { return; }
+        var d = el("div", null, info);
+        d.style.color = color(k);
+        d.textContent = r.label + ": " + m.status + ", reached " + (m.reached ? "yes" : "no") +
+          (m.time_to_goal !== null && m.time_to_goal !== undefined ? " at " + fmt(m.time_to_goal) + " s" : "") +
+          ", final distance " + fmt(m.final_distance, 3) + " m, min clearance " + fmt(m.min_clearance, 3) +
+          " m, collisions " + m.collisions + ", peak |τ| " + fmt(m.max_abs_torque) + " N m";
+      });
+    })();
+
+    /* ---------- playback ---------- */
+    function render() {
+      state.draws++;
+      drawScene();
+      drawPanels();
+      if (document.activeElement !== slider) { slider.value = String(state.t); }
+      timeLbl.textContent = state.t.toFixed(2) + " / " + tEnd.toFixed(2) + " s";
+      playBtn.textContent = state.playing ? "❚❚ Pause" : "▶ Play";
+      container.dataset.t = state.t.toFixed(4);
+      container.dataset.playing = state.playing ? "1" : "0";
+    }
+    function tick(now) {
+      state.raf = 0;
+      if (!state.playing) { return; }
+      if (state.last !== null) {
+        state.t = Math.min(tEnd, state.t + (now - state.last) / 1000 * state.speed);
+      }
+      state.last = now;
+      if (state.t >= tEnd) { state.playing = false; }
+      render();
+      if (state.playing) { state.raf = requestAnimationFrame(tick); }
+    }
+    function play() {
+      if (state.t >= tEnd) { state.t = 0; }
+      state.playing = true; state.last = null;
+      if (!state.raf) { state.raf = requestAnimationFrame(tick); }
+      render();
+    }
+    function pause() {
+      state.playing = false;
+      if (state.raf) { cancelAnimationFrame(state.raf); state.raf = 0; }
+      render();
+    }
+    function seek(t) { state.t = Math.max(0, Math.min(tEnd, t)); render(); }
+    function setSpeed(s) {
+      var i = SPEEDS.indexOf(s);
+      state.speed = i >= 0 ? s : 1;
+      speedSel.value = String(state.speed);
+    }
+    function stepSpeed(d) {
+      var i = SPEEDS.indexOf(state.speed) + d;
+      setSpeed(SPEEDS[Math.max(0, Math.min(SPEEDS.length - 1, i))]);
+    }
+    playBtn.addEventListener("click", function () { if (state.playing) { pause(); } else { play(); } });
+    slider.addEventListener("input", function () { seek(parseFloat(slider.value)); });
+    speedSel.addEventListener("change", function () { setSpeed(parseInt(speedSel.value, 10)); });
+    function onKey(e) {
+      var tg = e.target && e.target.tagName;
+      if ((tg === "INPUT" && e.target.type !== "range") || tg === "TEXTAREA" || tg === "SELECT") { return; }
+      var d = e.shiftKey ? 0.1 : 1;
+      switch (e.key) {
+        case " ": if (state.playing) { pause(); } else { play(); } break;
+        case "ArrowLeft": seek(state.t - d); break;
+        case "ArrowRight": seek(state.t + d); break;
+        case "ArrowUp": stepSpeed(1); break;
+        case "ArrowDown": stepSpeed(-1); break;
+        case "Home": seek(0); break;
+        case "End": seek(tEnd); break;
+        default: return;
+      }
+      e.preventDefault();
+    }
+    if (opts.keyboard) { document.addEventListener("keydown", onKey); }
+    render();
+    return {
+      play: play, pause: pause, seek: seek, setSpeed: setSpeed,
+      get t() { return state.t; },
+      get playing() { return state.playing; },
+      get speed() { return state.speed; },
+      get draws() { return state.draws; },
+      tEnd: tEnd, data: data, sceneCanvas: sceneCv, panels: panels.map(function (p) { return p.cv; }),
+      destroy: function () {
+        pause();
+        if (opts.keyboard) { document.removeEventListener("keydown", onKey); }
+        container.innerHTML = "";
+      }
+    };
+  }
+
+  global.AsgReplay = { create: create, poseAt: poseAt, COLORS: COLORS };
+})(typeof window !== "undefined" ? window : this);
