@@ -38,6 +38,8 @@ enum Command {
     /// Check the seed paper's claims: run a fixed list of scenarios and ablations and
     /// write reproduction.md with its figures.
     Report(cmd::report::ReportArgs),
+    /// Serve the local web playground and its JSON API (loopback by default).
+    Serve(cmd::serve::ServeArgs),
 }
 
 /// Bad input from the user: exit status 2.
@@ -71,6 +73,7 @@ fn main() -> ExitCode {
         Command::Compare(args) => cmd::compare::main(args),
         Command::Sweep(args) => cmd::sweep::main(args),
         Command::Report(args) => cmd::report::main(args),
+        Command::Serve(args) => cmd::serve::main(args),
         Command::Scenario => {
             print!("{}", asgism_sim::scenario::PAPER_TOML);
             Ok(())

@@ -4,4 +4,5 @@ pub mod common;
 pub mod compare;
 pub mod report;
 pub mod run;
+pub mod serve;
 pub mod sweep;

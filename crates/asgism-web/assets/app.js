@@ -1,0 +1,380 @@
+/* asgism playground: a scene editor over the scenario file (the JSON form of
+ * scenario.toml), the runs of POST /api/compare, the comparison table and the replay
+ * viewer of compare.html. Obstacles keep their file form (ellipse centre and matrix A,
+ * circle centre and radius, polygon half-planes n·p ≤ b); moves, rotations and
+ * resizes act on that form directly, so an untouched obstacle is sent back exactly. */
+(function () {
+  "use strict";
+  var $ = function (id) { return document.getElementById(id); };
+  var cv = $("editor"), g = cv.getContext("2d");
+  var COLORS = AsgReplay.COLORS;
+  var state = {
+    file: null, names: [], view: null, sel: -1, drag: null, last: null, stale: false,
+    abort: null, runs: 0, lastTable: ""
+  };
+  window.playground = state;
+
+  function api(method, path, body, signal) {
+    return fetch(path, {
+      method: method, signal: signal,
+      headers: body ? { "content-type": "application/json" } : {},
+      body: body ? JSON.stringify(body) : undefined
+    }).then(function (r) {
+      return r.json().then(function (j) {
+        if (!r.ok) { throw new Error(j.error || ("HTTP " + r.status)); }
+        return j;
+      });
+    });
+  }
+  function showError(e) { $("error").textContent = e ? "error: " + (e.message || e) : ""; }
+  function r3(v) { return Math.round(v * 1e3) / 1e3; }
+  function r6(v) { return Math.round(v * 1e6) / 1e6; }
+
+  /* ---------- obstacle geometry in file form ---------- */
+  function chiOf(o) { return o.chi !== null && o.chi !== undefined ? o.chi : state.file.cost.chi; }
+  function polyVertices(hp) {
+    var pts = [], i, j;
+    for (i = 0; i < hp.length; i++) {
+      for (j = i + 1; j < hp.length; j++) {
+        var a = hp[i], b = hp[j], det = a[0] * b[1] - a[1] * b[0];
+        if (Math.abs(det) < 1e-12) { continue; }
+        var x = (a[2] * b[1] - a[1] * b[2]) / det, y = (a[0] * b[2] - a[2] * b[0]) / det;
+        var ok = hp.every(function (h) { return h[0] * x + h[1] * y <= h[2] + 1e-9 * (1 + Math.abs(h[2])); });
+        if (ok) { pts.push([x, y]); }
+      }
+    }
+    if (!pts.length) { return pts; }
+    var cx = 0, cy = 0;
+    pts.forEach(function (p) { cx += p[0]; cy += p[1]; });
+    cx /= pts.length; cy /= pts.length;
+    pts.sort(function (p, q) { return Math.atan2(p[1] - cy, p[0] - cx) - Math.atan2(q[1] - cy, q[0] - cx); });
+    return pts;
+  }
+  function outline(o) {
+    var pts = [], k, n = 96;
+    if (o.kind === "polygon") { return polyVertices(o.half_planes || []); }
+    if (o.kind === "circle") {
+      for (k = 0; k < n; k++) { var t = 2 * Math.PI * k / n; pts.push([o.center[0] + o.radius * Math.cos(t), o.center[1] + o.radius * Math.sin(t)]); }
+      return pts;
+    }
+    var A = o.a, p = A[0][0], q = 0.5 * (A[0][1] + A[1][0]), r = A[1][1];
+    var mean = 0.5 * (p + r), rad = Math.sqrt(0.25 * (p - r) * (p - r) + q * q), l0 = mean - rad, l1 = mean + rad;
+    if (!(l0 > 0)) { return pts; }
+    var v0 = Math.abs(q) > 1e-300 ? [q, l0 - p] : (p <= r ? [1, 0] : [0, 1]);
+    var nn = Math.hypot(v0[0], v0[1]); v0 = [v0[0] / nn, v0[1] / nn];
+    var v1 = [-v0[1], v0[0]], e0 = 1 / Math.sqrt(l0), e1 = 1 / Math.sqrt(l1);
+    for (k = 0; k < n; k++) {
+      var s = 2 * Math.PI * k / n, c = Math.cos(s), si = Math.sin(s);
+      pts.push([o.center[0] + v0[0] * e0 * c + v1[0] * e1 * si, o.center[1] + v0[1] * e0 * c + v1[1] * e1 * si]);
+    }
+    return pts;
+  }
+  function centerOf(o) {
+    if (o.kind !== "polygon") { return o.center.slice(); }
+    var v = polyVertices(o.half_planes || []), cx = 0, cy = 0;
+    v.forEach(function (p) { cx += p[0]; cy += p[1]; });
+    return v.length ? [cx / v.length, cy / v.length] : [0, 0];
+  }
+  function contains(o, x, y) {
+    if (o.kind === "circle") { return Math.hypot(x - o.center[0], y - o.center[1]) <= o.radius; }
+    if (o.kind === "polygon") { return (o.half_planes || []).every(function (h) { return h[0] * x + h[1] * y <= h[2]; }); }
+    var dx = x - o.center[0], dy = y - o.center[1], A = o.a;
+    return dx * (A[0][0] * dx + A[0][1] * dy) + dy * (A[1][0] * dx + A[1][1] * dy) <= 1;
+  }
+  function translate(o, dx, dy) {
+    if (o.kind === "polygon") {
+      o.half_planes = o.half_planes.map(function (h) { return [h[0], h[1], r6(h[2] + h[0] * dx + h[1] * dy)]; });
+    } else { o.center = [r3(o.center[0] + dx), r3(o.center[1] + dy)]; }
+  }
+  function rotate(o, phi) {
+    var c = Math.cos(phi), s = Math.sin(phi), ctr = centerOf(o);
+    if (o.kind === "ellipse") {
+      var A = o.a, R = [[c, -s], [s, c]], RA = [[0, 0], [0, 0]], out = [[0, 0], [0, 0]], i, j, k;
+      for (i = 0; i < 2; i++) { for (j = 0; j < 2; j++) { for (k = 0; k < 2; k++) { RA[i][j] += R[i][k] * A[k][j]; } } }
+      for (i = 0; i < 2; i++) { for (j = 0; j < 2; j++) { for (k = 0; k < 2; k++) { out[i][j] += RA[i][k] * R[j][k]; } } }
+      out[0][1] = out[1][0] = r6(0.5 * (out[0][1] + out[1][0]));
+      o.a = [[r6(out[0][0]), out[0][1]], [out[1][0], r6(out[1][1])]];
+    } else if (o.kind === "polygon") {
+      o.half_planes = o.half_planes.map(function (h) {
+        var nx = c * h[0] - s * h[1], ny = s * h[0] + c * h[1];
+        var off = h[2] - (h[0] * ctr[0] + h[1] * ctr[1]);
+        return [r6(nx), r6(ny), r6(nx * ctr[0] + ny * ctr[1] + off)];
+      });
+    }
+  }
+  function scale(o, k) {
+    if (o.kind === "circle") { o.radius = r3(Math.max(0.05, o.radius * k)); return; }
+    if (o.kind === "ellipse") { o.a = o.a.map(function (row) { return row.map(function (v) { return r6(v / (k * k)); }); }); return; }
+    var ctr = centerOf(o);
+    o.half_planes = o.half_planes.map(function (h) {
+      var nc = h[0] * ctr[0] + h[1] * ctr[1];
+      return [h[0], h[1], r6(nc + k * (h[2] - nc))];
+    });
+  }
+
+  /* ---------- view ---------- */
+  function fitView() {
+    var f = state.file, b = { x0: Infinity, x1: -Infinity, y0: Infinity, y1: -Infinity };
+    function grow(x, y) { b.x0 = Math.min(b.x0, x); b.x1 = Math.max(b.x1, x); b.y0 = Math.min(b.y0, y); b.y1 = Math.max(b.y1, y); }
+    f.obstacles.forEach(function (o) { outline(o).forEach(function (p) { grow(p[0], p[1]); }); });
+    grow(f.start.x, f.start.y); grow(f.goal.x, f.goal.y);
+    var pad = 0.15 * Math.max(b.x1 - b.x0, b.y1 - b.y0, 1) + 1;
+    b.x0 -= pad; b.x1 += pad; b.y0 -= pad; b.y1 += pad;
+    var s = Math.min(cv.width / (b.x1 - b.x0), cv.height / (b.y1 - b.y0));
+    var cx = (b.x0 + b.x1) / 2, cy = (b.y0 + b.y1) / 2;
+    state.view = { s: s, cx: cx, cy: cy };
+  }
+  function toPx(x, y) { var v = state.view; return [cv.width / 2 + (x - v.cx) * v.s, cv.height / 2 - (y - v.cy) * v.s]; }
+  function toWorld(px, py) { var v = state.view; return [v.cx + (px - cv.width / 2) / v.s, v.cy - (py - cv.height / 2) / v.s]; }
+  state.toPx = toPx;
+  state.toWorld = toWorld;
+
+  function draw() {
+    var f = state.file;
+    g.fillStyle = "#fff"; g.fillRect(0, 0, cv.width, cv.height);
+    if (!f) { return; }
+    // Grid every 1, 2 or 5 m.
+    var span = cv.width / state.view.s, step = span > 60 ? 10 : span > 24 ? 5 : span > 10 ? 2 : 1;
+    var w0 = toWorld(0, cv.height), w1 = toWorld(cv.width, 0), v;
+    g.strokeStyle = "#eee"; g.lineWidth = 1; g.font = "11px sans-serif"; g.fillStyle = "#888";
+    for (v = Math.ceil(w0[0] / step) * step; v <= w1[0]; v += step) { var px = toPx(v, 0)[0]; g.beginPath(); g.moveTo(px, 0); g.lineTo(px, cv.height); g.stroke(); g.fillText(String(v), px + 2, cv.height - 4); }
+    for (v = Math.ceil(w0[1] / step) * step; v <= w1[1]; v += step) { var py = toPx(0, v)[1]; g.beginPath(); g.moveTo(0, py); g.lineTo(cv.width, py); g.stroke(); g.fillText(String(v), 2, py - 2); }
+    g.fillText("x, y (m)", cv.width - 60, 12);
+    f.obstacles.forEach(function (o, k) {
+      var pts = outline(o);
+      if (pts.length < 3) { return; }
+      g.beginPath();
+      pts.forEach(function (p, i) { var q = toPx(p[0], p[1]); if (i) { g.lineTo(q[0], q[1]); } else { g.moveTo(q[0], q[1]); } });
+      g.closePath();
+      g.fillStyle = k === state.sel ? "rgba(70,110,200,0.35)" : "rgba(110,110,110,0.28)"; g.fill();
+      g.strokeStyle = k === state.sel ? "#2255cc" : "#555"; g.lineWidth = k === state.sel ? 2.5 : 1.5; g.stroke();
+    });
+    // Paths of the last run (grey once the scene changed).
+    if (state.last && state.last.replay) {
+      state.last.replay.runs.forEach(function (r, k) {
+        var fr = r.frames;
+        g.strokeStyle = state.stale ? "#bbb" : COLORS[k % COLORS.length]; g.lineWidth = 2; g.beginPath();
+        for (var i = 0; i < fr.x.length; i++) {
+          if (fr.x[i] === null) { continue; }
+          var q = toPx(fr.x[i], fr.y[i]);
+          if (i) { g.lineTo(q[0], q[1]); } else { g.moveTo(q[0], q[1]); }
+        }
+        g.stroke();
+      });
+    }
+    var gp = toPx(f.goal.x, f.goal.y);
+    g.setLineDash([5, 4]); g.strokeStyle = "#2a8a2a"; g.lineWidth = 1.5;
+    g.beginPath(); g.arc(gp[0], gp[1], Math.max(3, f.goal.tolerance * state.view.s), 0, 2 * Math.PI); g.stroke(); g.setLineDash([]);
+    g.fillStyle = "#2a8a2a"; g.beginPath(); g.arc(gp[0], gp[1], 7, 0, 2 * Math.PI); g.fill();
+    var sp = toPx(f.start.x, f.start.y), h = f.start.heading;
+    g.fillStyle = "#000"; g.fillRect(sp[0] - 6, sp[1] - 6, 12, 12);
+    g.strokeStyle = "#000"; g.lineWidth = 2; g.beginPath(); g.moveTo(sp[0], sp[1]); g.lineTo(sp[0] + 22 * Math.cos(h), sp[1] - 22 * Math.sin(h)); g.stroke();
+  }
+
+  function changed() {
+    if (state.last) { state.stale = true; markStale(); }
+    draw();
+  }
+
+  /* ---------- mouse ---------- */
+  function hit(px, py) {
+    var f = state.file, sp = toPx(f.start.x, f.start.y), gp = toPx(f.goal.x, f.goal.y);
+    if (Math.hypot(px - sp[0], py - sp[1]) < 10) { return { what: "start" }; }
+    if (Math.hypot(px - gp[0], py - gp[1]) < 10) { return { what: "goal" }; }
+    var w = toWorld(px, py);
+    for (var k = f.obstacles.length - 1; k >= 0; k--) {
+      if (contains(f.obstacles[k], w[0], w[1])) { return { what: "obstacle", k: k }; }
+    }
+    return null;
+  }
+  function evPos(e) { var r = cv.getBoundingClientRect(); return [e.clientX - r.left, e.clientY - r.top]; }
+  cv.addEventListener("mousedown", function (e) {
+    if (!state.file) { return; }
+    var p = evPos(e), h = hit(p[0], p[1]);
+    if (h && h.what === "obstacle") { state.sel = h.k; }
+    state.drag = h ? { h: h, w: toWorld(p[0], p[1]) } : null;
+    if (!h) { state.sel = -1; }
+    draw();
+  });
+  window.addEventListener("mousemove", function (e) {
+    if (!state.drag) { return; }
+    var p = evPos(e), w = toWorld(p[0], p[1]), d = state.drag, dx = w[0] - d.w[0], dy = w[1] - d.w[1];
+    if (d.h.what === "start") { state.file.start.x = r3(w[0]); state.file.start.y = r3(w[1]); }
+    else if (d.h.what === "goal") { state.file.goal.x = r3(w[0]); state.file.goal.y = r3(w[1]); }
+    else { translate(state.file.obstacles[d.h.k], dx, dy); }
+    d.w = w;
+    changed();
+  });
+  window.addEventListener("mouseup", function () { state.drag = null; });
+  cv.addEventListener("wheel", function (e) {
+    if (state.sel < 0) { return; }
+    e.preventDefault();
+    var o = state.file.obstacles[state.sel];
+    if (e.shiftKey) { rotate(o, (e.deltaY > 0 ? -1 : 1) * Math.PI / 36); } else { scale(o, e.deltaY > 0 ? 1 / 1.05 : 1.05); }
+    changed();
+  }, { passive: false });
+
+  function withSel(f) { return function () { if (state.sel >= 0) { f(state.file.obstacles[state.sel]); changed(); } }; }
+  $("rot-l").onclick = withSel(function (o) { rotate(o, Math.PI / 12); });
+  $("rot-r").onclick = withSel(function (o) { rotate(o, -Math.PI / 12); });
+  $("grow").onclick = withSel(function (o) { scale(o, 1.1); });
+  $("shrink").onclick = withSel(function (o) { scale(o, 1 / 1.1); });
+  $("delete").onclick = function () {
+    if (state.sel >= 0) { state.file.obstacles.splice(state.sel, 1); state.sel = -1; changed(); }
+  };
+  function addObstacle(o) { state.file.obstacles.push(o); state.sel = state.file.obstacles.length - 1; changed(); }
+  function here() { return [r3(state.view.cx), r3(state.view.cy)]; }
+  var none = { mu: null, eps: null, chi: null, a: null, radius: null, half_planes: null, center: null };
+  function obstacle(fields) { return Object.assign({}, none, fields); }
+  $("add-ellipse").onclick = function () { addObstacle(obstacle({ kind: "ellipse", center: here(), a: [[0.44, 0], [0, 1.56]] })); };
+  $("add-circle").onclick = function () { addObstacle(obstacle({ kind: "circle", center: here(), radius: 1 })); };
+  $("add-polygon").onclick = function () {
+    var c = here();
+    addObstacle(obstacle({ kind: "polygon", half_planes: [[1, 0, c[0] + 1], [-1, 0, -(c[0] - 1)], [0, 1, c[1] + 1], [0, -1, -(c[1] - 1)]] }));
+  };
+
+  /* ---------- form fields ---------- */
+  function syncFields() {
+    var f = state.file;
+    $("footprint").value = f.simulation.footprint_radius > 0 ? f.simulation.footprint_radius : 0.2;
+    $("dist-kind").value = f.disturbance.kind;
+    $("dist-gain").value = f.disturbance.gain;
+    $("duration").value = f.simulation.duration;
+    $("heading").value = f.start.heading;
+  }
+  function num(id) { var v = parseFloat($(id).value); return isFinite(v) ? v : NaN; }
+  function readFields() {
+    var f = state.file;
+    f.disturbance.kind = $("dist-kind").value;
+    if (isFinite(num("dist-gain"))) { f.disturbance.gain = num("dist-gain"); }
+    if (isFinite(num("duration"))) { f.simulation.duration = num("duration"); }
+    if (isFinite(num("heading"))) { f.start.heading = num("heading"); }
+    if (isFinite(num("footprint"))) { f.simulation.footprint_radius = num("footprint"); }
+  }
+  ["footprint", "dist-kind", "dist-gain", "duration", "heading"].forEach(function (id) {
+    $(id).addEventListener("change", function () { readFields(); changed(); });
+  });
+
+  function chosen() {
+    return state.names.filter(function (n) { var c = document.querySelector("input[data-controller='" + n + "']"); return c && c.checked; });
+  }
+
+  /* ---------- results ---------- */
+  var COLS = [
+    ["status", "status"], ["reached", "reached"], ["time_to_goal", "time to goal (s)", 2], ["final_distance", "final distance (m)", 3],
+    ["min_clearance", "min clearance (m)", 3], ["time_in_obstacles", "time in obstacles (s)", 2], ["collisions", "collisions"],
+    ["control_effort", "control effort (N² m² s)", 1], ["max_abs_torque", "peak torque (N m)", 2], ["chattering", "chattering (N m/s)", 1],
+    ["mean_update_ns", "mean update (µs)", 2]
+  ];
+  function cell(m, c) {
+    var v = m[c[0]];
+    if (c[0] === "reached") { return v ? "yes" : "no"; }
+    if (c[0] === "mean_update_ns") { v = v / 1000; }
+    if (v === null || v === undefined) { return ""; }
+    return typeof v === "number" && c[2] !== undefined ? v.toFixed(c[2]) : String(v);
+  }
+  function showTable(res) {
+    var t = document.createElement("table"), tr = document.createElement("tr");
+    ["controller"].concat(COLS.map(function (c) { return c[1]; })).forEach(function (h) { var th = document.createElement("th"); th.textContent = h; tr.appendChild(th); });
+    t.appendChild(tr);
+    res.runs.forEach(function (r, k) {
+      var row = document.createElement("tr"), td = document.createElement("td");
+      td.textContent = r.controller; td.style.color = COLORS[k % COLORS.length]; td.style.fontWeight = "600";
+      row.appendChild(td);
+      COLS.forEach(function (c) { var d = document.createElement("td"); d.textContent = cell(r.summary, c); row.appendChild(d); });
+      t.appendChild(row);
+    });
+    var cap = document.createElement("div");
+    cap.textContent = res.name + ": " + res.duration + " s at dt = " + res.dt + " s, footprint " + res.footprint + " m; server time " + res.elapsed_ms.toFixed(0) + " ms.";
+    $("table").innerHTML = "";
+    $("table").appendChild(cap);
+    $("table").appendChild(t);
+    state.lastTable = t.textContent;
+  }
+  function markStale() { var t = $("table").querySelector("table"); if (t) { t.classList.add("stale"); } }
+  var viewer = null;
+  function showResult(res) {
+    state.last = res; state.stale = false; state.runs++;
+    showTable(res);
+    if (viewer) { viewer.destroy(); }
+    viewer = AsgReplay.create($("viewer"), res.replay, { keyboard: false, sceneWidth: 560, sceneHeight: 480, panelWidth: 520 });
+    state.viewer = viewer;
+    $("export-csv").disabled = false;
+    draw();
+  }
+  function csvText(res) {
+    var head = "controller,status,reached,time_to_goal_s,final_distance_m,min_clearance_m,time_in_obstacles_s,collisions,control_effort_N2m2s,peak_torque_Nm,chattering_Nm_per_s,mean_update_us\n";
+    return head + res.runs.map(function (r) {
+      var m = r.summary, v = function (x) { return x === null || x === undefined ? "" : String(x); };
+      return [r.controller, m.status, m.reached, v(m.time_to_goal), v(m.final_distance), v(m.min_clearance), v(m.time_in_obstacles),
+        m.collisions, v(m.control_effort), v(m.max_abs_torque), v(m.chattering), v(m.mean_update_ns / 1000)].join(",");
+    }).join("\n") + "\n";
+  }
+  function download(name, text, type) {
+    var a = document.createElement("a");
+    a.href = URL.createObjectURL(new Blob([text], { type: type }));
+    a.download = name; document.body.appendChild(a); a.click();
+    setTimeout(function () { URL.revokeObjectURL(a.href); a.remove(); }, 1000);
+  }
+
+  /* ---------- actions ---------- */
+  function run() {
+    if (state.abort) { return; }
+    readFields();
+    var names = chosen();
+    showError(null);
+    if (!names.length) { showError("pick at least one controller"); return; }
+    var ctl = new AbortController(), t0 = performance.now();
+    state.abort = ctl;
+    $("run").disabled = true; $("cancel").disabled = false;
+    var timer = setInterval(function () { $("status").textContent = "running " + names.length + " controller(s)… " + ((performance.now() - t0) / 1000).toFixed(1) + " s"; }, 100);
+    var body = { scenario: state.file, controllers: names, footprint: state.file.simulation.footprint_radius };
+    return api("POST", "/api/compare", body, ctl.signal).then(function (res) {
+      showResult(res);
+      // Time from pressing Run to the drawn result (after the browser painted it).
+      return new Promise(function (ok) { requestAnimationFrame(function () { ok(res); }); });
+    }).then(function () {
+      state.lastRunMs = performance.now() - t0;
+      $("status").textContent = "done in " + state.lastRunMs.toFixed(0) + " ms";
+    }).catch(function (e) {
+      $("status").textContent = e.name === "AbortError" ? "cancelled" : "failed";
+      if (e.name !== "AbortError") { showError(e); }
+    }).finally(function () {
+      clearInterval(timer); state.abort = null;
+      $("run").disabled = false; $("cancel").disabled = true;
+    });
+  }
+  state.run = run;
+  $("run").onclick = run;
+  $("cancel").onclick = function () { if (state.abort) { state.abort.abort(); } };
+  $("export-toml").onclick = function () {
+    readFields();
+    api("POST", "/api/toml", { scenario: state.file }).then(function (r) { download((r.name || "scenario") + ".toml", r.toml, "application/toml"); }).catch(showError);
+  };
+  $("export-csv").onclick = function () { if (state.last) { download("comparison.csv", csvText(state.last), "text/csv"); } };
+
+  function loadScene(name) {
+    showError(null);
+    return api("GET", "/api/scenario/" + encodeURIComponent(name)).then(function (r) {
+      state.file = r.file; state.sel = -1; state.last = null; state.stale = false;
+      fitView(); syncFields(); draw();
+      $("table").innerHTML = "";
+      state.ready = true;
+    }).catch(showError);
+  }
+  state.loadScene = loadScene;
+  $("load").onclick = function () { loadScene($("scene-select").value); };
+
+  Promise.all([api("GET", "/api/scenarios"), api("GET", "/api/controllers")]).then(function (r) {
+    r[0].scenarios.forEach(function (n) { var o = document.createElement("option"); o.value = o.textContent = n; $("scene-select").appendChild(o); });
+    $("scene-select").value = r[0].scenarios.indexOf("paper") >= 0 ? "paper" : r[0].scenarios[0];
+    state.names = r[1].controllers;
+    state.names.forEach(function (n, k) {
+      var l = document.createElement("label"), c = document.createElement("input");
+      c.type = "checkbox"; c.checked = true; c.dataset.controller = n;
+      l.appendChild(c); l.appendChild(document.createTextNode(" " + n));
+      $("controllers").appendChild(l);
+    });
+    return loadScene($("scene-select").value);
+  }).catch(showError);
+})();

@@ -1,0 +1,516 @@
+//! # asgism-web
+//!
+//! `asgism serve`: a local web playground (a scene editor that runs every chosen
+//! controller and draws the results as `compare.html` does) and the JSON API it uses,
+//! on axum over tokio, with every asset embedded in the binary.
+//!
+//! ## API
+//!
+//! | request | answer |
+//! |---|---|
+//! | `GET /api/scenarios` | `{"scenarios": [names]}`: the bundled scenes (`scenarios/*.toml`, embedded at build time) |
+//! | `GET /api/scenario/{name}` | `{"name", "toml", "file"}`: the TOML text and the effective file (every default filled) as JSON |
+//! | `GET /api/controllers` | `{"controllers": [names]}`, in `asgism compare`'s order |
+//! | `POST /api/run` | runs the scenario's own controller (or `controllers`) |
+//! | `POST /api/compare` | runs every controller (or `controllers`) with the footprint of `asgism compare` (`footprint`, else the scenario's, else 0.2 m) |
+//! | `POST /api/toml` | the validated scenario as TOML text, `{"name", "toml"}`, which `asgism run` accepts unchanged |
+//!
+//! A `POST` body is JSON: `{"scenario": TOML text | the file as a JSON object
+//! (absent: the built-in paper scenario), "controllers": [names], "overrides":
+//! {"dotted.key": value} | ["dotted.key=value"], "footprint": metres,
+//! "trajectories": bool}`. Runs answer `{"name", "controllers", "footprint",
+//! "elapsed_ms", "runs": [{"controller", "summary"}], "replay"}`, where `summary` is
+//! `summary.json`'s content and `replay` the data `compare.html` draws
+//! ([`asgism_plot::replay::replay_value`]; omitted with `"trajectories": false`).
+//!
+//! ## Errors and limits
+//!
+//! Bad input is HTTP 400 with `{"error": "..."}`, the same one-line message as the
+//! CLI (`scenario:3:7: vehicle.m_c: ...`). A body above [`Limits::max_body_bytes`] is
+//! 413; work above [`Limits::max_steps`] integration steps or [`Limits::max_rows`]
+//! recorded rows per request is 400 before anything runs; more than
+//! [`Limits::max_concurrent`] simulating requests at once is 503; a request still
+//! running after [`Limits::time_limit`] is 408 (its runs are stopped). Requests never
+//! touch the file system: scene names are looked up among the embedded scenes only.
+//! The server binds loopback unless told otherwise.
+
+use std::net::SocketAddr;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use axum::body::Bytes;
+use axum::extract::rejection::BytesRejection;
+use axum::extract::{DefaultBodyLimit, Path, State};
+use axum::http::{header, StatusCode, Uri};
+use axum::response::{IntoResponse, Response};
+use axum::routing::{get, post};
+use axum::{Json, Router};
+use serde::Deserialize;
+use serde_json::{json, Value};
+use tokio::sync::Semaphore;
+
+use asgism_sim::scenario::{self, file::ScenarioFile, Scenario, CONTROLLER_NAMES};
+
+mod sim;
+
+include!(concat!(env!("OUT_DIR"), "/scenes.rs"));
+
+const INDEX_HTML: &str = include_str!("../assets/index.html");
+const APP_JS: &str = include_str!("../assets/app.js");
+const APP_CSS: &str = include_str!("../assets/app.css");
+
+/// Footprint radius of `/api/compare` when neither the request nor the scenario
+/// gives one (m), as `asgism compare`.
+pub const DEFAULT_FOOTPRINT: f64 = 0.2;
+
+/// What one request may cost.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    /// Largest request body (bytes). Default 1 MiB.
+    pub max_body_bytes: usize,
+    /// Largest number of integration steps per request, summed over its controllers.
+    /// Default 5 × 10⁶ (the paper scene with six controllers is 3.6 × 10⁵).
+    pub max_steps: u64,
+    /// Largest number of recorded rows per request, summed over its controllers
+    /// (each row is about 170 bytes in memory). Default 5 × 10⁵.
+    pub max_rows: u64,
+    /// Largest number of requests simulating at once; one more gets 503. Default 4.
+    pub max_concurrent: usize,
+    /// Wall-clock limit of one request's runs; past it the runs are stopped and the
+    /// answer is 408. Default 10 s.
+    pub time_limit: Duration,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            max_body_bytes: 1 << 20,
+            max_steps: 5_000_000,
+            max_rows: 500_000,
+            max_concurrent: 4,
+            time_limit: Duration::from_secs(10),
+        }
+    }
+}
+
+struct AppState {
+    limits: Limits,
+    permits: Arc<Semaphore>,
+}
+
+/// An error answer: a status and a one-line message, sent as `{"error": message}`.
+#[derive(Debug)]
+struct ApiError {
+    status: StatusCode,
+    message: String,
+}
+
+impl ApiError {
+    fn bad(message: impl Into<String>) -> Self {
+        ApiError {
+            status: StatusCode::BAD_REQUEST,
+            message: one_line(&message.into()),
+        }
+    }
+}
+
+impl IntoResponse for ApiError {
+    fn into_response(self) -> Response {
+        (self.status, Json(json!({ "error": self.message }))).into_response()
+    }
+}
+
+/// Folds white space so a message is one line.
+fn one_line(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// The router of the playground and the API.
+pub fn router(limits: Limits) -> Router {
+    let state = Arc::new(AppState {
+        limits,
+        permits: Arc::new(Semaphore::new(limits.max_concurrent.max(1))),
+    });
+    Router::new()
+        .route("/", get(|| asset("text/html; charset=utf-8", INDEX_HTML)))
+        .route(
+            "/assets/app.js",
+            get(|| asset("text/javascript; charset=utf-8", APP_JS)),
+        )
+        .route(
+            "/assets/app.css",
+            get(|| asset("text/css; charset=utf-8", APP_CSS)),
+        )
+        .route(
+            "/assets/replay.js",
+            get(|| {
+                asset(
+                    "text/javascript; charset=utf-8",
+                    asgism_plot::replay::REPLAY_JS,
+                )
+            }),
+        )
+        .route(
+            "/assets/replay.css",
+            get(|| asset("text/css; charset=utf-8", asgism_plot::replay::REPLAY_CSS)),
+        )
+        .route("/favicon.ico", get(|| async { StatusCode::NO_CONTENT }))
+        .route("/api/scenarios", get(list_scenarios))
+        .route("/api/scenario/{name}", get(get_scenario))
+        .route("/api/controllers", get(list_controllers))
+        .route("/api/run", post(post_run))
+        .route("/api/compare", post(post_compare))
+        .route("/api/toml", post(post_toml))
+        .fallback(|uri: Uri| async move {
+            ApiError {
+                status: StatusCode::NOT_FOUND,
+                message: format!("no such page: {}", uri.path()),
+            }
+        })
+        .layer(DefaultBodyLimit::max(limits.max_body_bytes))
+        .with_state(state)
+}
+
+async fn asset(content_type: &'static str, body: &'static str) -> Response {
+    (
+        [
+            (header::CONTENT_TYPE, content_type),
+            (header::CACHE_CONTROL, "no-cache"),
+        ],
+        body,
+    )
+        .into_response()
+}
+
+/// Serves [`router`] on `listener` until the process ends.
+pub async fn serve(listener: tokio::net::TcpListener, limits: Limits) -> std::io::Result<()> {
+    axum::serve(listener, router(limits)).await
+}
+
+/// Binds `host:port` (port 0: any free port), calls `on_ready` with the bound address
+/// and serves on a tokio runtime of two worker threads (simulations run on blocking
+/// threads, at most [`Limits::max_concurrent`] requests at once).
+pub fn serve_blocking(
+    host: &str,
+    port: u16,
+    limits: Limits,
+    on_ready: impl FnOnce(SocketAddr),
+) -> std::io::Result<()> {
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()?;
+    rt.block_on(async {
+        let listener = tokio::net::TcpListener::bind((host, port)).await?;
+        on_ready(listener.local_addr()?);
+        serve(listener, limits).await
+    })
+}
+
+async fn list_scenarios() -> Json<Value> {
+    Json(json!({ "scenarios": BUNDLED.iter().map(|(n, _)| *n).collect::<Vec<_>>() }))
+}
+
+async fn list_controllers() -> Json<Value> {
+    Json(json!({ "controllers": CONTROLLER_NAMES }))
+}
+
+async fn get_scenario(Path(name): Path<String>) -> Result<Json<Value>, ApiError> {
+    let Some((name, src)) = BUNDLED.iter().find(|(n, _)| *n == name) else {
+        let shown: String = name.chars().take(80).collect();
+        return Err(ApiError {
+            status: StatusCode::NOT_FOUND,
+            message: format!(
+                "scenario {shown:?}: no such bundled scenario; known: {}",
+                BUNDLED
+                    .iter()
+                    .map(|(n, _)| *n)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        });
+    };
+    let file = format!("scenarios/{name}.toml");
+    let sc = scenario::from_str(src, &file, &[]).map_err(|e| ApiError {
+        status: StatusCode::INTERNAL_SERVER_ERROR,
+        message: e.to_string(),
+    })?;
+    Ok(Json(json!({
+        "name": name,
+        "toml": src,
+        "file": serde_json::to_value(&sc.file).unwrap_or(Value::Null),
+    })))
+}
+
+/// The body of the `POST` requests.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RunRequest {
+    /// TOML text or the file as a JSON object; absent: the built-in paper scenario.
+    #[serde(default)]
+    scenario: Option<Value>,
+    /// Controllers by name.
+    #[serde(default)]
+    controllers: Option<Vec<String>>,
+    /// `{"dotted.key": value}` or `["dotted.key=value"]`, as `--set`.
+    #[serde(default)]
+    overrides: Option<Value>,
+    /// Footprint disc radius (m) for the clearances.
+    #[serde(default)]
+    footprint: Option<f64>,
+    /// Whether to send the decimated trajectories (default true).
+    #[serde(default)]
+    trajectories: Option<bool>,
+}
+
+fn parse_request(body: Result<Bytes, BytesRejection>) -> Result<RunRequest, ApiError> {
+    let body = body.map_err(|e| {
+        let status = e.status();
+        let message = if status == StatusCode::PAYLOAD_TOO_LARGE {
+            "request body: too large for this server".to_string()
+        } else {
+            format!("request body: {e}")
+        };
+        ApiError {
+            status,
+            message: one_line(&message),
+        }
+    })?;
+    if body.iter().all(u8::is_ascii_whitespace) {
+        return Ok(RunRequest::default());
+    }
+    let de = &mut serde_json::Deserializer::from_slice(&body);
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let at = if path == "." {
+            String::new()
+        } else {
+            format!("{path}: ")
+        };
+        ApiError::bad(format!("request body: {at}{}", e.inner()))
+    })
+}
+
+/// `overrides` as `--set` pairs.
+fn overrides(v: &Option<Value>) -> Result<Vec<(String, String)>, ApiError> {
+    let text = |v: &Value| match v {
+        Value::String(s) => s.clone(),
+        other => other.to_string(),
+    };
+    match v {
+        None | Some(Value::Null) => Ok(Vec::new()),
+        Some(Value::Object(m)) => Ok(m.iter().map(|(k, v)| (k.clone(), text(v))).collect()),
+        Some(Value::Array(a)) => a
+            .iter()
+            .map(|s| match s.as_str().and_then(|s| s.split_once('=')) {
+                Some((k, v)) if !k.trim().is_empty() => {
+                    Ok((k.trim().to_string(), v.trim().to_string()))
+                }
+                _ => Err(ApiError::bad(format!(
+                    "overrides: {}: expected \"KEY=VALUE\", e.g. \"controller.rho0=2\"",
+                    text(s)
+                ))),
+            })
+            .collect(),
+        Some(other) => Err(ApiError::bad(format!(
+            "overrides: {other}: expected an object {{\"key\": value}} or a list of \"KEY=VALUE\""
+        ))),
+    }
+}
+
+/// The validated scenario of a request, with the CLI's messages.
+fn load(req: &RunRequest) -> Result<Scenario, ApiError> {
+    let sets = overrides(&req.overrides)?;
+    let bad = |e: scenario::ScenarioError| ApiError::bad(e.to_string());
+    match &req.scenario {
+        None | Some(Value::Null) => {
+            scenario::from_str(scenario::PAPER_TOML, "built-in paper scenario", &sets).map_err(bad)
+        }
+        Some(Value::String(src)) => scenario::from_str(src, "scenario", &sets).map_err(bad),
+        Some(v @ Value::Object(_)) => {
+            let f: ScenarioFile = serde_path_to_error::deserialize(v)
+                .map_err(|e| ApiError::bad(format!("scenario: {}: {}", e.path(), e.inner())))?;
+            if sets.is_empty() {
+                scenario::validate(f, "scenario").map_err(bad)
+            } else {
+                let src = toml::to_string(&f)
+                    .map_err(|e| ApiError::bad(format!("scenario: cannot convert to TOML: {e}")))?;
+                scenario::from_str(&src, "scenario", &sets).map_err(bad)
+            }
+        }
+        Some(_) => Err(ApiError::bad(
+            "scenario: expected TOML text (a string) or the scenario as a JSON object",
+        )),
+    }
+}
+
+/// The controllers asked for, checked as `asgism compare --controllers`.
+fn controller_names(req: &RunRequest, default: Vec<String>) -> Result<Vec<String>, ApiError> {
+    let names: Vec<String> = match &req.controllers {
+        None => default,
+        Some(v) => v.iter().map(|s| s.trim().to_string()).collect(),
+    };
+    let known = CONTROLLER_NAMES.join(", ");
+    if names.is_empty() || names.iter().any(|n| n.is_empty()) {
+        return Err(ApiError::bad(format!(
+            "controllers: expected a list of names from {known}"
+        )));
+    }
+    for (i, n) in names.iter().enumerate() {
+        if !CONTROLLER_NAMES.contains(&n.as_str()) {
+            return Err(ApiError::bad(format!(
+                "controllers: {n}: unknown controller; known: {known}"
+            )));
+        }
+        if names[..i].contains(n) {
+            return Err(ApiError::bad(format!("controllers: {n} is listed twice")));
+        }
+    }
+    Ok(names)
+}
+
+async fn post_run(
+    State(st): State<Arc<AppState>>,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Json<Value>, ApiError> {
+    let req = parse_request(body)?;
+    let sc = load(&req)?;
+    let names = controller_names(&req, vec![sc.controller.label()])?;
+    let mut sc = sc;
+    if let Some(f) = req.footprint {
+        set_footprint(&mut sc, f)?;
+    }
+    simulate(&st, sc, names, req.trajectories.unwrap_or(true)).await
+}
+
+async fn post_compare(
+    State(st): State<Arc<AppState>>,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Json<Value>, ApiError> {
+    let req = parse_request(body)?;
+    let mut sc = load(&req)?;
+    let all = CONTROLLER_NAMES.iter().map(|s| s.to_string()).collect();
+    let names = controller_names(&req, all)?;
+    let f = match req.footprint {
+        Some(f) => f,
+        None if sc.scene.footprint_radius > 0.0 => sc.scene.footprint_radius,
+        None => DEFAULT_FOOTPRINT,
+    };
+    set_footprint(&mut sc, f)?;
+    simulate(&st, sc, names, req.trajectories.unwrap_or(true)).await
+}
+
+async fn post_toml(body: Result<Bytes, BytesRejection>) -> Result<Json<Value>, ApiError> {
+    let req = parse_request(body)?;
+    let sc = load(&req)?;
+    let text = toml::to_string(&sc.file)
+        .map_err(|e| ApiError::bad(format!("scenario: cannot write TOML: {e}")))?;
+    Ok(Json(json!({ "name": sc.name, "toml": text })))
+}
+
+fn set_footprint(sc: &mut Scenario, f: f64) -> Result<(), ApiError> {
+    if !(f.is_finite() && f >= 0.0) {
+        return Err(ApiError::bad(format!(
+            "footprint {f}: must be a finite number ≥ 0 (m)"
+        )));
+    }
+    sc.file.simulation.footprint_radius = f;
+    sc.scene.footprint_radius = f;
+    Ok(())
+}
+
+/// Sets a flag when dropped: the client went away or the time limit passed.
+struct CancelOnDrop(Arc<AtomicBool>);
+
+impl Drop for CancelOnDrop {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+}
+
+async fn simulate(
+    st: &AppState,
+    sc: Scenario,
+    names: Vec<String>,
+    trajectories: bool,
+) -> Result<Json<Value>, ApiError> {
+    let lim = st.limits;
+    let scenarios = names
+        .iter()
+        .map(|n| sc.with_controller(n))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| ApiError::bad(e.to_string()))?;
+    // The work is known before anything runs.
+    let per_steps = scenarios.iter().map(|s| s.sim.n_steps() as u64);
+    let steps: u64 = per_steps.clone().sum();
+    let rows: u64 = scenarios
+        .iter()
+        .map(|s| s.sim.n_steps() as u64 / s.record_every.max(1) as u64 + 2)
+        .sum();
+    if steps > lim.max_steps {
+        return Err(ApiError::bad(format!(
+            "simulation: {} s at dt = {} s is {} steps × {} controller(s) = {steps} steps; \
+             this server runs at most {} steps per request (raise simulation.dt, lower \
+             simulation.duration or run fewer controllers)",
+            sc.sim.duration,
+            sc.sim.dt,
+            sc.sim.n_steps(),
+            names.len(),
+            lim.max_steps
+        )));
+    }
+    if rows > lim.max_rows {
+        return Err(ApiError::bad(format!(
+            "simulation.record_period = {} s: {rows} recorded rows for {} controller(s); this \
+             server records at most {} rows per request (raise simulation.record_period)",
+            sc.file.simulation.record_period,
+            names.len(),
+            lim.max_rows
+        )));
+    }
+    let permit = st
+        .permits
+        .clone()
+        .try_acquire_owned()
+        .map_err(|_| ApiError {
+            status: StatusCode::SERVICE_UNAVAILABLE,
+            message: format!(
+                "server busy: {} requests are simulating; try again shortly",
+                lim.max_concurrent
+            ),
+        })?;
+    let cancel = Arc::new(AtomicBool::new(false));
+    let _guard = CancelOnDrop(cancel.clone());
+    let started = Instant::now();
+    let deadline = started + lim.time_limit;
+    let flag = cancel.clone();
+    let task = tokio::task::spawn_blocking(move || {
+        // The permit is held until the runs have really stopped.
+        let _permit = permit;
+        sim::run_all(&sc, &names, &scenarios, &flag, deadline, trajectories)
+    });
+    let timed_out = || ApiError {
+        status: StatusCode::REQUEST_TIMEOUT,
+        message: format!(
+            "time limit: the runs took longer than {} s and were stopped (shorten \
+             simulation.duration, raise simulation.dt or run fewer controllers)",
+            lim.time_limit.as_secs_f64()
+        ),
+    };
+    match tokio::time::timeout(lim.time_limit, task).await {
+        Err(_) => {
+            cancel.store(true, Ordering::Relaxed);
+            Err(timed_out())
+        }
+        Ok(Err(e)) => Err(ApiError {
+            status: StatusCode::INTERNAL_SERVER_ERROR,
+            message: format!("the simulation failed: {e}"),
+        }),
+        Ok(Ok(None)) => Err(timed_out()),
+        Ok(Ok(Some(mut v))) => {
+            v["elapsed_ms"] = json!(started.elapsed().as_secs_f64() * 1000.0);
+            Ok(Json(v))
+        }
+    }
+}

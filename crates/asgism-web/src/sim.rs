@@ -1,0 +1,130 @@
+//! Runs that can be stopped: the composition of [`asgism_sim::run`] (the same
+//! recorder and metrics, so the same summary bit for bit but for the measured update
+//! time) plus an observer that ends the run when the request is cancelled or past its
+//! deadline.
+
+use std::ops::ControlFlow;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use asgism_plot::replay::{replay_value, ReplayRun, VehicleShape};
+use asgism_sim::metrics::Metrics;
+use asgism_sim::record::Recorder;
+use asgism_sim::simulation::{simulate, Observer, PerfectSensor, Step, Timing};
+use asgism_sim::{RunResult, Scenario};
+use serde_json::{json, Value};
+
+/// Checked every this many steps (a few microseconds of simulation each).
+const CHECK_EVERY: usize = 256;
+
+struct Stop<'a> {
+    cancel: &'a AtomicBool,
+    deadline: Instant,
+    stopped: bool,
+}
+
+impl Observer for Stop<'_> {
+    fn on_step(&mut self, step: &Step) -> ControlFlow<()> {
+        if step.index.is_multiple_of(CHECK_EVERY)
+            && (self.cancel.load(Ordering::Relaxed) || Instant::now() > self.deadline)
+        {
+            self.stopped = true;
+            return ControlFlow::Break(());
+        }
+        ControlFlow::Continue(())
+    }
+}
+
+/// One run as [`asgism_sim::run`] with `Timing::Measure`; `None` when it was stopped.
+pub(crate) fn run_cancellable(
+    sc: &Scenario,
+    cancel: &AtomicBool,
+    deadline: Instant,
+) -> Option<RunResult> {
+    let plant = sc.plant();
+    let mut controller = sc.controller();
+    let n = sc.sim.n_steps();
+    let rec = Recorder::new(
+        sc.controller.sliding_dim(),
+        sc.controller.output_lookahead(),
+        sc.record_every,
+        n / sc.record_every.max(1) + 2,
+    );
+    let mut metrics = Metrics::new(&sc.scene);
+    metrics.stop_at_goal = sc.stop_at_goal;
+    let stop = Stop {
+        cancel,
+        deadline,
+        stopped: false,
+    };
+    let mut obs = (stop, (rec, &mut metrics));
+    let status = simulate(
+        &plant,
+        controller.as_mut(),
+        &mut PerfectSensor,
+        &sc.initial_state(),
+        &sc.sim,
+        Timing::Measure,
+        &mut obs,
+    );
+    let (stop, (rec, _)) = obs;
+    if stop.stopped {
+        return None;
+    }
+    let summary = metrics.summary(&status);
+    Some(RunResult {
+        status,
+        recording: rec.recording,
+        summary,
+    })
+}
+
+/// Runs every scenario (one per controller, in parallel threads) and builds the answer;
+/// `None` when stopped.
+pub(crate) fn run_all(
+    sc: &Scenario,
+    names: &[String],
+    scenarios: &[Scenario],
+    cancel: &AtomicBool,
+    deadline: Instant,
+    trajectories: bool,
+) -> Option<Value> {
+    let results: Vec<Option<RunResult>> = std::thread::scope(|s| {
+        let handles: Vec<_> = scenarios
+            .iter()
+            .map(|one| s.spawn(move || run_cancellable(one, cancel, deadline)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().ok().flatten())
+            .collect()
+    });
+    let results: Vec<RunResult> = results.into_iter().collect::<Option<_>>()?;
+    let runs: Vec<Value> = names
+        .iter()
+        .zip(&results)
+        .map(|(n, r)| json!({ "controller": n, "summary": r.summary }))
+        .collect();
+    let mut out = json!({
+        "name": sc.name,
+        "controllers": names,
+        "footprint": sc.scene.footprint_radius,
+        "duration": sc.sim.duration,
+        "dt": sc.sim.dt,
+        "runs": runs,
+    });
+    if trajectories {
+        let replay: Vec<ReplayRun<'_>> = names
+            .iter()
+            .zip(&results)
+            .map(|(n, r)| ReplayRun {
+                label: n,
+                recording: &r.recording,
+                summary: Some(&r.summary),
+            })
+            .collect();
+        let shape: VehicleShape = sc.plant.into();
+        out["replay"] = replay_value(&replay, &sc.scene, shape, &sc.name);
+    }
+    Some(out)
+}
