@@ -283,7 +283,7 @@ fn parse_request(body: Result<Bytes, BytesRejection>) -> Result<RunRequest, ApiE
     let de = &mut serde_json::Deserializer::from_slice(&body);
     serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
-        let at = if path == "." {
+        let at = if path == "." || path == "?" {
             String::new()
         } else {
             format!("{path}: ")

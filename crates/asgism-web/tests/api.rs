@@ -1,0 +1,500 @@
+//! The JSON API of `asgism serve` against a real server on 127.0.0.1:0: every
+//! endpoint, the CLI's one-line messages as HTTP 400, and the limits (body cap,
+//! steps and rows caps, concurrency limit, time limit), after each of which the
+//! server keeps serving.
+
+use std::net::SocketAddr;
+use std::time::Duration;
+
+use asgism_sim::scenario::{self, CONTROLLER_NAMES, PAPER_TOML};
+use asgism_web::Limits;
+use serde_json::{json, Value};
+use tokio::io::{AsyncReadExt, AsyncWriteExt};
+use tokio::net::TcpStream;
+
+async fn start(limits: Limits) -> SocketAddr {
+    let l = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let addr = l.local_addr().unwrap();
+    tokio::spawn(asgism_web::serve(l, limits));
+    addr
+}
+
+fn head(method: &str, path: &str, len: usize) -> String {
+    format!(
+        "{method} {path} HTTP/1.1\r\nHost: localhost\r\nContent-Type: application/json\r\n\
+         Content-Length: {len}\r\nConnection: close\r\n\r\n"
+    )
+}
+
+fn split(resp: &[u8]) -> (u16, String) {
+    let text = String::from_utf8_lossy(resp).into_owned();
+    let status = text
+        .split(' ')
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no status line in {text:?}"));
+    let body = text
+        .split_once("\r\n\r\n")
+        .map(|(_, b)| b.to_string())
+        .unwrap_or_default();
+    (status, body)
+}
+
+/// One request on a fresh connection: status and body.
+async fn request(addr: SocketAddr, method: &str, path: &str, body: &[u8]) -> (u16, String) {
+    let mut s = TcpStream::connect(addr).await.unwrap();
+    s.write_all(head(method, path, body.len()).as_bytes())
+        .await
+        .unwrap();
+    s.write_all(body).await.unwrap();
+    let mut resp = Vec::new();
+    s.read_to_end(&mut resp).await.unwrap();
+    split(&resp)
+}
+
+async fn post(addr: SocketAddr, path: &str, body: &Value) -> (u16, Value) {
+    let (st, b) = request(addr, "POST", path, body.to_string().as_bytes()).await;
+    (
+        st,
+        serde_json::from_str(&b).unwrap_or_else(|e| panic!("{e}: {b}")),
+    )
+}
+
+async fn get(addr: SocketAddr, path: &str) -> (u16, String) {
+    request(addr, "GET", path, b"").await
+}
+
+fn error_of(v: &Value) -> &str {
+    v["error"]
+        .as_str()
+        .unwrap_or_else(|| panic!("no error in {v}"))
+}
+
+/// `summary.json` of a local run, as the server's text would parse.
+fn local_summary(sc: &scenario::Scenario) -> Value {
+    let r = asgism_sim::run(sc, asgism_sim::RunOptions::default());
+    let mut v: Value = serde_json::from_str(&serde_json::to_string(&r.summary).unwrap()).unwrap();
+    v.as_object_mut().unwrap().remove("mean_update_ns");
+    v
+}
+
+fn without_timing(v: &Value) -> Value {
+    let mut v = v.clone();
+    v.as_object_mut().unwrap().remove("mean_update_ns");
+    v
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn lists_pages_and_assets() {
+    let a = start(Limits::default()).await;
+    let (st, b) = get(a, "/api/scenarios").await;
+    assert_eq!(st, 200);
+    let v: Value = serde_json::from_str(&b).unwrap();
+    let names: Vec<&str> = v["scenarios"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|n| n.as_str().unwrap())
+        .collect();
+    assert!(
+        names.contains(&"paper") && names.contains(&"cluttered"),
+        "{names:?}"
+    );
+    let (st, b) = get(a, "/api/controllers").await;
+    assert_eq!(st, 200);
+    let v: Value = serde_json::from_str(&b).unwrap();
+    assert_eq!(v["controllers"], json!(CONTROLLER_NAMES));
+    let (st, b) = get(a, "/").await;
+    assert_eq!(st, 200);
+    assert!(b.contains("asgism playground") && b.contains("/assets/app.js"));
+    let (st, b) = get(a, "/assets/replay.js").await;
+    assert_eq!((st, b.as_str()), (200, asgism_plot::replay::REPLAY_JS));
+    for p in ["/assets/app.js", "/assets/app.css", "/assets/replay.css"] {
+        assert_eq!(get(a, p).await.0, 200, "{p}");
+    }
+    let (st, b) = get(a, "/nothing/here").await;
+    assert_eq!(st, 404);
+    assert!(b.contains("no such page: /nothing/here"), "{b}");
+}
+
+/// Bundled scenes by name; anything else, path traversals included, is 404 with the
+/// list of known names (and no file is read: the scenes are compiled in).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn bundled_scenarios_only() {
+    let a = start(Limits::default()).await;
+    let (st, b) = get(a, "/api/scenario/paper").await;
+    assert_eq!(st, 200);
+    let v: Value = serde_json::from_str(&b).unwrap();
+    assert_eq!(v["toml"], PAPER_TOML);
+    assert_eq!(v["file"]["name"], "paper");
+    assert_eq!(v["file"]["obstacles"].as_array().unwrap().len(), 3);
+    let (st, _) = get(a, "/api/scenario/narrow-passage").await;
+    assert_eq!(st, 200);
+    for bad in [
+        "..%2F..%2FCargo",
+        "..%2Fscenarios%2Fpaper",
+        "%2e%2e",
+        "paper.toml",
+        "%2Fetc%2Fpasswd",
+        "nope",
+    ] {
+        let (st, b) = get(a, &format!("/api/scenario/{bad}")).await;
+        assert_eq!(st, 404, "{bad}: {b}");
+        let v: Value = serde_json::from_str(&b).unwrap();
+        assert!(
+            error_of(&v).contains("no such bundled scenario; known: "),
+            "{v}"
+        );
+    }
+    let (st, _) = get(a, "/api/scenario/../../Cargo.toml").await;
+    assert_eq!(st, 404);
+}
+
+/// `/api/run` gives the summary of `asgism run` (all but the measured update time),
+/// for the scenario as TOML text, as the JSON file, and by default.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn run_gives_the_cli_summary() {
+    let a = start(Limits::default()).await;
+    let want = local_summary(&scenario::paper());
+    let (st, by_text) = post(
+        a,
+        "/api/run",
+        &json!({ "scenario": PAPER_TOML, "trajectories": false }),
+    )
+    .await;
+    assert_eq!(st, 200, "{by_text}");
+    assert_eq!(by_text["controllers"], json!(["asg-ism/full-state"]));
+    assert_eq!(without_timing(&by_text["runs"][0]["summary"]), want);
+    assert!(by_text.get("replay").is_none());
+    let file = serde_json::to_value(&scenario::paper().file).unwrap();
+    let (st, by_json) = post(a, "/api/run", &json!({ "scenario": file })).await;
+    assert_eq!(st, 200, "{by_json}");
+    assert_eq!(without_timing(&by_json["runs"][0]["summary"]), want);
+    assert_eq!(by_json["replay"]["format"], "asgism-replay/1");
+    let (st, by_default) = post(a, "/api/run", &json!({})).await;
+    assert_eq!(st, 200);
+    assert_eq!(without_timing(&by_default["runs"][0]["summary"]), want);
+    // Overrides, as `--set`, in both forms.
+    let sc = scenario::from_str(
+        PAPER_TOML,
+        "x",
+        &[("simulation.duration".into(), "5".into())],
+    )
+    .unwrap();
+    let want5 = local_summary(&sc);
+    for ov in [
+        json!({ "simulation.duration": 5 }),
+        json!(["simulation.duration=5"]),
+    ] {
+        let (st, v) = post(a, "/api/run", &json!({ "overrides": ov })).await;
+        assert_eq!(st, 200, "{v}");
+        assert_eq!(without_timing(&v["runs"][0]["summary"]), want5);
+    }
+}
+
+/// `/api/compare` runs every controller by default, with compare's footprint, and
+/// returns the trajectories for the replay.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn compare_runs_every_controller() {
+    let a = start(Limits::default()).await;
+    let (st, v) = post(
+        a,
+        "/api/compare",
+        &json!({ "overrides": { "simulation.duration": 4 } }),
+    )
+    .await;
+    assert_eq!(st, 200, "{v}");
+    assert_eq!(v["controllers"], json!(CONTROLLER_NAMES));
+    assert_eq!(v["footprint"], json!(asgism_web::DEFAULT_FOOTPRINT));
+    let runs = v["replay"]["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), CONTROLLER_NAMES.len());
+    for (r, n) in runs.iter().zip(CONTROLLER_NAMES) {
+        assert_eq!(r["label"], n);
+        assert!(r["frames"]["t"].as_array().unwrap().len() > 100);
+    }
+    assert_eq!(v["replay"]["scene"]["footprint_radius"], json!(0.2));
+    let (st, v) = post(
+        a,
+        "/api/compare",
+        &json!({ "controllers": ["smc", "apf"], "footprint": 0.3,
+                 "overrides": { "simulation.duration": 2 }, "trajectories": false }),
+    )
+    .await;
+    assert_eq!(st, 200, "{v}");
+    assert_eq!(v["runs"][0]["controller"], "smc");
+    assert_eq!(v["runs"][1]["controller"], "apf");
+    assert_eq!(v["footprint"], json!(0.3));
+}
+
+/// Malformed input of every kind: HTTP 400 with one line, the CLI's message where
+/// the CLI has one.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn bad_input_is_400_with_the_cli_message() {
+    let a = start(Limits::default()).await;
+    let cli = |src: &str| {
+        scenario::from_str(src, "scenario", &[])
+            .unwrap_err()
+            .to_string()
+    };
+    for src in [
+        "[vehicle\nm_c = 1",
+        "[vehicle]\nm_c = -1\n",
+        "[vehicle]\nfoo = 1\n",
+        "[simulation]\ndt = 0\n",
+        "[[obstacles]]\nkind = \"blob\"\n",
+    ] {
+        let (st, v) = post(a, "/api/run", &json!({ "scenario": src })).await;
+        assert_eq!(st, 400, "{src}");
+        assert_eq!(error_of(&v), cli(src), "{src}");
+        assert!(!error_of(&v).contains('\n'));
+    }
+    let overridden = scenario::from_str(
+        PAPER_TOML,
+        "built-in paper scenario",
+        &[("vehicle.mass".into(), "3".into())],
+    )
+    .unwrap_err()
+    .to_string();
+    let (st, v) = post(
+        a,
+        "/api/run",
+        &json!({ "overrides": { "vehicle.mass": 3 } }),
+    )
+    .await;
+    assert_eq!((st, error_of(&v)), (400, overridden.as_str()));
+    let cases: Vec<(Value, &str)> = vec![
+        (
+            json!({ "scenario": { "vehicle": { "foo": 1 } } }),
+            "scenario: vehicle.foo: unknown field `foo`",
+        ),
+        (
+            json!({ "scenario": { "vehicle": { "m_c": 0 } } }),
+            "scenario: vehicle.m_c = 0: must be",
+        ),
+        (json!({ "scenario": 3 }), "scenario: expected TOML text"),
+        (
+            json!({ "controllers": ["nope"] }),
+            "controllers: nope: unknown controller; known: asg-ism/full-state",
+        ),
+        (
+            json!({ "controllers": ["apf", "apf"] }),
+            "controllers: apf is listed twice",
+        ),
+        (json!({ "controllers": [] }), "controllers: expected a list"),
+        (
+            json!({ "footprint": -1 }),
+            "footprint -1: must be a finite number ≥ 0 (m)",
+        ),
+        (
+            json!({ "overrides": ["novalue"] }),
+            "overrides: novalue: expected \"KEY=VALUE\"",
+        ),
+        (
+            json!({ "overrides": 7 }),
+            "overrides: 7: expected an object",
+        ),
+        (
+            json!({ "bogus": 1 }),
+            "request body: bogus: unknown field `bogus`",
+        ),
+        (
+            json!({ "trajectories": "yes" }),
+            "request body: trajectories: invalid type",
+        ),
+    ];
+    for (body, start) in cases {
+        let (st, v) = post(a, "/api/compare", &body).await;
+        assert_eq!(st, 400, "{body}: {v}");
+        assert!(error_of(&v).starts_with(start), "{body}: {}", error_of(&v));
+    }
+    let (st, b) = request(a, "POST", "/api/run", b"{not json").await;
+    assert_eq!(st, 400);
+    assert!(b.contains("request body: key must be a string"), "{b}");
+    // The server still answers.
+    assert_eq!(get(a, "/api/controllers").await.0, 200);
+}
+
+/// A huge duration, a tiny dt or a tiny record period is refused before it runs.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn work_caps() {
+    let a = start(Limits::default()).await;
+    for (ov, start) in [
+        (
+            json!({ "simulation.duration": 100000 }),
+            "simulation: 100000 s at dt = 0.001 s is 100000000 steps",
+        ),
+        (
+            json!({ "simulation.dt": 1e-6, "simulation.control_period": 1e-6, "simulation.record_period": 1e-3 }),
+            "simulation: 60 s at dt = 0.000001 s is 60000000 steps",
+        ),
+        (
+            json!({ "simulation.duration": 4000, "simulation.record_period": 0.001 }),
+            "simulation.record_period = 0.001 s: 4000002 recorded rows",
+        ),
+    ] {
+        let t0 = std::time::Instant::now();
+        let (st, v) = post(a, "/api/run", &json!({ "overrides": ov })).await;
+        assert_eq!(st, 400, "{v}");
+        assert!(error_of(&v).starts_with(start), "{}", error_of(&v));
+        // Refused, not run (a run of that size takes minutes).
+        assert!(t0.elapsed() < Duration::from_secs(5));
+    }
+    // Six controllers multiply the work.
+    let (st, v) = post(
+        a,
+        "/api/compare",
+        &json!({ "overrides": { "simulation.duration": 1000 } }),
+    )
+    .await;
+    assert_eq!(st, 400);
+    assert!(
+        error_of(&v).contains("× 6 controller(s) = 6000000 steps"),
+        "{v}"
+    );
+}
+
+/// A 100 MB body gets 413 with a message, and the server keeps serving.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn body_cap() {
+    let a = start(Limits::default()).await;
+    let s = TcpStream::connect(a).await.unwrap();
+    let (mut rd, mut wr) = s.into_split();
+    let total = 100usize << 20;
+    let writer = tokio::spawn(async move {
+        let _ = wr
+            .write_all(head("POST", "/api/run", total).as_bytes())
+            .await;
+        let chunk = vec![b' '; 1 << 16];
+        let mut sent = 0;
+        while sent < total {
+            if wr.write_all(&chunk).await.is_err() {
+                break;
+            }
+            sent += chunk.len();
+        }
+        sent
+    });
+    let mut resp = Vec::new();
+    tokio::time::timeout(Duration::from_secs(60), rd.read_to_end(&mut resp))
+        .await
+        .expect("an answer")
+        .ok();
+    let (st, b) = split(&resp);
+    assert_eq!(st, 413, "{b}");
+    assert!(b.contains("request body: too large for this server"), "{b}");
+    writer.abort();
+    assert_eq!(
+        post(a, "/api/run", &json!({ "trajectories": false }))
+            .await
+            .0,
+        200
+    );
+}
+
+/// A long run (3 × 10⁶ steps, several seconds)
+fn long_run() -> Value {
+    json!({ "controllers": ["asg-ism/look-ahead"], "trajectories": false,
+            "overrides": { "simulation.duration": 3000 } })
+}
+
+/// One more simulating request than allowed gets 503; a client that goes away
+/// stops its runs and frees its place.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn concurrency_limit() {
+    let a = start(Limits {
+        max_concurrent: 1,
+        ..Limits::default()
+    })
+    .await;
+    let body = long_run().to_string();
+    let mut first = TcpStream::connect(a).await.unwrap();
+    first
+        .write_all(format!("{}{body}", head("POST", "/api/run", body.len())).as_bytes())
+        .await
+        .unwrap();
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let (st, v) = post(a, "/api/run", &json!({ "trajectories": false })).await;
+    assert_eq!(st, 503, "{v}");
+    assert!(error_of(&v).starts_with("server busy: 1 requests are simulating"));
+    // Pages and lists do not need a place.
+    assert_eq!(get(a, "/api/scenarios").await.0, 200);
+    drop(first);
+    let mut ok = false;
+    for _ in 0..100 {
+        tokio::time::sleep(Duration::from_millis(50)).await;
+        let body = json!({ "trajectories": false, "overrides": { "simulation.duration": 1 } });
+        if post(a, "/api/run", &body).await.0 == 200 {
+            ok = true;
+            break;
+        }
+    }
+    assert!(ok, "the place was freed after the client left");
+}
+
+/// Past the time limit: 408 with a message, the runs stop, the server keeps serving.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn time_limit() {
+    let a = start(Limits {
+        max_concurrent: 1,
+        time_limit: Duration::from_millis(200),
+        ..Limits::default()
+    })
+    .await;
+    let (st, v) = post(a, "/api/run", &long_run()).await;
+    assert_eq!(st, 408, "{v}");
+    assert!(error_of(&v).starts_with("time limit: the runs took longer than 0.2 s"));
+    let mut ok = false;
+    for _ in 0..100 {
+        let body = json!({ "trajectories": false, "overrides": { "simulation.duration": 0.5 } });
+        if post(a, "/api/run", &body).await.0 == 200 {
+            ok = true;
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    assert!(ok, "the stopped run freed its place");
+}
+
+/// Many clients at once: each gets 200 or 503, never anything else, and the server
+/// answers afterwards.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn many_concurrent_requests() {
+    let a = start(Limits::default()).await;
+    let body = json!({ "trajectories": false, "overrides": { "simulation.duration": 1 } });
+    let tasks: Vec<_> = (0..300)
+        .map(|_| {
+            let body = body.clone();
+            tokio::spawn(async move { post(a, "/api/run", &body).await.0 })
+        })
+        .collect();
+    let mut counts = std::collections::BTreeMap::new();
+    for t in tasks {
+        *counts.entry(t.await.unwrap()).or_insert(0) += 1;
+    }
+    assert!(counts.keys().all(|s| *s == 200 || *s == 503), "{counts:?}");
+    assert!(counts.get(&200).copied().unwrap_or(0) > 0, "{counts:?}");
+    assert_eq!(post(a, "/api/run", &body).await.0, 200);
+}
+
+/// The exported TOML is accepted by `asgism run` unchanged and is the scene sent.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn toml_export_round_trips() {
+    let a = start(Limits::default()).await;
+    let (_, b) = get(a, "/api/scenario/paper").await;
+    let mut file: Value = serde_json::from_str::<Value>(&b).unwrap()["file"].clone();
+    file["obstacles"][1]["center"] = json!([3.5, 4.25]);
+    file["start"]["heading"] = json!(0.5);
+    let (st, v) = post(a, "/api/toml", &json!({ "scenario": file })).await;
+    assert_eq!(st, 200, "{v}");
+    let text = v["toml"].as_str().unwrap();
+    let sc = scenario::from_str(text, "exported.toml", &[]).unwrap();
+    assert_eq!(serde_json::to_value(&sc.file).unwrap(), file);
+    let (st, v) = post(
+        a,
+        "/api/toml",
+        &json!({ "scenario": "[goal]\nx = 1\ny = 'a'\n" }),
+    )
+    .await;
+    assert_eq!(st, 400);
+    assert!(error_of(&v).starts_with("scenario:3:"), "{v}");
+}
