@@ -155,6 +155,9 @@ fn collisions_are_marked_where_and_when() {
         !entries.is_empty(),
         "the look-ahead paper run enters an obstacle"
     );
+    // Each entry of this run lasts longer than the record period, so the recorded
+    // samples see every entry the metrics counted at every integration step.
+    assert_eq!(entries.len() as u64, r.summary.collisions);
     let runs = [ReplayRun {
         label: "la",
         recording: &r.recording,

@@ -78,7 +78,8 @@ pub struct Limits {
     /// Largest number of requests simulating at once; one more gets 503. Default 4.
     pub max_concurrent: usize,
     /// Wall-clock limit of one request's runs; past it the runs are stopped and the
-    /// answer is 408. Default 10 s.
+    /// answer is 408. Default 30 s (the CBF's QP alone takes seconds on the paper
+    /// scene).
     pub time_limit: Duration,
 }
 
@@ -89,7 +90,7 @@ impl Default for Limits {
             max_steps: 5_000_000,
             max_rows: 500_000,
             max_concurrent: 4,
-            time_limit: Duration::from_secs(10),
+            time_limit: Duration::from_secs(30),
         }
     }
 }

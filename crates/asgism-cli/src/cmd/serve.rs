@@ -19,7 +19,7 @@ pub struct ServeArgs {
     #[arg(long, default_value_t = 4, value_name = "N")]
     pub max_concurrent: usize,
     /// Wall-clock limit of one request's runs, in seconds (past it: HTTP 408).
-    #[arg(long, default_value_t = 10.0, value_name = "SECONDS")]
+    #[arg(long, default_value_t = 30.0, value_name = "SECONDS")]
     pub time_limit: f64,
 }
 
