@@ -5,7 +5,8 @@
 use asgism_plot::replay::{
     collision_entries, replay_html, write_replay, ReplayRun, VehicleShape, MAX_FRAMES,
 };
-use asgism_sim::scenario::{self, CONTROLLER_NAMES};
+use asgism_sim::controllers;
+use asgism_sim::scenario;
 use asgism_sim::{run, RunOptions, RunResult};
 use serde_json::Value;
 
@@ -187,7 +188,7 @@ fn sixty_seconds_stay_under_a_megabyte() {
         summary: Some(&r.summary),
     }];
     let single = replay_html(&one, &sc.scene, shape(&sc), "paper").len();
-    let all: Vec<(String, RunResult)> = CONTROLLER_NAMES
+    let all: Vec<(String, RunResult)> = controllers::compare_default()
         .iter()
         .map(|n| (n.to_string(), paper_run(n).1))
         .collect();

@@ -371,7 +371,7 @@
     state.names = r[1].controllers;
     state.names.forEach(function (n, k) {
       var l = document.createElement("label"), c = document.createElement("input");
-      c.type = "checkbox"; c.checked = true; c.dataset.controller = n;
+      c.type = "checkbox"; c.checked = (r[1].compare_default || state.names).indexOf(n) >= 0; c.dataset.controller = n;
       l.appendChild(c); l.appendChild(document.createTextNode(" " + n));
       $("controllers").appendChild(l);
     });

@@ -10,9 +10,9 @@
 //! |---|---|
 //! | `GET /api/scenarios` | `{"scenarios": [names]}`: the bundled scenes (`scenarios/*.toml`, embedded at build time) |
 //! | `GET /api/scenario/{name}` | `{"name", "toml", "file"}`: the TOML text and the effective file (every default filled) as JSON |
-//! | `GET /api/controllers` | `{"controllers": [names]}`, in `asgism compare`'s order |
+//! | `GET /api/controllers` | `{"controllers": [every registered name], "compare_default": [what `asgism compare` runs by default]}` |
 //! | `POST /api/run` | runs the scenario's own controller (or `controllers`) |
-//! | `POST /api/compare` | runs every controller (or `controllers`) with the footprint of `asgism compare` (`footprint`, else the scenario's, else 0.2 m) |
+//! | `POST /api/compare` | runs `asgism compare`'s default set (or `controllers`) with the footprint of `asgism compare` (`footprint`, else the scenario's, else 0.2 m) |
 //! | `POST /api/toml` | the validated scenario as TOML text, `{"name", "toml"}`, which `asgism run` accepts unchanged |
 //!
 //! A `POST` body is JSON: `{"scenario": TOML text | the file as a JSON object
@@ -50,7 +50,8 @@ use serde::Deserialize;
 use serde_json::{json, Value};
 use tokio::sync::Semaphore;
 
-use asgism_sim::scenario::{self, file::ScenarioFile, Scenario, CONTROLLER_NAMES};
+use asgism_sim::controllers;
+use asgism_sim::scenario::{self, file::ScenarioFile, Scenario};
 
 mod sim;
 
@@ -214,7 +215,10 @@ async fn list_scenarios() -> Json<Value> {
 }
 
 async fn list_controllers() -> Json<Value> {
-    Json(json!({ "controllers": CONTROLLER_NAMES }))
+    Json(json!({
+        "controllers": controllers::names(),
+        "compare_default": controllers::compare_default(),
+    }))
 }
 
 async fn get_scenario(Path(name): Path<String>) -> Result<Json<Value>, ApiError> {
@@ -352,14 +356,14 @@ fn controller_names(req: &RunRequest, default: Vec<String>) -> Result<Vec<String
         None => default,
         Some(v) => v.iter().map(|s| s.trim().to_string()).collect(),
     };
-    let known = CONTROLLER_NAMES.join(", ");
+    let known = controllers::names().join(", ");
     if names.is_empty() || names.iter().any(|n| n.is_empty()) {
         return Err(ApiError::bad(format!(
             "controllers: expected a list of names from {known}"
         )));
     }
     for (i, n) in names.iter().enumerate() {
-        if !CONTROLLER_NAMES.contains(&n.as_str()) {
+        if controllers::descriptor(n).is_none() {
             return Err(ApiError::bad(format!(
                 "controllers: {n}: unknown controller; known: {known}"
             )));
@@ -391,7 +395,10 @@ async fn post_compare(
 ) -> Result<Json<Value>, ApiError> {
     let req = parse_request(body)?;
     let mut sc = load(&req)?;
-    let all = CONTROLLER_NAMES.iter().map(|s| s.to_string()).collect();
+    let all = controllers::compare_default()
+        .into_iter()
+        .map(String::from)
+        .collect();
     let names = controller_names(&req, all)?;
     let f = match req.footprint {
         Some(f) => f,

@@ -6,7 +6,8 @@
 use std::net::SocketAddr;
 use std::time::Duration;
 
-use asgism_sim::scenario::{self, CONTROLLER_NAMES, PAPER_TOML};
+use asgism_sim::controllers;
+use asgism_sim::scenario::{self, PAPER_TOML};
 use asgism_web::Limits;
 use serde_json::{json, Value};
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
@@ -103,7 +104,8 @@ async fn lists_pages_and_assets() {
     let (st, b) = get(a, "/api/controllers").await;
     assert_eq!(st, 200);
     let v: Value = serde_json::from_str(&b).unwrap();
-    assert_eq!(v["controllers"], json!(CONTROLLER_NAMES));
+    assert_eq!(v["controllers"], json!(controllers::names()));
+    assert_eq!(v["compare_default"], json!(controllers::compare_default()));
     let (st, b) = get(a, "/").await;
     assert_eq!(st, 200);
     assert!(b.contains("asgism playground") && b.contains("/assets/app.js"));
@@ -204,12 +206,13 @@ async fn compare_runs_every_controller() {
     )
     .await;
     assert_eq!(st, 200, "{v}");
-    assert_eq!(v["controllers"], json!(CONTROLLER_NAMES));
+    let all = controllers::compare_default();
+    assert_eq!(v["controllers"], json!(all));
     assert_eq!(v["footprint"], json!(asgism_web::DEFAULT_FOOTPRINT));
     let runs = v["replay"]["runs"].as_array().unwrap();
-    assert_eq!(runs.len(), CONTROLLER_NAMES.len());
-    for (r, n) in runs.iter().zip(CONTROLLER_NAMES) {
-        assert_eq!(r["label"], n);
+    assert_eq!(runs.len(), all.len());
+    for (r, n) in runs.iter().zip(&all) {
+        assert_eq!(r["label"], *n);
         assert!(r["frames"]["t"].as_array().unwrap().len() > 100);
     }
     assert_eq!(v["replay"]["scene"]["footprint_radius"], json!(0.2));
@@ -274,7 +277,7 @@ async fn bad_input_is_400_with_the_cli_message() {
         (json!({ "scenario": 3 }), "scenario: expected TOML text"),
         (
             json!({ "controllers": ["nope"] }),
-            "controllers: nope: unknown controller; known: asg-ism/full-state",
+            "controllers: nope: unknown controller; known: ",
         ),
         (
             json!({ "controllers": ["apf", "apf"] }),
