@@ -109,6 +109,33 @@ pub struct CbfParams {
     pub accel_limit: f64,
 }
 
+impl CbfParams {
+    /// Checks `k_p, k_v, v_max, k₀, k₁ > 0`, `m, u_max ≥ 0` and `k₁² ≥ 4k₀` (real poles
+    /// of the cascade), naming the first field that breaks its rule.
+    pub fn validate(&self) -> Result<(), asgism_core::params::ParamError> {
+        use asgism_core::params::{check, Rule};
+        check("kp", self.kp, Rule::Positive)?;
+        check("kv", self.kv, Rule::Positive)?;
+        check("v_max", self.v_max, Rule::Positive)?;
+        check("k0", self.k0, Rule::Positive)?;
+        check("k1", self.k1, Rule::Positive)?;
+        check("margin", self.margin, Rule::NonNegative)?;
+        check("accel_limit", self.accel_limit, Rule::NonNegative)?;
+        if self.k1 * self.k1 < 4.0 * self.k0 {
+            return Err(asgism_core::params::ParamError {
+                field: "k1",
+                value: self.k1,
+                rule: Rule::AtLeast {
+                    bound: 4.0 * self.k0,
+                    why: "k1² ≥ 4·k0",
+                    because: "real poles of the CBF cascade",
+                },
+            });
+        }
+        Ok(())
+    }
+}
+
 impl Default for CbfParams {
     fn default() -> Self {
         CbfParams {

@@ -22,6 +22,7 @@ pub mod cost;
 pub mod disturbance;
 pub mod obstacle;
 pub mod output;
+pub mod params;
 pub mod plant;
 pub mod vehicle;
 
@@ -34,5 +35,6 @@ pub use cost::{Cost, Penalty, PenaltyCost, Subgradient};
 pub use disturbance::{Disturbance, DisturbanceModel};
 pub use obstacle::{Obstacle, Polygon};
 pub use output::{FullState, LookAhead, SlidingOutput};
+pub use params::{ParamError, Rule};
 pub use plant::Plant;
 pub use vehicle::{DiffDriveParams, State, StateVector};

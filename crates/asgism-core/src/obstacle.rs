@@ -77,6 +77,20 @@ pub enum PolygonError {
     Unbounded,
 }
 
+impl core::fmt::Display for PolygonError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            PolygonError::Count => write!(f, "needs 3 to {MAX_HALF_PLANES} half-planes"),
+            PolygonError::BadNormal => f.write_str("every normal must be finite and non-zero"),
+            PolygonError::Unbounded => {
+                f.write_str("the half-planes must bound a convex polygon with an interior")
+            }
+        }
+    }
+}
+
+impl core::error::Error for PolygonError {}
+
 impl Polygon {
     /// Builds a polygon from half-planes `n_iᵀp ≤ b_i` with margin `χ`.
     ///

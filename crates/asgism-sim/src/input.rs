@@ -220,6 +220,20 @@ impl Check<'_> {
             message: message.into(),
         }
     }
+    /// A core parameter error as an `Invalid` error: its field is `prefix` followed by
+    /// the parameter's field with each `rename` pair `(core name, file name)` applied.
+    pub fn param(
+        &self,
+        prefix: &str,
+        rename: &[(&str, &str)],
+        e: asgism_core::ParamError,
+    ) -> InputError {
+        let name = rename
+            .iter()
+            .find(|(core, _)| *core == e.field)
+            .map_or(e.field, |(_, file)| file);
+        self.fail(&format!("{prefix}{name}"), e.value, &e.rule.to_string())
+    }
     /// A finite number > 0.
     pub fn positive(&self, field: &str, v: f64) -> Result<f64, InputError> {
         if v.is_finite() && v > 0.0 {

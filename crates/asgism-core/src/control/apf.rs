@@ -73,6 +73,20 @@ pub struct ApfParams {
     pub margin: f64,
 }
 
+impl ApfParams {
+    /// Checks `k_p, k_v, v_max, ρ₀ > 0` and `η, m ≥ 0`, naming the first field that
+    /// breaks its rule.
+    pub fn validate(&self) -> Result<(), crate::params::ParamError> {
+        use crate::params::{check, Rule};
+        check("kp", self.kp, Rule::Positive)?;
+        check("kv", self.kv, Rule::Positive)?;
+        check("v_max", self.v_max, Rule::Positive)?;
+        check("eta", self.eta, Rule::NonNegative)?;
+        check("influence", self.influence, Rule::Positive)?;
+        check("margin", self.margin, Rule::NonNegative)
+    }
+}
+
 impl Default for ApfParams {
     fn default() -> Self {
         ApfParams {

@@ -88,6 +88,21 @@ pub struct AsgIsmParams {
     pub switching: Switching,
 }
 
+impl AsgIsmParams {
+    /// Checks the rules above (`θ > 0`; `ρ, ρ₀, F⁺ ≥ 0`; `φ > 0` for saturation) and
+    /// names the first field that breaks one.
+    pub fn validate(&self) -> Result<(), crate::params::ParamError> {
+        use crate::params::{check, Rule};
+        if let Switching::Saturation { width } = self.switching {
+            check("switching.width", width, Rule::Positive)?;
+        }
+        check("theta", self.theta, Rule::Positive)?;
+        check("rho", self.rho, Rule::NonNegative)?;
+        check("rho0", self.rho0, Rule::NonNegative)?;
+        check("f_plus", self.f_plus, Rule::NonNegative)
+    }
+}
+
 /// The ASG-ISM controller over a sliding output `O` and a cost `C`.
 #[derive(Clone, Debug)]
 pub struct AsgIsm<O, C, const N: usize> {
@@ -179,8 +194,8 @@ fn solve_shifted(a: &Matrix2<f64>, c: f64, b: &Vector2<f64>) -> Option<Vector2<f
 
 impl<O: SlidingOutput<N>, C: Subgradient<N>, const N: usize> Controller for AsgIsm<O, C, N> {
     fn reset(&mut self, t0: f64, meas: &State) {
-        let (delta, ddelta) = self.offset(meas);
         self.t0 = t0;
+        let (delta, ddelta) = self.offset(meas);
         // η = −μ_{t0} δ̇_{t0} − δ_{t0}, eq. (45) generalised to t0 ≠ 0: s_{t0} = 0.
         self.eta = -(t0 + self.params.theta) * ddelta - delta;
         self.integral = SVector::zeros();

@@ -115,6 +115,51 @@ pub struct DwaParams {
     pub ki: f64,
 }
 
+impl DwaParams {
+    /// Checks every rate, period, horizon and cap `> 0`, the sample counts in 1..=1000,
+    /// the weights, margin and gains `≥ 0`, and at most 10,000 rollout check points,
+    /// naming the first field that breaks its rule.
+    pub fn validate(&self) -> Result<(), crate::params::ParamError> {
+        use crate::params::{check, ParamError, Rule};
+        check("v_max", self.v_max, Rule::Positive)?;
+        check("omega_max", self.omega_max, Rule::Positive)?;
+        check("accel", self.accel, Rule::Positive)?;
+        check("yaw_accel", self.yaw_accel, Rule::Positive)?;
+        check("period", self.period, Rule::Positive)?;
+        check("horizon", self.horizon, Rule::Positive)?;
+        check("rollout_step", self.rollout_step, Rule::Positive)?;
+        check(
+            "samples_v",
+            self.samples_v as f64,
+            Rule::Count { max: 1000 },
+        )?;
+        check(
+            "samples_omega",
+            self.samples_omega as f64,
+            Rule::Count { max: 1000 },
+        )?;
+        check("heading_weight", self.heading_weight, Rule::NonNegative)?;
+        check("clearance_weight", self.clearance_weight, Rule::NonNegative)?;
+        check("velocity_weight", self.velocity_weight, Rule::NonNegative)?;
+        check("clearance_cap", self.clearance_cap, Rule::Positive)?;
+        check("margin", self.margin, Rule::NonNegative)?;
+        check("kp", self.kp, Rule::NonNegative)?;
+        check("ki", self.ki, Rule::NonNegative)?;
+        if self.horizon / self.rollout_step > 1e4 {
+            return Err(ParamError {
+                field: "rollout_step",
+                value: self.rollout_step,
+                rule: Rule::TooFine {
+                    max: 10000,
+                    over: "horizon",
+                    over_value: self.horizon,
+                },
+            });
+        }
+        Ok(())
+    }
+}
+
 impl Default for DwaParams {
     fn default() -> Self {
         DwaParams {

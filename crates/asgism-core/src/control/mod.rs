@@ -47,6 +47,8 @@ impl core::fmt::Display for ControlError {
     }
 }
 
+impl core::error::Error for ControlError {}
+
 /// What a controller reports about its last update (for recording and plots).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Diagnostics {

@@ -67,6 +67,21 @@ pub struct SmcParams {
     pub switching: Switching,
 }
 
+impl SmcParams {
+    /// Checks `φ > 0` for saturation, `λ > 0` and `v_max, F⁺, ρ₀ ≥ 0`, naming the first
+    /// field that breaks its rule.
+    pub fn validate(&self) -> Result<(), crate::params::ParamError> {
+        use crate::params::{check, Rule};
+        if let crate::Switching::Saturation { width } = self.switching {
+            check("switching.width", width, Rule::Positive)?;
+        }
+        check("lambda", self.lambda, Rule::Positive)?;
+        check("v_max", self.v_max, Rule::NonNegative)?;
+        check("f_plus", self.f_plus, Rule::NonNegative)?;
+        check("rho0", self.rho0, Rule::NonNegative)
+    }
+}
+
 impl Default for SmcParams {
     fn default() -> Self {
         SmcParams {

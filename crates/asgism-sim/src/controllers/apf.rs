@@ -95,13 +95,16 @@ fn validate(c: &Check, f: &ScenarioFile) -> Result<ControllerSpec, ScenarioError
     let a = &f.controller.apf;
     let f = |n: &str| format!("controller.apf.{n}");
     let params = ApfParams {
-        kp: c.positive(&f("kp"), a.kp)?,
-        kv: c.positive(&f("kv"), a.kv)?,
-        v_max: c.positive(&f("v_max"), a.v_max)?,
-        eta: c.non_negative(&f("eta"), a.eta)?,
-        influence: c.positive(&f("influence"), a.influence)?,
-        margin: c.non_negative(&f("margin"), a.margin)?,
+        kp: a.kp,
+        kv: a.kv,
+        v_max: a.v_max,
+        eta: a.eta,
+        influence: a.influence,
+        margin: a.margin,
     };
+    params
+        .validate()
+        .map_err(|e| c.param("controller.apf.", &[], e))?;
     let lookahead = lookahead(c, &f("lookahead"), a.lookahead)?;
     Ok(ControllerSpec::new(Spec { lookahead, params }))
 }

@@ -116,21 +116,21 @@ fn validate(c: &Check, f: &ScenarioFile) -> Result<ControllerSpec, ScenarioError
     )? {
         "sign" => Switching::Sign,
         _ => Switching::Saturation {
-            width: c.positive("controller.boundary_layer", cf.boundary_layer)?,
+            width: cf.boundary_layer,
         },
     };
     let params = AsgIsmParams {
-        theta: c.positive("controller.theta", cf.theta)?,
-        rho: c.non_negative(
-            "controller.rho",
-            cf.rho.unwrap_or(match output {
-                OutputSpec::FullState => 0.01,
-                OutputSpec::LookAhead(_) => 0.0,
-            }),
-        )?,
-        rho0: c.non_negative("controller.rho0", cf.rho0)?,
-        f_plus: c.non_negative("controller.f_plus", cf.f_plus)?,
+        theta: cf.theta,
+        rho: cf.rho.unwrap_or(match output {
+            OutputSpec::FullState => 0.01,
+            OutputSpec::LookAhead(_) => 0.0,
+        }),
+        rho0: cf.rho0,
+        f_plus: cf.f_plus,
         switching,
     };
+    params
+        .validate()
+        .map_err(|e| c.param("controller.", &[("switching.width", "boundary_layer")], e))?;
     Ok(ControllerSpec::new(AsgIsmSpec { output, params }))
 }

@@ -102,24 +102,17 @@ fn validate(c: &Check, f: &ScenarioFile) -> Result<ControllerSpec, ScenarioError
     let b = &f.controller.cbf;
     let f = |n: &str| format!("controller.cbf.{n}");
     let params = CbfParams {
-        kp: c.positive(&f("kp"), b.kp)?,
-        kv: c.positive(&f("kv"), b.kv)?,
-        v_max: c.positive(&f("v_max"), b.v_max)?,
-        k0: c.positive(&f("k0"), b.k0)?,
-        k1: c.positive(&f("k1"), b.k1)?,
-        margin: c.non_negative(&f("margin"), b.margin)?,
-        accel_limit: c.non_negative(&f("accel_limit"), b.accel_limit)?,
+        kp: b.kp,
+        kv: b.kv,
+        v_max: b.v_max,
+        k0: b.k0,
+        k1: b.k1,
+        margin: b.margin,
+        accel_limit: b.accel_limit,
     };
-    if params.k1 * params.k1 < 4.0 * params.k0 {
-        return Err(c.fail(
-            &f("k1"),
-            params.k1,
-            &format!(
-                "must satisfy k1² ≥ 4·k0 = {} (real poles of the CBF cascade)",
-                4.0 * params.k0
-            ),
-        ));
-    }
+    params
+        .validate()
+        .map_err(|e| c.param("controller.cbf.", &[], e))?;
     let lookahead = lookahead(c, &f("lookahead"), b.lookahead)?;
     Ok(ControllerSpec::new(Spec { lookahead, params }))
 }

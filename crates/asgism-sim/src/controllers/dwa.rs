@@ -112,34 +112,42 @@ impl ControllerConfig for Spec {
 
 fn validate(c: &Check, f: &ScenarioFile) -> Result<ControllerSpec, ScenarioError> {
     let d = &f.controller.dwa;
-    let f = |n: &str| format!("controller.dwa.{n}");
     let params = DwaParams {
-        v_max: c.positive(&f("v_max"), d.v_max)?,
-        omega_max: c.positive(&f("omega_max"), d.omega_max)?,
-        accel: c.positive(&f("accel"), d.accel)?,
-        yaw_accel: c.positive(&f("yaw_accel"), d.yaw_accel)?,
-        period: c.positive(&f("period"), d.period)?,
-        horizon: c.positive(&f("horizon"), d.horizon)?,
-        rollout_step: c.positive(&f("rollout_step"), d.rollout_step)?,
-        samples_v: c.count(&f("samples_v"), d.samples_v, 1000)?,
-        samples_omega: c.count(&f("samples_omega"), d.samples_omega, 1000)?,
-        heading_weight: c.non_negative(&f("heading_weight"), d.heading_weight)?,
-        clearance_weight: c.non_negative(&f("clearance_weight"), d.clearance_weight)?,
-        velocity_weight: c.non_negative(&f("velocity_weight"), d.velocity_weight)?,
-        clearance_cap: c.positive(&f("clearance_cap"), d.clearance_cap)?,
-        margin: c.non_negative(&f("margin"), d.margin)?,
-        kp: c.non_negative(&f("kp"), d.kp)?,
-        ki: c.non_negative(&f("ki"), d.ki)?,
+        v_max: d.v_max,
+        omega_max: d.omega_max,
+        accel: d.accel,
+        yaw_accel: d.yaw_accel,
+        period: d.period,
+        horizon: d.horizon,
+        rollout_step: d.rollout_step,
+        samples_v: d.samples_v,
+        samples_omega: d.samples_omega,
+        heading_weight: d.heading_weight,
+        clearance_weight: d.clearance_weight,
+        velocity_weight: d.velocity_weight,
+        clearance_cap: d.clearance_cap,
+        margin: d.margin,
+        kp: d.kp,
+        ki: d.ki,
     };
-    if params.horizon / params.rollout_step > 1e4 {
-        return Err(c.fail(
-            &f("rollout_step"),
-            params.rollout_step,
-            &format!(
-                "gives more than 10000 check points over controller.dwa.horizon = {}",
-                params.horizon
-            ),
-        ));
-    }
+    params.validate().map_err(|e| {
+        // The rollout rule names the horizon by its full path, as the file does.
+        let e = match e.rule {
+            asgism_core::Rule::TooFine {
+                max,
+                over_value,
+                ..
+            } => asgism_core::ParamError {
+                rule: asgism_core::Rule::TooFine {
+                    max,
+                    over: "controller.dwa.horizon",
+                    over_value,
+                },
+                ..e
+            },
+            _ => e,
+        };
+        c.param("controller.dwa.", &[], e)
+    })?;
     Ok(ControllerSpec::new(Spec { params }))
 }

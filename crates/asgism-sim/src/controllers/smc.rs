@@ -96,16 +96,23 @@ fn validate(c: &Check, f: &ScenarioFile) -> Result<ControllerSpec, ScenarioError
     let switching = match c.one_of(&f("switching"), &m.switching, &["sign", "saturation"])? {
         "sign" => Switching::Sign,
         _ => Switching::Saturation {
-            width: c.positive(&f("boundary_layer"), m.boundary_layer)?,
+            width: m.boundary_layer,
         },
     };
     let params = SmcParams {
-        lambda: c.positive(&f("lambda"), m.lambda)?,
-        v_max: c.non_negative(&f("v_max"), m.v_max)?,
-        f_plus: c.non_negative(&f("f_plus"), m.f_plus)?,
-        rho0: c.non_negative(&f("rho0"), m.rho0)?,
+        lambda: m.lambda,
+        v_max: m.v_max,
+        f_plus: m.f_plus,
+        rho0: m.rho0,
         switching,
     };
+    params.validate().map_err(|e| {
+        c.param(
+            "controller.smc.",
+            &[("switching.width", "boundary_layer")],
+            e,
+        )
+    })?;
     let lookahead = lookahead(c, &f("lookahead"), m.lookahead)?;
     Ok(ControllerSpec::new(Spec { lookahead, params }))
 }

@@ -15,7 +15,7 @@ use crate::controllers;
 use crate::input::{self, one_line, toml_error};
 use crate::scene::Scene;
 use crate::simulation::SimConfig;
-use asgism_core::obstacle::{Polygon, PolygonError};
+use asgism_core::obstacle::Polygon;
 use asgism_core::{DiffDriveParams, Disturbance, Obstacle, Penalty};
 use file::ScenarioFile;
 use nalgebra::{Matrix2, SMatrix, Vector2};
@@ -331,19 +331,8 @@ fn obstacle(
                 .iter()
                 .map(|h| (Vector2::new(h[0], h[1]), h[2]))
                 .collect();
-            let poly = Polygon::from_half_planes(&planes, chi).map_err(|e| {
-                let why = match e {
-                    PolygonError::Count => format!(
-                        "needs 3 to {} half-planes",
-                        asgism_core::obstacle::MAX_HALF_PLANES
-                    ),
-                    PolygonError::BadNormal => "every normal must be finite and non-zero".into(),
-                    PolygonError::Unbounded => {
-                        "the half-planes must bound a convex polygon with an interior".into()
-                    }
-                };
-                c.fail(&f("half_planes"), &shown, &why)
-            })?;
+            let poly = Polygon::from_half_planes(&planes, chi)
+                .map_err(|e| c.fail(&f("half_planes"), &shown, &e.to_string()))?;
             Obstacle::Polygon(poly)
         }
     };
