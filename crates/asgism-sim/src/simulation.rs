@@ -176,6 +176,30 @@ pub enum Timing {
 }
 
 /// Runs the closed loop from `x0` at `t = 0` to the horizon.
+///
+/// The built-in paper scenario for 1 s, with an observer that counts the steps:
+///
+/// ```
+/// use asgism_sim::scenario;
+/// use asgism_sim::simulation::{simulate, Observer, PerfectSensor, RunStatus, Step, Timing};
+/// use std::ops::ControlFlow;
+///
+/// struct Count(usize);
+/// impl Observer for Count {
+///     fn on_step(&mut self, _: &Step) -> ControlFlow<()> {
+///         self.0 += 1;
+///         ControlFlow::Continue(())
+///     }
+/// }
+/// let mut sc = scenario::paper();
+/// sc.sim.duration = 1.0;
+/// let mut ctrl = sc.controller();
+/// let mut steps = Count(0);
+/// let status = simulate(&sc.plant(), ctrl.as_mut(), &mut PerfectSensor, &sc.initial_state(),
+///                       &sc.sim, Timing::Off, &mut steps);
+/// assert_eq!(status, RunStatus::Completed);
+/// assert_eq!(steps.0, 1001); // t = 0, 1 ms, …, 1 s
+/// ```
 pub fn simulate<D, C, S, O>(
     plant: &Plant<D>,
     controller: &mut C,

@@ -116,7 +116,6 @@ pub struct AsgIsm<O, C, const N: usize> {
     pub cost: C,
     /// Target output `h*` (for the full-state output, `q* = (x*, y*, θ*, φ*_R, φ*_L)`).
     pub target: SVector<f64, N>,
-    t0: f64,
     eta: SVector<f64, N>,
     integral: SVector<f64, N>,
     last: Option<(f64, SVector<f64, N>)>,
@@ -125,6 +124,26 @@ pub struct AsgIsm<O, C, const N: usize> {
 
 impl<O: SlidingOutput<N>, C: Subgradient<N>, const N: usize> AsgIsm<O, C, N> {
     /// A controller; call [`Controller::reset`] before the first update.
+    ///
+    /// The paper's law on the look-ahead point, goal-only cost (no obstacles): at rest
+    /// away from the goal, `η` of (45) makes `s_0 = 0`, so the first torque is finite.
+    ///
+    /// ```
+    /// use asgism_core::{AsgIsm, AsgIsmParams, Controller, DiffDriveParams, LookAhead};
+    /// use asgism_core::{Penalty, PenaltyCost, State, Switching};
+    /// use nalgebra::Vector2;
+    ///
+    /// let params = AsgIsmParams { theta: 0.1, rho: 0.0, rho0: 1.0, f_plus: 10.0, switching: Switching::Sign };
+    /// assert!(params.validate().is_ok());
+    /// let goal = Vector2::new(8.0, 13.0);
+    /// let cost = PenaltyCost::new(Vector2::new(1.0, 1.0), goal, [] as [Penalty; 0]);
+    /// let mut c = AsgIsm::new(params, DiffDriveParams::default(), LookAhead { l: 0.3 }, cost, goal);
+    /// let x0 = State::at_rest(-8.0, -5.0, 0.0);
+    /// c.reset(0.0, &x0);
+    /// let tau = c.update(0.0, &x0).unwrap();
+    /// assert!(tau.iter().all(|t| t.is_finite()));
+    /// assert!(c.diagnostics().s[..2].iter().all(|s| s.abs() < 1e-12));
+    /// ```
     pub fn new(
         params: AsgIsmParams,
         model: DiffDriveParams,
@@ -138,7 +157,6 @@ impl<O: SlidingOutput<N>, C: Subgradient<N>, const N: usize> AsgIsm<O, C, N> {
             output,
             cost,
             target,
-            t0: 0.0,
             eta: SVector::zeros(),
             integral: SVector::zeros(),
             last: None,
@@ -194,7 +212,6 @@ fn solve_shifted(a: &Matrix2<f64>, c: f64, b: &Vector2<f64>) -> Option<Vector2<f
 
 impl<O: SlidingOutput<N>, C: Subgradient<N>, const N: usize> Controller for AsgIsm<O, C, N> {
     fn reset(&mut self, t0: f64, meas: &State) {
-        self.t0 = t0;
         let (delta, ddelta) = self.offset(meas);
         // η = −μ_{t0} δ̇_{t0} − δ_{t0}, eq. (45) generalised to t0 ≠ 0: s_{t0} = 0.
         self.eta = -(t0 + self.params.theta) * ddelta - delta;
