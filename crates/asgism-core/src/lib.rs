@@ -27,6 +27,7 @@ pub mod vehicle;
 
 pub use control::apf::{Apf, ApfParams};
 pub use control::asg_ism::{AsgIsm, AsgIsmParams, Switching};
+pub use control::asg_ism_safe::{AsgIsmSafe, AsgIsmSafeParams, NavField};
 pub use control::dwa::{Dwa, DwaParams};
 pub use control::smc::{Smc, SmcParams};
 pub use control::{ControlError, Controller, Diagnostics};

@@ -82,6 +82,10 @@ impl RunStatus {
                 error: ControlError::Infeasible,
                 ..
             } => "infeasible",
+            RunStatus::ControlFailed {
+                error: ControlError::NoPath,
+                ..
+            } => "no_path",
             RunStatus::ControlFailed { .. } => "control_failed",
         }
     }

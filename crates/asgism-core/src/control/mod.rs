@@ -1,6 +1,8 @@
 //! Sampled-data control laws. One law per file.
 //!
 //! * [`asg_ism`] — the seed paper's ASG-ISM law (36), (43)–(45);
+//! * [`asg_ism_safe`] — the variant `asg-ism-safe`: the seed's integral sliding mode
+//!   carrying a deadlock-free, barrier-filtered nominal to the uncertain plant;
 //! * baselines on the same vehicle: [`apf`] (artificial potential field, Khatib 1986),
 //!   [`smc`] (conventional sliding mode with a reaching phase), [`dwa`] (dynamic
 //!   window approach, Fox, Burgard, Thrun 1997). The CBF safety filter needs a QP
@@ -10,6 +12,7 @@
 
 pub mod apf;
 pub mod asg_ism;
+pub mod asg_ism_safe;
 pub mod dwa;
 pub mod look_ahead;
 pub mod smc;
@@ -32,6 +35,10 @@ pub enum ControlError {
     /// A numerical solver inside the law stopped without a solution or an
     /// infeasibility certificate (iteration limit, numerical error).
     SolverFailed,
+    /// No collision-free path joins the start to the goal for the vehicle's footprint
+    /// (and margin): the law has stopped the vehicle instead of trying (see
+    /// [`asg_ism_safe`]).
+    NoPath,
 }
 
 impl core::fmt::Display for ControlError {
@@ -43,6 +50,9 @@ impl core::fmt::Display for ControlError {
                 f.write_str("the control law's optimisation problem is infeasible")
             }
             ControlError::SolverFailed => f.write_str("the control law's solver failed"),
+            ControlError::NoPath => {
+                f.write_str("no collision-free path from the start to the goal for the footprint")
+            }
         }
     }
 }
