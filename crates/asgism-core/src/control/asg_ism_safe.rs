@@ -10,8 +10,9 @@
 //! ```text
 //! nominal     v_des = −min(v_max, k_g T(p)) ∇T(p) / max(|∇T(p)|, g₀)     (navigation field)
 //! rate limit  v_ref,k = v_ref,k−1 + clip(v_des − v_ref,k−1, A_ref T_c)   (‖v̇_ref‖ ≤ A_ref)
-//! filter      v_cmd = argmin ‖v − v_ref‖²  s.t.  c_i·v ≥ −α h_i  ∀i       (reduced-order CBF)
+//! filter      v_qp = argmin ‖v − v_ref‖²  s.t.  c_i·v ≥ −α h_i  ∀i        (reduced-order CBF)
 //!             h_i = d_i(a) − r − m,   c_i = (∇d_i(a)·e) e
+//!             v_cmd = v_qp + κ Σ_i Δσ_i τ_i e⊥                                 (circulation)
 //! nominal u   u_nom = sat_{a_max}(−k_v (ṗ − v_cmd))
 //! ISM         s_k = ṗ_k − ṗ_{t0} − Σ_{j<k} u_nom,j (t_{j+1} − t_j)        (s_{t0} = 0)
 //!             k_t = ‖J D⁻¹‖ F⁺ + δ_M ‖u_nom‖ + ρ₀,   φ = k_t T_c / λ
@@ -33,6 +34,15 @@
 //! contains `σ = 0` whenever every `h_i ≥ 0`. Obstacles with `h_i > v_max/α` cannot
 //! constrain `σ` (since `‖v_ref‖ ≤ v_max`, `|γ_i| ≤ 1`) and are skipped on a bounding
 //! circle, so the filter's output satisfies *every* constraint, not only the near ones.
+//!
+//! *Circulation.* A CBF-QP has equilibria of its own where the reference is blocked
+//! head-on (Reis, Aguiar, Tabuada 2021): here, wherever `v_ref ∥ e` points into the
+//! binding obstacle. The lateral direction `e⊥` enters no constraint, so for each
+//! constraint `i` that would clamp `σ` by `Δσ_i > 0` the filter adds `κΔσ_i τ_i` along
+//! it, `τ_i ∈ [−1, 1]` turning the heading to shrink `|γ_i|` (`τ_i = 1` when
+//! `−sign(γ_i)(∇d_i·e⊥) ≥ 0` or head-on, `−1` below `−δ`, linear in between, so that
+//! `v_cmd` is continuous): safety is unchanged, and the clamped axle turns along the
+//! obstacle.
 //!
 //! *The sliding band.* With `w_k = (ṗ_{k+1} − ṗ_k)/T_c − u_k` (everything the nominal
 //! double integrator `p̈ = u` does not know: `J D⁻¹F̄`, the model mismatch, the hold),
@@ -68,7 +78,10 @@
 //! "Model-free safety-critical control for robotic systems", IEEE RA-L 7(2), 2022, and
 //! M. H. Cohen, T. G. Molnar, A. D. Ames, "Safety-critical control for autonomous
 //! systems: control barrier functions via reduced-order models", Annual Reviews in
-//! Control 57, 2024. Geodesic distance by fast marching: J. A. Sethian, "A fast
+//! Control 57, 2024. Equilibria of CBF-QPs: M. F. Reis, A. P. Aguiar, P. Tabuada,
+//! "Control barrier function-based quadratic programs introduce undesirable
+//! asymptotically stable equilibria", IEEE Control Systems Letters 5(2), 2021.
+//! Geodesic distance by fast marching: J. A. Sethian, "A fast
 //! marching level set method for monotonically advancing fronts", PNAS 93(4), 1996.
 
 use super::look_ahead::torque;
@@ -81,6 +94,9 @@ use nalgebra::{Matrix2, Vector2};
 
 /// Central-difference step of `∇d_i` (m).
 const GRADIENT_STEP: f64 = 1e-6;
+/// Width `δ` of the blend of the circulation's turn direction in `∇d·e⊥` (between
+/// "away from the obstacle" and "left" for a head-on block).
+const CIRCULATION_BLEND: f64 = 0.2;
 /// Speed (m/s) below which a vehicle told to stop counts as at rest.
 const REST_SPEED: f64 = 1e-3;
 
@@ -122,9 +138,14 @@ pub struct AsgIsmSafeParams {
     pub grad_floor: f64,
     /// Rate limit `A_ref` of the reference velocity (m/s²), `> 0`. Default 1.5.
     pub ref_accel: f64,
+    /// Circulation `κ ≥ 0` (dimensionless): when the filter clamps the forward speed by
+    /// `Δσ`, it adds the lateral speed `κ|Δσ|` that turns the heading away from the
+    /// binding obstacle (no constraint involves the lateral part, so safety is
+    /// untouched; it removes the filter's equilibria where `v_ref ∥ e`). Default 1.
+    pub circulation: f64,
     /// Velocity-tracking gain `k_v` of the nominal (s⁻¹), `0 < k_v T_c ≤ 1`. Default 20.
     pub k_v: f64,
-    /// Saturation `a_max` of the nominal acceleration (m/s²), `> 0`. Default 3.
+    /// Saturation `a_max` of the nominal acceleration (m/s²), `> 0`. Default 5.
     pub a_max: f64,
     /// Bound `F⁺` on the unknown wheel force `‖F̄‖` (N m), `≥ 0`. Default 10.
     pub f_plus: f64,
@@ -153,8 +174,9 @@ impl Default for AsgIsmSafeParams {
             k_goal: 1.0,
             grad_floor: 0.5,
             ref_accel: 1.5,
+            circulation: 1.0,
             k_v: 20.0,
-            a_max: 3.0,
+            a_max: 5.0,
             f_plus: 10.0,
             mismatch: 0.0,
             rho0: 1.0,
@@ -191,6 +213,7 @@ impl AsgIsmSafeParams {
         }
         for (name, v) in [
             ("f_plus", self.f_plus),
+            ("circulation", self.circulation),
             ("mismatch", self.mismatch),
             ("torque_limit", self.torque_limit),
         ] {
@@ -278,7 +301,8 @@ fn distance_and_slope(ob: &Obstacle, a: &Vector2<f64>, e: &Vector2<f64>) -> (f64
 /// (see the module documentation). Obstacles whose bounding circle shows
 /// `h_i > v_max/α` are skipped: they cannot bind for `‖v_ref‖ ≤ v_max`. When the
 /// constraints contradict each other (possible only if some `h_i < 0`) the forward
-/// speed is the middle of the two bounds and `feasible` is false.
+/// speed is the middle of the two bounds and `feasible` is false. A violated barrier's
+/// demand `−αh_i/γ_i` is capped at `±α·influence` (the cruise speed).
 pub fn safety_filter(
     obstacles: &[Obstacle],
     a: &Vector2<f64>,
@@ -287,7 +311,10 @@ pub fn safety_filter(
     keep_out: f64,
     alpha: f64,
     influence: f64,
+    circulation: f64,
 ) -> Filtered {
+    // ‖v_ref‖ ≤ v_max = α · influence.
+    let cap = alpha * influence;
     let mut lo = f64::NEG_INFINITY;
     let mut hi = f64::INFINITY;
     let mut h_min = f64::INFINITY;
@@ -295,8 +322,8 @@ pub fn safety_filter(
     // Up to this many exact constraints are kept for the slack (more than any scene has
     // near one point; beyond it the slack is still checked by the bounds lo/hi).
     const KEEP: usize = 16;
-    let mut kept = [(0.0f64, 0.0f64); KEEP];
-    for ob in obstacles {
+    let mut kept = [(0usize, 0.0f64, 0.0f64); KEEP];
+    for (idx, ob) in obstacles.iter().enumerate() {
         let (c, rad) = bounding_circle(ob);
         if (a - c).norm() - rad - keep_out > influence {
             continue;
@@ -307,14 +334,17 @@ pub fn safety_filter(
             continue;
         }
         if evaluated < KEEP {
-            kept[evaluated] = (gamma, h);
+            kept[evaluated] = (idx, gamma, h);
         }
         evaluated += 1;
         h_min = h_min.min(h);
+        // A violated barrier (h < 0, reachable only through the tracking error) asks
+        // for a recovery speed −αh/γ that grows without bound as γ → 0: it is capped
+        // at the cruise speed.
         if gamma > 0.0 {
-            lo = lo.max(-alpha * h / gamma);
+            lo = lo.max((-alpha * h / gamma).min(cap));
         } else if gamma < 0.0 {
-            hi = hi.min(-alpha * h / gamma);
+            hi = hi.min((-alpha * h / gamma).max(-cap));
         }
     }
     let sigma0 = e.dot(v_ref);
@@ -324,9 +354,39 @@ pub fn safety_filter(
     } else {
         0.5 * (lo + hi)
     };
-    let v = v_ref + e * (sigma - sigma0);
+    let mut v = v_ref + e * (sigma - sigma0);
+    // Circulation on the free lateral direction: each constraint that would clamp the
+    // forward speed by Δσ_i = (σ0 − b_i)₊ (ahead) or (b_i − σ0)₊ (behind) adds κΔσ_i
+    // along τ_i e⊥, turning the heading so that its |γ_i| shrinks. The constraints
+    // involve σ only, so this changes no constraint's satisfaction; each term is
+    // continuous in the state.
+    if circulation > 0.0 && evaluated <= KEEP {
+        let en = Vector2::new(-e.y, e.x);
+        let mut lateral = 0.0;
+        for &(idx, gamma, h) in &kept[..evaluated] {
+            if gamma == 0.0 {
+                continue;
+            }
+            let b = (-alpha * h / gamma).clamp(-cap, cap);
+            let clamp = if gamma < 0.0 { sigma0 - b } else { b - sigma0 };
+            if !(clamp > 0.0) {
+                continue;
+            }
+            let ob = &obstacles[idx];
+            // dγ/dθ = ∇d·e⊥: turn to raise γ when γ < 0 (blocked ahead), to lower it
+            // when γ > 0 (blocked behind); x > 0 means "turn left" does that.
+            let lat = (ob.signed_distance(&(a + en * GRADIENT_STEP))
+                - ob.signed_distance(&(a - en * GRADIENT_STEP)))
+                / (2.0 * GRADIENT_STEP);
+            let x = -gamma.signum() * lat;
+            // Left when x ≥ 0 or head-on, right when x ≤ −δ, linear in between.
+            let turn = (1.0 + 2.0 * x / CIRCULATION_BLEND).clamp(-1.0, 1.0);
+            lateral += circulation * clamp * turn;
+        }
+        v += en * lateral;
+    }
     let mut slack = f64::INFINITY;
-    for &(gamma, h) in &kept[..evaluated.min(KEEP)] {
+    for &(_, gamma, h) in &kept[..evaluated.min(KEEP)] {
         slack = slack.min(gamma * sigma + alpha * h);
     }
     Filtered {
@@ -492,6 +552,7 @@ impl<F: NavField, S: AsRef<[Obstacle]>> AsgIsmSafe<F, S> {
             self.params.keep_out(),
             self.params.alpha,
             self.params.influence(),
+            self.params.circulation,
         );
         (t, v_des, self.v_ref, f)
     }
@@ -611,20 +672,37 @@ mod tests {
         let obs = wall();
         let a = Vector2::new(0.7, 0.0);
         let e = Vector2::new(1.0, 0.0);
-        let f = safety_filter(&obs, &a, &e, &Vector2::new(0.8, 0.3), 0.3, 2.0, 0.5);
+        let f = safety_filter(&obs, &a, &e, &Vector2::new(0.8, 0.3), 0.3, 2.0, 0.5, 0.0);
         assert!(f.feasible);
         assert_relative_eq!(f.h_min, 0.0, epsilon = 1e-9);
         assert_relative_eq!(f.v, Vector2::new(0.0, 0.3), epsilon = 1e-6);
         assert!(f.slack >= -1e-9);
-        let f = safety_filter(&obs, &a, &e, &Vector2::new(-0.5, 0.3), 0.3, 2.0, 0.5);
+        let f = safety_filter(&obs, &a, &e, &Vector2::new(-0.5, 0.3), 0.3, 2.0, 0.5, 0.0);
         assert_relative_eq!(f.v, Vector2::new(-0.5, 0.3), epsilon = 1e-12);
         // h = 0.2: σ ≤ α h / |γ| = 0.4.
         let a = Vector2::new(0.5, 0.0);
-        let f = safety_filter(&obs, &a, &e, &Vector2::new(1.0, 0.0), 0.3, 2.0, 0.5);
+        let f = safety_filter(&obs, &a, &e, &Vector2::new(1.0, 0.0), 0.3, 2.0, 0.5, 0.0);
         assert_relative_eq!(f.v.x, 0.4, epsilon = 1e-6);
         let far = Vector2::new(-5.0, 0.0);
-        let f = safety_filter(&obs, &far, &e, &Vector2::new(1.0, 0.0), 0.3, 2.0, 0.5);
+        let f = safety_filter(&obs, &far, &e, &Vector2::new(1.0, 0.0), 0.3, 2.0, 0.5, 0.0);
         assert_eq!((f.evaluated, f.v), (0, Vector2::new(1.0, 0.0)));
+    }
+
+    /// Blocked head-on, the circulation turns the clamped forward speed into a lateral
+    /// one (left by default); blocked at an angle, it turns away from the obstacle.
+    /// The forward part is the QP's either way.
+    #[test]
+    fn circulation_turns_a_blocked_vehicle() {
+        let obs = wall();
+        let e = Vector2::new(1.0, 0.0);
+        let a = Vector2::new(0.7, 0.0);
+        let f = safety_filter(&obs, &a, &e, &Vector2::new(0.8, 0.0), 0.3, 2.0, 0.5, 1.0);
+        assert_relative_eq!(f.v, Vector2::new(0.0, 0.8), epsilon = 1e-6);
+        assert!(f.slack >= -1e-9);
+        // The obstacle ahead and to the left (+y): turn right (−e⊥).
+        let a = Vector2::new(2.0 - 1.3 * 0.8, -1.3 * 0.6);
+        let f = safety_filter(&obs, &a, &e, &Vector2::new(0.8, 0.0), 0.3, 2.0, 0.5, 1.0);
+        assert!(f.v.x.abs() < 1e-6 && f.v.y < -0.5, "{:?}", f.v);
     }
 
     #[test]

@@ -55,13 +55,19 @@ pub fn obstacles(sc: &Scenario) -> Vec<Obstacle> {
 
 /// The plan of a scenario (grid over the scene, its start and `include`).
 pub fn plan(sc: &Scenario, include: &[Vector2<f64>]) -> Plan {
+    plan_with_margin(sc, include, PLAN_MARGIN)
+}
+
+/// The plan with another plan margin (0: the plan's free space is exactly the set
+/// the barrier keeps, so the filter has to act at every corner).
+pub fn plan_with_margin(sc: &Scenario, include: &[Vector2<f64>], margin: f64) -> Plan {
     let mut pts = include.to_vec();
     pts.push(sc.scene.start);
     Plan::new(
         &obstacles(sc),
         &sc.scene.goal,
         &pts,
-        &PlanParams::for_law(&params(sc), PLAN_MARGIN),
+        &PlanParams::for_law(&params(sc), margin),
     )
 }
 
@@ -149,4 +155,68 @@ pub fn run(sc: &Scenario, plan: &Plan, keep_states: bool) -> Outcome {
         steps: probe.steps,
         states: states.0,
     }
+}
+
+/// `min_i d_i(a) − keep_out` at the axle midpoint of `st`: the body barrier.
+pub fn barrier(obs: &[Obstacle], st: &State, keep_out: f64) -> f64 {
+    let a = Vector2::new(st.q[0], st.q[1]);
+    obs.iter()
+        .map(|o| o.signed_distance(&a))
+        .fold(f64::INFINITY, f64::min)
+        - keep_out
+}
+
+/// A small deterministic generator (64-bit LCG, top 53 bits).
+pub struct Lcg(pub u64);
+
+impl Lcg {
+    /// Uniform in `[lo, hi)`.
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
+    }
+}
+
+/// The rectangle random starts are drawn from: the bounding box of the scene's start,
+/// goal and obstacle bounding circles, 1 m around.
+pub fn start_region(sc: &Scenario) -> (Vector2<f64>, Vector2<f64>) {
+    let mut lo = sc.scene.start.inf(&sc.scene.goal);
+    let mut hi = sc.scene.start.sup(&sc.scene.goal);
+    for ob in sc.scene.obstacles() {
+        let (c, r) = asgism_core::control::asg_ism_safe::bounding_circle(ob);
+        lo = lo.inf(&(c - Vector2::new(r, r)));
+        hi = hi.sup(&(c + Vector2::new(r, r)));
+    }
+    (lo - Vector2::new(1.0, 1.0), hi + Vector2::new(1.0, 1.0))
+}
+
+/// `n` random starts `(x, y, heading)` in the start region whose body disc plus margin
+/// (and 0.05 m more) is clear of every obstacle, at least 1 m from the goal.
+pub fn random_starts(sc: &Scenario, n: usize, seed: u64) -> Vec<(f64, f64, f64)> {
+    let (lo, hi) = start_region(sc);
+    let obs = obstacles(sc);
+    let keep = params(sc).keep_out() + 0.05;
+    let mut rng = Lcg(seed);
+    let mut out = Vec::new();
+    while out.len() < n {
+        let (x, y) = (rng.uniform(lo.x, hi.x), rng.uniform(lo.y, hi.y));
+        let th = rng.uniform(-std::f64::consts::PI, std::f64::consts::PI);
+        let st = State::at_rest(x, y, th);
+        if barrier(&obs, &st, keep) >= 0.0 && (Vector2::new(x, y) - sc.scene.goal).norm() > 1.0 {
+            out.push((x, y, th));
+        }
+    }
+    out
+}
+
+/// The scenario from another start pose, with a longer horizon for far starts.
+pub fn from_start(sc: &Scenario, (x, y, th): (f64, f64, f64), duration: f64) -> Scenario {
+    let mut s = sc.clone();
+    s.scene.start = Vector2::new(x, y);
+    s.scene.start_heading = th;
+    s.sim.duration = duration;
+    s
 }

@@ -1,0 +1,227 @@
+//! Proposition 1 of `docs/safe-variant.md`, premise by premise, along closed-loop runs
+//! of `asg-ism-safe` with each scene's disturbance (the paper's viscous force):
+//!
+//! * (a) the filter's output satisfies `c_i·v_cmd ≥ −α h_i` for *every* obstacle at
+//!   every update (recomputed here from the measured pose, not taken from the filter);
+//! * (b) `‖s_k‖ ≤ s̄ = W T_c/λ` with `W = max‖w_k‖ < k_t` measured along the run;
+//! * (c) `‖ṗ_k − v_cmd,k‖ ≤ ε = 2s̄ + A/k_v` with `A = max‖Δv_cmd‖/T_c`, and
+//!   `k_v ‖ṗ_k − v_cmd,k‖ ≤ a_max` (the nominal acceleration never saturates);
+//! * (d) the body barrier `min_i d_i(a) − r − m ≥ −ε/α` at every integration step;
+//! * (e) the body clearance `min_i d_i(a) − r > 0`.
+//!
+//! The runs use the plan margin of the defaults and, as a stress, a zero plan margin
+//! (the plan's free space is then exactly the set the barrier keeps, so the axle cuts
+//! every corner and the filter must act). Also: the reduced-order nominal alone
+//! (`ṗ = v_cmd`, integrated without the plant) keeps every barrier `h_i ≥ 0`.
+
+mod safe_common;
+
+use asgism_core::control::asg_ism_safe::AsgIsmSafe;
+use asgism_core::Obstacle;
+use nalgebra::Vector2;
+use safe_common::*;
+
+/// `(∇d(a)·e, d(a))` by central differences, written here apart from the law.
+fn slope(ob: &Obstacle, a: &Vector2<f64>, e: &Vector2<f64>) -> (f64, f64) {
+    let h = 1e-6;
+    (
+        (ob.signed_distance(&(a + e * h)) - ob.signed_distance(&(a - e * h))) / (2.0 * h),
+        ob.signed_distance(a),
+    )
+}
+
+struct Premises {
+    slack: f64,
+    binding: usize,
+    s_max: f64,
+    s_bar: f64,
+    w: f64,
+    k_min: f64,
+    e_max: f64,
+    eps: f64,
+    h_min: f64,
+    clearance: f64,
+}
+
+fn premises(sc: &asgism_sim::Scenario, plan_margin: f64) -> Premises {
+    let p = params(sc);
+    let plan = plan_with_margin(sc, &[], plan_margin);
+    let o = run(sc, &plan, true);
+    assert!(
+        o.summary.reached,
+        "{}: {} {}",
+        sc.name, o.summary.status, o.summary.final_distance
+    );
+    let obs = obstacles(sc);
+    let every = sc.sim.steps_per_control;
+    let t_c = p.control_period;
+    // (a), recomputed for every obstacle from the measured pose.
+    let mut slack = f64::INFINITY;
+    let mut binding = 0;
+    for (k, st) in o.steps.iter().enumerate() {
+        let (_, x) = &o.states[k * every];
+        assert!((o.states[k * every].0 - st.t).abs() < 1e-12);
+        let a = Vector2::new(x.q[0], x.q[1]);
+        let e = Vector2::new(x.q[2].cos(), x.q[2].sin());
+        let v = st.filtered.v;
+        for ob in &obs {
+            let (gamma, d) = slope(ob, &a, &e);
+            slack = slack.min(gamma * e.dot(&v) + p.alpha * (d - p.keep_out()));
+        }
+        if (st.filtered.v - st.v_ref).norm() > 1e-9 {
+            binding += 1;
+        }
+    }
+    // (b)
+    let mut w: f64 = 0.0;
+    for k in 0..o.steps.len() - 1 {
+        let (a, b) = (&o.steps[k], &o.steps[k + 1]);
+        w = w.max(((b.pdot - a.pdot) / (b.t - a.t) - a.u).norm());
+    }
+    let k_min = o.steps.iter().map(|s| s.gain).fold(f64::INFINITY, f64::min);
+    let s_bar = w * t_c / p.lambda;
+    let s_max = o.steps.iter().map(|s| s.s.norm()).fold(0.0, f64::max);
+    // (c)
+    let mut acc = (o.steps[0].filtered.v - o.steps[0].pdot).norm() / t_c;
+    for k in 1..o.steps.len() {
+        acc = acc.max((o.steps[k].filtered.v - o.steps[k - 1].filtered.v).norm() / t_c);
+    }
+    let eps = 2.0 * s_bar + acc / p.k_v;
+    let e_max = o
+        .steps
+        .iter()
+        .map(|s| (s.pdot - s.filtered.v).norm())
+        .fold(0.0, f64::max);
+    // (d), (e) at every integration step.
+    let h_min = o
+        .states
+        .iter()
+        .map(|(_, x)| barrier(&obs, x, p.keep_out()))
+        .fold(f64::INFINITY, f64::min);
+    Premises {
+        slack,
+        binding,
+        s_max,
+        s_bar,
+        w,
+        k_min,
+        e_max,
+        eps,
+        h_min,
+        clearance: h_min + p.margin,
+    }
+}
+
+#[test]
+fn each_premise_holds_along_the_closed_loop() {
+    let mut binding = 0;
+    for name in SCENES {
+        for margin in [PLAN_MARGIN, 0.0] {
+            let sc = scene(name, &[]);
+            let p = params(&sc);
+            let r = premises(&sc, margin);
+            println!(
+                "{name}, plan margin {margin} m: (a) min slack {:.3e} m/s ({} updates filtered); \
+                 (b) sup‖s‖ {:.5} ≤ s̄ {:.5} m/s (W {:.3} < k_t {:.3} m/s²); (c) sup‖ṗ − v_cmd‖ {:.4} ≤ ε {:.4} m/s; \
+                 (d) min h {:.4} ≥ −ε/α {:.4} m; (e) min body clearance {:.4} m",
+                r.slack, r.binding, r.s_max, r.s_bar, r.w, r.k_min, r.e_max, r.eps, r.h_min,
+                -r.eps / p.alpha, r.clearance
+            );
+            assert!(r.slack >= -1e-7, "{name}/{margin}: (a) slack {}", r.slack);
+            assert!(
+                r.w < r.k_min,
+                "{name}/{margin}: (b) W {} ≥ k_t {}",
+                r.w,
+                r.k_min
+            );
+            assert!(
+                r.s_max <= r.s_bar,
+                "{name}/{margin}: (b) {} > {}",
+                r.s_max,
+                r.s_bar
+            );
+            assert!(
+                r.e_max <= r.eps,
+                "{name}/{margin}: (c) {} > {}",
+                r.e_max,
+                r.eps
+            );
+            // The recursion of (c) is linear (u_nom unsaturated) at every update.
+            assert!(
+                p.k_v * r.e_max <= p.a_max,
+                "{name}/{margin}: (c) saturation"
+            );
+            assert!(
+                r.h_min >= -r.eps / p.alpha,
+                "{name}/{margin}: (d) {}",
+                r.h_min
+            );
+            assert!(r.clearance > 0.0, "{name}/{margin}: (e) {}", r.clearance);
+            binding += r.binding;
+        }
+    }
+    // The stress runs make the filter act: the premises are not checked vacuously.
+    assert!(binding > 100, "the filter acted at only {binding} updates");
+}
+
+/// The reduced-order nominal alone: `ȧ = (e·v)e`, `θ̇ = (e⊥·v)/ℓ` with `v = v_cmd`,
+/// integrated at 1 ms from each scene's start and from random starts: every barrier
+/// stays `≥ 0` (to the Euler step's O(dt²)), with the default plan margin and with a
+/// zero one (the filter then acts at every corner). With the default plan margin the
+/// look-ahead point also arrives every time; with the zero one the arrivals are
+/// counted (the filter can still hold the axle at a corner: docs/safe-variant.md).
+#[test]
+fn nominal_alone_keeps_the_body_barrier() {
+    let dt = 1e-3;
+    for name in SCENES {
+        for margin in [PLAN_MARGIN, 0.0] {
+            let sc = scene(name, &[]);
+            let p = params(&sc);
+            let obs = obstacles(&sc);
+            let (lo, hi) = start_region(&sc);
+            let plan = plan_with_margin(&sc, &[lo, hi], margin);
+            let mut starts = vec![(sc.scene.start.x, sc.scene.start.y, sc.scene.start_heading)];
+            starts.extend(random_starts(&sc, 5, 0x0a11_0000 + name.len() as u64));
+            let n = starts.len();
+            let mut worst = f64::INFINITY;
+            let mut filtered = 0;
+            let mut arrived = 0;
+            for (x, y, th) in starts {
+                let mut law = AsgIsmSafe::new(p, sc.nominal, plan.clone(), obs.clone());
+                law.reset_nominal(Vector2::zeros());
+                let (mut a, mut th) = (Vector2::new(x, y), th);
+                let mut cost = f64::INFINITY;
+                for _ in 0..90_000 {
+                    let (t, _, v_ref, f) = law.nominal_command(dt, &a, th);
+                    cost = t;
+                    if (f.v - v_ref).norm() > 1e-9 {
+                        filtered += 1;
+                    }
+                    let e = Vector2::new(th.cos(), th.sin());
+                    let en = Vector2::new(-th.sin(), th.cos());
+                    a += e * (e.dot(&f.v) * dt);
+                    th += en.dot(&f.v) / p.lookahead * dt;
+                    let h = obs
+                        .iter()
+                        .map(|o| o.signed_distance(&a))
+                        .fold(f64::INFINITY, f64::min)
+                        - p.keep_out();
+                    worst = worst.min(h);
+                    assert!(h >= -1e-5, "{name}/{margin} from ({x}, {y}): h = {h}");
+                }
+                if cost < 0.05 {
+                    arrived += 1;
+                } else {
+                    assert!(
+                        margin == 0.0,
+                        "{name} from ({x}, {y}): T = {cost} at the end"
+                    );
+                }
+            }
+            println!(
+                "{name}, plan margin {margin} m: nominal alone from {n} starts, min barrier \
+                 {worst:.4} m, {filtered} filtered steps, {arrived}/{n} arrived"
+            );
+        }
+    }
+}
