@@ -18,6 +18,9 @@
 //!
 //! Deterministic and single-threaded. Units are SI.
 
+// `!(x > 0.0)` is deliberate: it rejects NaN, which `x <= 0.0` would let through.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod field;
 pub mod grid;
 pub mod reach;

@@ -1,2 +1,102 @@
-//! placeholder
-fn main() {}
+//! Benchmarks of `asg-ism-safe`: one control update on the paper scene (states along
+//! its own closed-loop run, footprint 0.2 m), and the plan built at reset (clearance
+//! grid, fast marching, connectivity) on each scene.
+//!
+//! `cargo bench -p asgism-sim --bench safe`; the numbers are in `docs/safe-variant.md`.
+
+use asgism_core::control::asg_ism_safe::AsgIsmSafeParams;
+use asgism_core::{Controller, Obstacle, State};
+use asgism_nav::{Plan, PlanParams, SafeController};
+use asgism_sim::scenario::{self, Scenario};
+use asgism_sim::simulation::{simulate, Observer, PerfectSensor, Step, Timing};
+use divan::{black_box, Bencher};
+use std::ops::ControlFlow;
+
+fn main() {
+    divan::main();
+}
+
+fn paper() -> Scenario {
+    let mut sc = scenario::from_str(scenario::PAPER_TOML, "paper", &[]).unwrap();
+    sc.scene.footprint_radius = 0.2;
+    sc
+}
+
+fn scene(name: &str) -> Scenario {
+    if name == "paper" {
+        return paper();
+    }
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenarios")
+        .join(format!("{name}.toml"));
+    scenario::load(&path, &[]).unwrap()
+}
+
+fn params(sc: &Scenario) -> AsgIsmSafeParams {
+    AsgIsmSafeParams {
+        control_period: sc.sim.control_period(),
+        ..AsgIsmSafeParams::default()
+    }
+}
+
+fn plan(sc: &Scenario) -> Plan {
+    let obs: Vec<Obstacle> = sc.scene.obstacles().copied().collect();
+    Plan::new(
+        &obs,
+        &sc.scene.goal,
+        &[sc.scene.start],
+        &PlanParams::for_law(&params(sc), 0.2),
+    )
+}
+
+fn controller(sc: &Scenario, plan: &Plan) -> SafeController {
+    let obs: Vec<Obstacle> = sc.scene.obstacles().copied().collect();
+    SafeController::with_plan(params(sc), sc.nominal, obs, plan.clone())
+}
+
+struct Every10ms(Vec<State>);
+
+impl Observer for Every10ms {
+    fn on_step(&mut self, step: &Step) -> ControlFlow<()> {
+        if step.index.is_multiple_of(10) {
+            self.0.push(step.state);
+        }
+        ControlFlow::Continue(())
+    }
+}
+
+/// One control update of `asg-ism-safe`, paper scene, cycling through the states of
+/// its own run (every 10 ms over 60 s) with the time advancing 1 ms per update.
+#[divan::bench(sample_count = 200, sample_size = 1000)]
+fn update_paper(bencher: Bencher) {
+    let sc = paper();
+    let plan = plan(&sc);
+    let mut obs = Every10ms(Vec::new());
+    let mut c = controller(&sc, &plan);
+    simulate(
+        &sc.plant(),
+        &mut c,
+        &mut PerfectSensor,
+        &sc.initial_state(),
+        &sc.sim,
+        Timing::Off,
+        &mut obs,
+    );
+    let states = obs.0;
+    let mut c = controller(&sc, &plan);
+    c.reset(0.0, &states[0]);
+    let mut i = 0usize;
+    bencher.bench_local(move || {
+        let st = &states[i % states.len()];
+        let tau = c.update(i as f64 * 1e-3, black_box(st));
+        i += 1;
+        tau
+    });
+}
+
+/// The plan built at reset (0.05 m grid), per scene.
+#[divan::bench(args = ["paper", "narrow-passage", "cluttered", "dead-end"], sample_count = 5, sample_size = 1)]
+fn plan_at_reset(bencher: Bencher, name: &str) {
+    let sc = scene(name);
+    bencher.bench_local(|| plan(black_box(&sc)));
+}

@@ -222,7 +222,7 @@ fn enclosed_goal_ends_no_path() {
         )
         .unwrap(),
     );
-    let mut pen = sc.scene.penalties[0].clone();
+    let mut pen = sc.scene.penalties[0];
     pen.obstacle = wall;
     sc.scene.penalties.push(pen);
     let keep = params(&sc).keep_out();
