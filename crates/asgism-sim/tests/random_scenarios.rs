@@ -128,11 +128,21 @@ proptest! {
     #[test]
     fn random_valid_scenarios_never_panic((f, ctl) in scenario_file()) {
         let sc = scenario::validate(f, "random").expect("generated scenarios are valid");
-        let sc = sc.with_controller(controllers::names()[ctl]).expect("every controller applies");
+        let name = controllers::names()[ctl];
+        let sc = match sc.with_controller(name) {
+            Ok(sc) => sc,
+            // asg-ism-safe refuses a start whose body disc plus margin is not clear.
+            Err(asgism_sim::ScenarioError::Invalid { field, .. })
+                if name == "asg-ism-safe" && field == "start" =>
+            {
+                return Ok(());
+            }
+            Err(e) => panic!("every controller applies: {e}"),
+        };
         let _ = sc.warnings();
         let r = run(&sc, RunOptions::default());
         let s = &r.summary;
-        let named = ["completed", "stopped", "non_finite", "diverged", "singular", "control_failed", "infeasible"];
+        let named = ["completed", "stopped", "non_finite", "diverged", "singular", "control_failed", "infeasible", "no_path"];
         prop_assert!(named.contains(&s.status.as_str()), "status {}", s.status);
         if s.status == "completed" {
             // With no obstacle the clearance is +∞ (null in summary.json).

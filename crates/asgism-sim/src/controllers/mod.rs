@@ -200,7 +200,7 @@ macro_rules! controllers {
     };
 }
 
-controllers!(asg_ism; apf, cbf, smc, dwa);
+controllers!(asg_ism; apf, cbf, smc, dwa, asg_ism_safe);
 
 /// Every name users type, in order (`asg-ism/full-state`, `asg-ism/look-ahead`, `apf`,
 /// `cbf`, `smc`, `dwa`).
@@ -279,12 +279,17 @@ mod tests {
             "smc",
             "dwa",
         ];
-        assert_eq!(names(), want);
+        let mut all = want.to_vec();
+        all.push("asg-ism-safe");
+        assert_eq!(names(), all);
         assert_eq!(compare_default(), want);
-        assert_eq!(kinds(), ["asg-ism", "apf", "cbf", "smc", "dwa"]);
+        assert_eq!(
+            kinds(),
+            ["asg-ism", "apf", "cbf", "smc", "dwa", "asg-ism-safe"]
+        );
         let mut n = names();
         n.dedup();
-        assert_eq!(n.len(), want.len(), "names are unique");
+        assert_eq!(n.len(), all.len(), "names are unique");
     }
 
     /// Each name selects a scenario whose controller reports that name, through the
@@ -366,6 +371,14 @@ mod tests {
                 "controller.dwa.samples_v = 0",
             ),
             ("[controller]\ntheta = 0\n", "controller.theta = 0"),
+            (
+                "[controller.asg_ism_safe]\nlambda = 2\n",
+                "controller.asg_ism_safe.lambda = 2",
+            ),
+            (
+                "[controller.asg_ism_safe]\nmargin = 0\n",
+                "controller.asg_ism_safe.margin = 0",
+            ),
         ] {
             let e = from_str(src, "x.toml", &[]).unwrap_err().to_string();
             assert!(e.contains(want) && !e.contains('\n'), "{e}");
