@@ -150,7 +150,7 @@ impl ControllerConfig for Spec {
     fn check_scenario(&self, c: &Check, sc: &Scenario) -> Result<(), ScenarioError> {
         let p = self.params_for(sc);
         let t = p.control_period;
-        if !(p.k_v * t <= 1.0) {
+        if p.k_v * t > 1.0 || p.k_v.is_nan() {
             return Err(c.fail(
                 "controller.asg_ism_safe.k_v",
                 p.k_v,
