@@ -1,19 +1,63 @@
 //! Dynamic window approach (Fox, Burgard, Thrun 1997) with a velocity-tracking torque
-//! loop. A baseline for the ASG-ISM law.
+//! loop. A baseline for the ASG-ISM law, with two objectives.
 //!
 //! # Law
 //!
-//! Every `T` seconds (the re-planning period) the planner searches the *dynamic window*
-//! of forward speeds and yaw rates reachable within `T` from the measured `(v, ω)`
-//! (rows 1–3 of (24)):
+//! Every `T` seconds (the re-planning period `dt`) the planner searches the *dynamic
+//! window* of forward speeds and yaw rates reachable within `T` from the measured
+//! `(v, ω)` (rows 1–3 of (24)) and commands the best sample `(v_c, ω_c)`. Two objectives
+//! ([`DwaObjective`]) pick it.
+//!
+//! ## `pythonrobotics` (the default)
+//!
+//! The objective and defaults of PythonRobotics' `dynamic_window_approach.py`
+//! (A. Sakai et al.), the DWA a user downloads:
 //!
 //! ```text
-//! V_d = [v − a T, v + a T] ∩ [0, v_max]  ×  [ω − α T, ω + α T] ∩ [−ω_max, ω_max],
+//! V_d = [max(v_min, v − a T), min(v_max, v + a T)] × [max(−ω_max, ω − α T), min(ω_max, ω + α T)]
+//! samples  v_i = v_lo + i Δv (v_i < v_hi),  ω_k = ω_lo + k Δω (ω_k < ω_hi)    (np.arange)
+//! rollout  θ ← θ + ω Δ, x ← x + v cos θ Δ, y ← y + v sin θ Δ, 31 Euler steps of Δ = 0.1 s
+//!          (its `while time <= predict_time` loop with predict_time = 3 s)
+//! J = k_g |wrap(atan2(p*_y − y_e, p*_x − x_e) − θ_e)| + k_s (v_max − v) + k_o / min_k r_k
+//! ```
+//!
+//! minimised (ties go to the later sample, as its `min_cost >= final_cost`), with `r_k`
+//! the exact signed distance from the `k`-th rollout point (the start included) to the
+//! nearest obstacle, and `J = ∞` (inadmissible) when some `r_k ≤ ρ` (`ρ` = `margin`, its
+//! `robot_radius`). Gains `k_g, k_s, k_o` = 0.15, 1, 1 (its defaults). Stuck escape (its
+//! `robot_stuck_flag_cons`): if the best `|v_c|` and the measured `|v|` are both below
+//! `ε_s` = 0.001 m/s, the yaw-rate command is replaced by `−min(α·1 s, ω_max)` (its
+//! `−max_delta_yaw_rate`, whose numerical value there equals `max_yaw_rate`).
+//!
+//! Where this differs from that file, and why:
+//! * limits are this project's (`v_max` 1 m/s, `ω_max` 1.5 rad/s, `a` 1 m/s², `α`
+//!   2 rad/s²) instead of its 1 m/s, 40°/s, 0.2 m/s², 40°/s²; `v_min` = −0.5 m/s as there
+//!   (a differential drive can reverse);
+//! * its obstacles are points and `r` the distance to them; here `r` is the exact signed
+//!   distance to each ellipse, circle or polygon ([`Obstacle::signed_distance`]), and
+//!   `ρ` = 0.3 m (the 0.2 m body disc plus 0.1 m for the tracking lag of the torque loop);
+//! * resolutions `Δv` = 0.02 m/s, `Δω` = 0.02 rad/s (its 0.01 m/s and 0.1°/s would be
+//!   4,600 rollouts per re-plan with this window; 200 here);
+//! * the window is centred on the *measured* `(v, ω)` (there the previous command, which
+//!   its kinematic model reaches exactly);
+//! * when no sample is admissible (all `J = ∞`) its loop keeps the last sample, which
+//!   drives into the collision it predicted; here the command is the hardest braking the
+//!   window allows along the current arc;
+//! * a rollout point collides when `r_k ≤ min(ρ, r_0)` for `k ≥ 1`, so that a vehicle
+//!   already inside the margin may back out (there every sample would be `∞`);
+//! * its simulation ends when the goal is within `robot_radius`; here the run goes on,
+//!   so the vehicle must stop: the speeds sampled are capped at `√(2 a ‖p* − p‖)`, and
+//!   within `stop_radius` of the goal the command is `(0, 0)`.
+//!
+//! ## `fox1997` (asgism's objective until 2026, kept as a preset)
+//!
+//! ```text
+//! V_d = [v − a T, v + a T] ∩ [0, v_max]  ×  [ω − α T, ω + α T] ∩ [−ω_max, ω_max]
 //! ```
 //!
 //! on an `n_v × n_ω` grid. Each sample `(v_i, ω_k)` is rolled out as the unicycle
-//! kinematics of the axle midpoint, `ẋ = v cos θ, ẏ = v sin θ, θ̇ = ω`, on the exact arc
-//! for the horizon `H`, checked every `Δ` seconds, and scored
+//! kinematics of the axle midpoint on the exact arc for the horizon `H`, checked every
+//! `Δ` seconds, and scored (maximised)
 //!
 //! ```text
 //! G = α_h · heading + β · dist + γ · velocity,
@@ -23,23 +67,25 @@
 //! ```
 //!
 //! A check point collides when its clearance `min_j d_j − m` is at most 0 (or, if the
-//! vehicle is already inside the margin, at most the current clearance, so that it can
-//! back out), with `d_j` the exact signed distance [`Obstacle::signed_distance`], `m`
-//! the margin and `c` the cap of the distance term; without a collision within `H`,
-//! `s_free = c`. A sample is admissible if the vehicle can still brake before the
-//! collision: Fox et al.'s admissible velocities `v ≤ √(2 a s_free)`, with the distance
-//! covered before braking can start — one re-planning period later — added,
-//! `v T + v²/(2a) ≤ s_free` (without that term a sample admissible at one re-plan can
-//! leave no admissible sample at the next). As an addition to the paper, which has no
-//! notion of stopping, the vehicle must also be able to stop at the goal,
-//! `v ≤ √(2 a ‖p* − p‖)`. The best admissible sample is the command `(v_c, ω_c)`; with
-//! none admissible the command is the hardest braking the window allows along the
-//! current arc (speed `max(v − aT, 0)`, curvature `ω/v` kept).
+//! vehicle is already inside the margin, at most the current clearance), with `d_j` the
+//! exact signed distance, `m` the margin and `c` the cap of the distance term; without a
+//! collision within `H`, `s_free = c`. A sample is admissible if the vehicle can still
+//! brake before the collision: Fox et al.'s admissible velocities `v ≤ √(2 a s_free)`,
+//! with the distance covered before braking can start — one re-planning period later —
+//! added, `v T + v²/(2a) ≤ s_free`; the vehicle must also be able to stop at the goal,
+//! `v ≤ √(2 a ‖p* − p‖)`. With none admissible the command is the hardest braking the
+//! window allows along the current arc. The weights (2, 0.2, 0.2, cap 2 m) favour the
+//! goal bearing ten to one, so that the vehicle stops in front of an obstacle that
+//! blocks the bearing (16.8 m from the goal on the paper scene with `horizon = 2`,
+//! `margin = 0.5`, which reproduce the 2026 runs). It is kept because it is Fox et
+//! al.'s admissibility (a braking guarantee), which the PythonRobotics objective lacks
+//! (its 3 s collision-free rollout is a braking margin only while `v_max ≤ a·1.5 s`).
 //!
-//! A computed-torque PI loop on the wheel rates tracks the command on the nominal
-//! model. The wheel-rate reference ramps from its value at the re-plan to the new
-//! command over one period `T` (so that the window's accelerations are what the loop
-//! is asked for) and is then held:
+//! ## The torque loop (both objectives)
+//!
+//! A computed-torque PI loop on the wheel rates ([`WheelRateLoop`]) tracks the command
+//! on the nominal model. The wheel-rate reference ramps from its value at the re-plan to
+//! the new command over one period `T` and is then held:
 //!
 //! ```text
 //! φ̇_c   = ( v_c/R + ω_c L/R,  v_c/R − ω_c L/R )
@@ -50,16 +96,17 @@
 //! (the integral, kept at the controller's rate with the left rectangle rule, removes
 //! the steady error the unknown viscous force would leave).
 //!
-//! The exact distance to an obstacle is computed only where the point is within `c + m`
-//! of the obstacle's bounding circle; farther away the clearance is capped at `c`, which
-//! cannot be a collision.
+//! The exact distance to an obstacle is computed only where a bounding-circle bound
+//! cannot already decide the minimum (or the collision), so the result is that of
+//! evaluating every obstacle at every point.
 //!
-//! The diagnostics report the best score `G` as the cost (−1 when no sample was
-//! admissible); there is no sliding variable (`n = 0`).
+//! The diagnostics report the best objective value as the cost (`J` for
+//! `pythonrobotics`, `G` for `fox1997`; −1 when no sample was admissible); there is no
+//! sliding variable (`n = 0`).
 //!
 //! # Assumptions
-//! `q, φ̇` measured; obstacles known; the commanded velocities are reached within `T`
-//! (the window is built so that they are, with accelerations `a`, `α`). Like every
+//! `q, φ̇` measured; obstacles known; the commanded velocities are reached within about
+//! `T` (the window is built so that they are, with accelerations `a`, `α`). Like every
 //! local planner, DWA can stop or circle in front of obstacles that block the goal
 //! bearing; no global path is given to it.
 //!
@@ -69,7 +116,10 @@
 //!
 //! # Reference
 //! D. Fox, W. Burgard, S. Thrun, "The dynamic window approach to collision avoidance",
-//! IEEE Robotics & Automation Magazine 4(1):23–33, 1997.
+//! IEEE Robotics & Automation Magazine 4(1):23–33, 1997. A. Sakai, D. Ingram, J. Dinius,
+//! K. Chawla, A. Raffin, A. Paques, "PythonRobotics: a Python code collection of
+//! robotics algorithms", arXiv:1808.10703, 2018 (`PathPlanning/DynamicWindowApproach/
+//! dynamic_window_approach.py`).
 
 use super::{ControlError, Controller, Diagnostics};
 use crate::obstacle::Obstacle;
@@ -78,36 +128,79 @@ use core::f64::consts::PI;
 use libm::{atan2, cos, sin, sqrt};
 use nalgebra::{Matrix2, Vector2};
 
+/// Which objective chooses the sample (see the module documentation).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum DwaObjective {
+    /// PythonRobotics' `dynamic_window_approach.py`: minimise goal-heading, speed and
+    /// inverse-clearance costs over a 3 s Euler rollout (the default).
+    #[default]
+    PythonRobotics,
+    /// asgism's objective until 2026: maximise heading, free path length and speed with
+    /// Fox et al.'s braking admissibility.
+    Fox1997,
+}
+
+impl DwaObjective {
+    /// The name in scenario files (`pythonrobotics`, `fox1997`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            DwaObjective::PythonRobotics => "pythonrobotics",
+            DwaObjective::Fox1997 => "fox1997",
+        }
+    }
+}
+
 /// Tuning of the dynamic window approach (SI units, radians).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DwaParams {
+    /// The objective. Default [`DwaObjective::PythonRobotics`].
+    pub objective: DwaObjective,
     /// Largest forward speed `v_max` (m/s). Default 1.
     pub v_max: f64,
+    /// Smallest forward speed `v_min` (m/s; `pythonrobotics` only, `fox1997` uses 0).
+    /// Default −0.5 (PythonRobotics' `min_speed`).
+    pub v_min: f64,
     /// Largest yaw rate `ω_max` (rad/s). Default 1.5.
     pub omega_max: f64,
     /// Forward acceleration `a` of the window and of braking (m/s²). Default 1.
     pub accel: f64,
     /// Yaw acceleration `α` of the window (rad/s²). Default 2.
     pub yaw_accel: f64,
-    /// Re-planning period `T` (s). Default 0.1.
+    /// Re-planning period `T` (s). Default 0.1 (PythonRobotics' `dt`).
     pub period: f64,
-    /// Rollout horizon `H` (s). Default 2.
+    /// Rollout horizon `H` (s). Default 3 (PythonRobotics' `predict_time`).
     pub horizon: f64,
-    /// Rollout check step `Δ` (s). Default 0.1.
+    /// Rollout step `Δ` (s). Default 0.1.
     pub rollout_step: f64,
-    /// Number of speed samples `n_v` (≥ 1). Default 11.
+    /// Speed resolution `Δv` of the window (m/s; `pythonrobotics`). Default 0.02.
+    pub v_resolution: f64,
+    /// Yaw-rate resolution `Δω` of the window (rad/s; `pythonrobotics`). Default 0.02.
+    pub yaw_rate_resolution: f64,
+    /// Gain `k_g` of the goal-heading cost (1/rad; `pythonrobotics`). Default 0.15.
+    pub to_goal_cost_gain: f64,
+    /// Gain `k_s` of the speed cost (s/m; `pythonrobotics`). Default 1.
+    pub speed_cost_gain: f64,
+    /// Gain `k_o` of the inverse-clearance cost (m; `pythonrobotics`). Default 1.
+    pub obstacle_cost_gain: f64,
+    /// Stuck threshold `ε_s` (m/s; `pythonrobotics`). Default 0.001.
+    pub stuck_threshold: f64,
+    /// Within this distance of the goal the command is `(0, 0)` (m; `pythonrobotics`).
+    /// Default 0.25.
+    pub stop_radius: f64,
+    /// Number of speed samples `n_v` (≥ 1; `fox1997`). Default 11.
     pub samples_v: usize,
-    /// Number of yaw-rate samples `n_ω` (≥ 1). Default 21.
+    /// Number of yaw-rate samples `n_ω` (≥ 1; `fox1997`). Default 21.
     pub samples_omega: usize,
-    /// Weight `α_h` of the heading term. Default 2.
+    /// Weight `α_h` of the heading term (`fox1997`). Default 2.
     pub heading_weight: f64,
-    /// Weight `β` of the free-path-length (`dist`) term. Default 0.2.
+    /// Weight `β` of the free-path-length (`dist`) term (`fox1997`). Default 0.2.
     pub clearance_weight: f64,
-    /// Weight `γ` of the velocity term. Default 0.2.
+    /// Weight `γ` of the velocity term (`fox1997`). Default 0.2.
     pub velocity_weight: f64,
-    /// Cap `c` of the free-path-length term (m). Default 2.
+    /// Cap `c` of the free-path-length term (m; `fox1997`). Default 2.
     pub clearance_cap: f64,
-    /// Margin `m` by which every obstacle is inflated (m). Default 0.5.
+    /// Collision radius around the axle midpoint: `ρ` of `pythonrobotics` (its
+    /// `robot_radius`), the inflation `m` of `fox1997` (m). Default 0.3.
     pub margin: f64,
     /// Proportional gain `k_p` of the wheel-rate loop (s⁻¹). Default 10.
     pub kp: f64,
@@ -118,24 +211,110 @@ pub struct DwaParams {
 impl Default for DwaParams {
     fn default() -> Self {
         DwaParams {
+            objective: DwaObjective::PythonRobotics,
             v_max: 1.0,
+            v_min: -0.5,
             omega_max: 1.5,
             accel: 1.0,
             yaw_accel: 2.0,
             period: 0.1,
-            horizon: 2.0,
+            horizon: 3.0,
             rollout_step: 0.1,
+            v_resolution: 0.02,
+            yaw_rate_resolution: 0.02,
+            to_goal_cost_gain: 0.15,
+            speed_cost_gain: 1.0,
+            obstacle_cost_gain: 1.0,
+            stuck_threshold: 0.001,
+            stop_radius: 0.25,
             samples_v: 11,
             samples_omega: 21,
             heading_weight: 2.0,
             clearance_weight: 0.2,
             velocity_weight: 0.2,
             clearance_cap: 2.0,
-            margin: 0.5,
+            margin: 0.3,
             kp: 10.0,
             ki: 25.0,
         }
     }
+}
+
+impl DwaParams {
+    /// asgism's settings until 2026: the `fox1997` objective, a 2 s horizon and a
+    /// 0.5 m margin, the rest default.
+    pub fn fox1997() -> Self {
+        DwaParams {
+            objective: DwaObjective::Fox1997,
+            horizon: 2.0,
+            margin: 0.5,
+            ..DwaParams::default()
+        }
+    }
+}
+
+/// The computed-torque PI loop on the wheel rates of the nominal model:
+/// `τ = D (φ̈_ref + k_p e + k_i ∫ e dt) + V̄ φ̇`, `e = φ̇_ref − φ̇`, the integral kept with
+/// the left rectangle rule at the controller's rate.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WheelRateLoop {
+    /// Proportional gain `k_p` (s⁻¹).
+    pub kp: f64,
+    /// Integral gain `k_i` (s⁻²).
+    pub ki: f64,
+    integral: Vector2<f64>,
+    last: Option<(f64, Vector2<f64>)>,
+}
+
+impl WheelRateLoop {
+    /// A loop with gains `k_p`, `k_i` and an empty integral.
+    pub fn new(kp: f64, ki: f64) -> Self {
+        WheelRateLoop {
+            kp,
+            ki,
+            integral: Vector2::zeros(),
+            last: None,
+        }
+    }
+
+    /// Empties the integral.
+    pub fn reset(&mut self) {
+        self.integral = Vector2::zeros();
+        self.last = None;
+    }
+
+    /// The torque at time `t` for the reference `φ̇_ref`, its rate `φ̈_ref` and the
+    /// measured `φ̇` (N m).
+    pub fn torque(
+        &mut self,
+        model: &DiffDriveParams,
+        t: f64,
+        reference: &Vector2<f64>,
+        feedforward: &Vector2<f64>,
+        dphi: &Vector2<f64>,
+    ) -> Result<Vector2<f64>, ControlError> {
+        let err = reference - dphi;
+        if let Some((tp, ep)) = self.last {
+            self.integral += ep * (t - tp);
+        }
+        self.last = Some((t, err));
+        let acc = feedforward + err * self.kp + self.integral * self.ki;
+        let d: Matrix2<f64> = model.d_matrix();
+        let tau = d * acc + model.v_bar(dphi) * dphi;
+        if tau.iter().all(|x| x.is_finite()) {
+            Ok(tau)
+        } else {
+            Err(ControlError::NonFinite)
+        }
+    }
+}
+
+/// Wheel rates `(φ̇_R, φ̇_L)` of the body rates `(v, ω)` (rad/s).
+pub fn wheel_rates(model: &DiffDriveParams, v: f64, w: f64) -> Vector2<f64> {
+    Vector2::new(
+        v / model.r + w * model.l / model.r,
+        v / model.r - w * model.l / model.r,
+    )
 }
 
 /// The dynamic-window controller over obstacles stored in `S`.
@@ -152,8 +331,7 @@ pub struct Dwa<S> {
     command: (f64, f64),
     ramp: (f64, Vector2<f64>, Vector2<f64>),
     next_plan: f64,
-    integral: Vector2<f64>,
-    last: Option<(f64, Vector2<f64>)>,
+    wheel_loop: WheelRateLoop,
     diag: Diagnostics,
 }
 
@@ -194,6 +372,16 @@ fn wrap(a: f64) -> f64 {
     a
 }
 
+/// Number of samples `np.arange(lo, hi, step)` yields (at least 1: `lo` itself).
+fn arange_len(lo: f64, hi: f64, step: f64) -> usize {
+    let n = libm::ceil((hi - lo) / step);
+    if n >= 1.0 {
+        (n as usize).min(100_000)
+    } else {
+        1
+    }
+}
+
 impl<S: AsRef<[Obstacle]>> Dwa<S> {
     /// A controller.
     pub fn new(
@@ -210,8 +398,7 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
             command: (0.0, 0.0),
             ramp: (0.0, Vector2::zeros(), Vector2::zeros()),
             next_plan: 0.0,
-            integral: Vector2::zeros(),
-            last: None,
+            wheel_loop: WheelRateLoop::new(params.kp, params.ki),
             diag: Diagnostics::default(),
         }
     }
@@ -233,7 +420,7 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
         }
     }
 
-    /// Clearance `min(c, min_j d_j(p) − m)` at `p` (m), `c` the cap.
+    /// Clearance `min(c, min_j d_j(p) − m)` at `p` (m), `c` the cap (`fox1997`).
     pub fn clearance(&self, p: &Vector2<f64>) -> f64 {
         let cap = self.params.clearance_cap;
         let m = self.params.margin;
@@ -248,7 +435,55 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
         best
     }
 
-    /// Scores one sample `(v, ω)` from pose `(x, y, θ)`: `Some(G)` if admissible.
+    /// Smallest exact signed distance from `p` to an obstacle, if it is below `bound`
+    /// (m); otherwise some value `≥ bound` (`+∞` without obstacles).
+    pub fn distance_below(&self, p: &Vector2<f64>, bound: f64) -> f64 {
+        let mut best = bound;
+        for ob in self.obstacles.as_ref() {
+            let (c, r) = bounding_circle(ob);
+            if (p - c).norm() - r >= best {
+                continue;
+            }
+            best = best.min(ob.signed_distance(p));
+        }
+        best
+    }
+
+    /// The `pythonrobotics` cost `J` of the sample `(v, ω)` from pose `(x, y, θ)`, with
+    /// `r0` the signed distance at the pose: `None` if a rollout point collides.
+    pub fn cost(&self, pose: (f64, f64, f64), r0: f64, v: f64, w: f64) -> Option<f64> {
+        let pr = &self.params;
+        let threshold = pr.margin.min(r0);
+        let steps = libm::floor(pr.horizon / pr.rollout_step + 1e-9) as usize + 1;
+        let (mut x, mut y, mut th) = pose;
+        let mut min_r = r0;
+        for _ in 0..steps {
+            th += w * pr.rollout_step;
+            x += v * cos(th) * pr.rollout_step;
+            y += v * sin(th) * pr.rollout_step;
+            // Exact where it matters: the minimum so far, or a possible collision.
+            let r = self.distance_below(&Vector2::new(x, y), min_r.max(threshold + 1e-12));
+            if r <= threshold {
+                return None;
+            }
+            min_r = min_r.min(r);
+        }
+        let bearing = atan2(self.goal.y - y, self.goal.x - x);
+        let heading = wrap(bearing - th).abs();
+        let obstacle = if min_r.is_finite() {
+            1.0 / min_r.max(1e-9)
+        } else {
+            0.0
+        };
+        Some(
+            pr.to_goal_cost_gain * heading
+                + pr.speed_cost_gain * (pr.v_max - v)
+                + pr.obstacle_cost_gain * obstacle,
+        )
+    }
+
+    /// Scores one sample `(v, ω)` from pose `(x, y, θ)` with the `fox1997` objective:
+    /// `Some(G)` if admissible.
     pub fn score(&self, pose: (f64, f64, f64), v: f64, w: f64) -> Option<f64> {
         let pr = &self.params;
         let (x0, y0, th0) = pose;
@@ -300,8 +535,69 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
     }
 
     /// Searches the dynamic window around the measured `(v, ω)` from `pose`; returns the
-    /// command and its score (`None` if no sample is admissible).
+    /// command and its objective value (`None` if no sample is admissible).
     pub fn plan(&self, pose: (f64, f64, f64), v: f64, w: f64) -> ((f64, f64), Option<f64>) {
+        match self.params.objective {
+            DwaObjective::PythonRobotics => self.plan_pythonrobotics(pose, v, w),
+            DwaObjective::Fox1997 => self.plan_fox1997(pose, v, w),
+        }
+    }
+
+    /// Hardest braking the window allows, along the current arc.
+    fn brake(&self, v: f64, w: f64) -> (f64, f64) {
+        let at = self.params.accel * self.params.period;
+        let vb = if v >= 0.0 {
+            (v - at).max(0.0)
+        } else {
+            (v + at).min(0.0)
+        };
+        let wb = if v.abs() > 1e-9 { w * vb / v } else { 0.0 };
+        (vb, wb)
+    }
+
+    fn plan_pythonrobotics(
+        &self,
+        pose: (f64, f64, f64),
+        v: f64,
+        w: f64,
+    ) -> ((f64, f64), Option<f64>) {
+        let pr = &self.params;
+        let t = pr.period;
+        let p = Vector2::new(pose.0, pose.1);
+        let d_goal = (self.goal - p).norm();
+        if d_goal <= pr.stop_radius {
+            return ((0.0, 0.0), Some(0.0));
+        }
+        let cap = sqrt(2.0 * pr.accel * d_goal).min(pr.v_max);
+        let v_hi = (v + pr.accel * t).min(cap);
+        let v_lo = (v - pr.accel * t).max(pr.v_min).min(v_hi);
+        let w_hi = (w + pr.yaw_accel * t).min(pr.omega_max);
+        let w_lo = (w - pr.yaw_accel * t).max(-pr.omega_max).min(w_hi);
+        let r0 = self.distance_below(&p, f64::INFINITY);
+        let mut best: Option<(f64, (f64, f64))> = None;
+        for i in 0..arange_len(v_lo, v_hi, pr.v_resolution) {
+            let vi = v_lo + i as f64 * pr.v_resolution;
+            for k in 0..arange_len(w_lo, w_hi, pr.yaw_rate_resolution) {
+                let wk = w_lo + k as f64 * pr.yaw_rate_resolution;
+                if let Some(j) = self.cost(pose, r0, vi, wk) {
+                    if !matches!(best, Some((b, _)) if b < j) {
+                        best = Some((j, (vi, wk)));
+                    }
+                }
+            }
+        }
+        match best {
+            Some((j, (vc, mut wc))) => {
+                if vc.abs() < pr.stuck_threshold && v.abs() < pr.stuck_threshold {
+                    wc = -pr.yaw_accel.min(pr.omega_max);
+                }
+                ((vc, wc), Some(j))
+            }
+            None => (self.brake(v, w), None),
+        }
+    }
+
+    fn plan_fox1997(&self, pose: (f64, f64, f64), v: f64, w: f64) -> ((f64, f64), Option<f64>) {
         let pr = &self.params;
         let t = pr.period;
         let v_lo = (v - pr.accel * t).max(0.0).min(pr.v_max);
@@ -329,12 +625,7 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
         }
         match best {
             Some((g, c)) => (c, Some(g)),
-            None => {
-                // Hardest braking the window allows, along the current arc.
-                let vb = (v - pr.accel * t).max(0.0);
-                let wb = if v > 1e-9 { w * vb / v } else { 0.0 };
-                ((vb, wb), None)
-            }
+            None => (self.brake(v.max(0.0), w), None),
         }
     }
 }
@@ -344,8 +635,7 @@ impl<S: AsRef<[Obstacle]>> Controller for Dwa<S> {
         self.command = (0.0, 0.0);
         self.ramp = (t0, Vector2::zeros(), Vector2::zeros());
         self.next_plan = t0;
-        self.integral = Vector2::zeros();
-        self.last = None;
+        self.wheel_loop = WheelRateLoop::new(self.params.kp, self.params.ki);
         self.diag = Diagnostics::default();
     }
 
@@ -356,8 +646,7 @@ impl<S: AsRef<[Obstacle]>> Controller for Dwa<S> {
             let pose = (meas.q[0], meas.q[1], meas.q[2]);
             let (cmd, score) = self.plan(pose, v, w);
             self.command = cmd;
-            let (vc, wc) = cmd;
-            let target = Vector2::new(vc / m.r + wc * m.l / m.r, vc / m.r - wc * m.l / m.r);
+            let target = wheel_rates(m, cmd.0, cmd.1);
             self.ramp = (t, self.reference(t).0, target);
             self.diag = Diagnostics {
                 cost: score.unwrap_or(-1.0),
@@ -369,19 +658,9 @@ impl<S: AsRef<[Obstacle]>> Controller for Dwa<S> {
             }
         }
         let (reference, feedforward) = self.reference(t);
-        let err = reference - meas.dphi;
-        if let Some((tp, ep)) = self.last {
-            self.integral += ep * (t - tp);
-        }
-        self.last = Some((t, err));
-        let acc = feedforward + err * self.params.kp + self.integral * self.params.ki;
-        let d: Matrix2<f64> = m.d_matrix();
-        let tau = d * acc + m.v_bar(&meas.dphi) * meas.dphi;
-        if tau.iter().all(|x| x.is_finite()) {
-            Ok(tau)
-        } else {
-            Err(ControlError::NonFinite)
-        }
+        let model = self.model;
+        self.wheel_loop
+            .torque(&model, t, &reference, &feedforward, &meas.dphi)
     }
 
     fn diagnostics(&self) -> Diagnostics {
@@ -397,7 +676,7 @@ mod tests {
     #[test]
     fn free_space_plan_accelerates_towards_the_goal() {
         let dwa = Dwa::new(
-            DwaParams::default(),
+            DwaParams::fox1997(),
             DiffDriveParams::default(),
             Vector2::new(10.0, 0.0),
             [] as [Obstacle; 0],
@@ -418,7 +697,7 @@ mod tests {
             chi: 0.0,
         }];
         let dwa = Dwa::new(
-            DwaParams::default(),
+            DwaParams::fox1997(),
             DiffDriveParams::default(),
             Vector2::new(10.0, 0.0),
             obs,

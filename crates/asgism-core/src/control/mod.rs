@@ -5,7 +5,8 @@
 //!   carrying a deadlock-free, barrier-filtered nominal to the uncertain plant;
 //! * baselines on the same vehicle: [`apf`] (artificial potential field, Khatib 1986),
 //!   [`smc`] (conventional sliding mode with a reaching phase), [`dwa`] (dynamic
-//!   window approach, Fox, Burgard, Thrun 1997). The CBF safety filter needs a QP
+//!   window approach, Fox, Burgard, Thrun 1997), [`plan_track`] (a stored global path
+//!   tracked by regulated pure pursuit). The CBF safety filter needs a QP
 //!   solver and lives in the `asgism-baselines` crate (std);
 //! * [`look_ahead`] — the computed-torque inner loop on the look-ahead point shared by
 //!   the baselines.
@@ -15,6 +16,7 @@ pub mod asg_ism;
 pub mod asg_ism_safe;
 pub mod dwa;
 pub mod look_ahead;
+pub mod plan_track;
 pub mod smc;
 
 use crate::vehicle::State;

@@ -1,12 +1,14 @@
 //! `dwa`: dynamic window approach (Fox, Burgard, Thrun 1997) on the axle midpoint with a
-//! wheel-rate PI torque loop, a baseline (the law: `asgism_core::control::dwa`). Table
-//! `[controller.dwa]`.
+//! wheel-rate PI torque loop, a baseline (the law: `asgism_core::control::dwa`), with
+//! PythonRobotics' objective by default and asgism's 2026 one as `objective =
+//! "fox1997"`. Table `[controller.dwa]`.
 
 use super::{ControllerConfig, ControllerSpec, Descriptor, Kind};
 use crate::run::BoxedController;
 use crate::scenario::file::ScenarioFile;
 use crate::scenario::{Check, Scenario, ScenarioError};
 use serde::{Deserialize, Serialize};
+use asgism_core::control::dwa::DwaObjective;
 use asgism_core::{Dwa, DwaParams, Obstacle};
 
 /// The registry entry.
@@ -14,7 +16,7 @@ pub const KIND: Kind = Kind {
     kind: "dwa",
     names: &[Descriptor {
         name: "dwa",
-        label: "Dynamic window approach (Fox, Burgard, Thrun 1997) with a wheel-rate PI loop",
+        label: "Dynamic window approach (Fox, Burgard, Thrun 1997; PythonRobotics objective) with a wheel-rate PI loop",
         select: &[("controller.kind", "dwa")],
         in_compare: true,
     }],
@@ -26,11 +28,17 @@ pub type Table = DwaFile;
 
 /// `[controller.dwa]`: dynamic window approach (Fox, Burgard, Thrun 1997) with a
 /// wheel-rate PI torque loop.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DwaFile {
+    /// Objective: `pythonrobotics` (PythonRobotics' `dynamic_window_approach.py`) or
+    /// `fox1997` (asgism's until 2026; with `horizon = 2`, `margin = 0.5` it reproduces
+    /// those runs). Default `pythonrobotics`.
+    pub objective: String,
     /// Largest forward speed (m/s), > 0. Default 1.
     pub v_max: f64,
+    /// Smallest forward speed (m/s), ≤ 0 (`pythonrobotics`). Default −0.5.
+    pub v_min: f64,
     /// Largest yaw rate (rad/s), > 0. Default 1.5.
     pub omega_max: f64,
     /// Forward acceleration of the window and of braking (m/s²), > 0. Default 1.
@@ -39,23 +47,39 @@ pub struct DwaFile {
     pub yaw_accel: f64,
     /// Re-planning period (s), > 0. Default 0.1.
     pub period: f64,
-    /// Rollout horizon (s), > 0. Default 2.
+    /// Rollout horizon (s), > 0. Default 3.
     pub horizon: f64,
-    /// Rollout check step (s), > 0. Default 0.1.
+    /// Rollout step (s), > 0. Default 0.1.
     pub rollout_step: f64,
-    /// Number of speed samples in the window, 1 to 1000. Default 11.
+    /// Speed resolution of the window (m/s), > 0 (`pythonrobotics`). Default 0.02.
+    pub v_resolution: f64,
+    /// Yaw-rate resolution of the window (rad/s), > 0 (`pythonrobotics`). Default 0.02.
+    pub yaw_rate_resolution: f64,
+    /// Gain of the goal-heading cost (1/rad), ≥ 0 (`pythonrobotics`). Default 0.15.
+    pub to_goal_cost_gain: f64,
+    /// Gain of the speed cost (s/m), ≥ 0 (`pythonrobotics`). Default 1.
+    pub speed_cost_gain: f64,
+    /// Gain of the inverse-clearance cost (m), ≥ 0 (`pythonrobotics`). Default 1.
+    pub obstacle_cost_gain: f64,
+    /// Stuck threshold on the speeds (m/s), ≥ 0 (`pythonrobotics`). Default 0.001.
+    pub stuck_threshold: f64,
+    /// Within this distance of the goal the command is zero (m), ≥ 0
+    /// (`pythonrobotics`). Default 0.25.
+    pub stop_radius: f64,
+    /// Number of speed samples in the window, 1 to 1000 (`fox1997`). Default 11.
     pub samples_v: usize,
-    /// Number of yaw-rate samples in the window, 1 to 1000. Default 21.
+    /// Number of yaw-rate samples in the window, 1 to 1000 (`fox1997`). Default 21.
     pub samples_omega: usize,
-    /// Weight of the heading term, ≥ 0. Default 2.
+    /// Weight of the heading term, ≥ 0 (`fox1997`). Default 2.
     pub heading_weight: f64,
-    /// Weight of the free-path-length term, ≥ 0. Default 0.2.
+    /// Weight of the free-path-length term, ≥ 0 (`fox1997`). Default 0.2.
     pub clearance_weight: f64,
-    /// Weight of the velocity term, ≥ 0. Default 0.2.
+    /// Weight of the speed term, ≥ 0 (`fox1997`). Default 0.2.
     pub velocity_weight: f64,
-    /// Cap of the free path length (m), > 0. Default 2.
+    /// Cap of the free path length (m), > 0 (`fox1997`). Default 2.
     pub clearance_cap: f64,
-    /// Margin by which every obstacle is inflated (m), ≥ 0. Default 0.5.
+    /// Collision radius around the axle midpoint (`pythonrobotics`' robot radius; the
+    /// obstacle inflation of `fox1997`) (m), ≥ 0. Default 0.3.
     pub margin: f64,
     /// Proportional gain of the wheel-rate loop (s⁻¹), ≥ 0. Default 10.
     pub kp: f64,
@@ -67,7 +91,16 @@ impl Default for DwaFile {
     fn default() -> Self {
         let p = asgism_core::DwaParams::default();
         DwaFile {
+            objective: p.objective.name().into(),
             v_max: p.v_max,
+            v_min: p.v_min,
+            v_resolution: p.v_resolution,
+            yaw_rate_resolution: p.yaw_rate_resolution,
+            to_goal_cost_gain: p.to_goal_cost_gain,
+            speed_cost_gain: p.speed_cost_gain,
+            obstacle_cost_gain: p.obstacle_cost_gain,
+            stuck_threshold: p.stuck_threshold,
+            stop_radius: p.stop_radius,
             omega_max: p.omega_max,
             accel: p.accel,
             yaw_accel: p.yaw_accel,
@@ -113,7 +146,24 @@ impl ControllerConfig for Spec {
 fn validate(c: &Check, f: &ScenarioFile) -> Result<ControllerSpec, ScenarioError> {
     let d = &f.controller.dwa;
     let f = |n: &str| format!("controller.dwa.{n}");
+    let objective = match c.one_of(&f("objective"), &d.objective, &["pythonrobotics", "fox1997"])? {
+        "fox1997" => DwaObjective::Fox1997,
+        _ => DwaObjective::PythonRobotics,
+    };
+    let v_min = c.finite(&f("v_min"), d.v_min)?;
+    if v_min > 0.0 {
+        return Err(c.fail(&f("v_min"), v_min, "must be ≤ 0 (the vehicle must be able to stop)"));
+    }
     let params = DwaParams {
+        objective,
+        v_min,
+        v_resolution: c.positive(&f("v_resolution"), d.v_resolution)?,
+        yaw_rate_resolution: c.positive(&f("yaw_rate_resolution"), d.yaw_rate_resolution)?,
+        to_goal_cost_gain: c.non_negative(&f("to_goal_cost_gain"), d.to_goal_cost_gain)?,
+        speed_cost_gain: c.non_negative(&f("speed_cost_gain"), d.speed_cost_gain)?,
+        obstacle_cost_gain: c.non_negative(&f("obstacle_cost_gain"), d.obstacle_cost_gain)?,
+        stuck_threshold: c.non_negative(&f("stuck_threshold"), d.stuck_threshold)?,
+        stop_radius: c.non_negative(&f("stop_radius"), d.stop_radius)?,
         v_max: c.positive(&f("v_max"), d.v_max)?,
         omega_max: c.positive(&f("omega_max"), d.omega_max)?,
         accel: c.positive(&f("accel"), d.accel)?,
@@ -138,6 +188,18 @@ fn validate(c: &Check, f: &ScenarioFile) -> Result<ControllerSpec, ScenarioError
             &format!(
                 "gives more than 10000 check points over controller.dwa.horizon = {}",
                 params.horizon
+            ),
+        ));
+    }
+    let window = (2.0 * params.accel * params.period / params.v_resolution + 1.0)
+        * (2.0 * params.yaw_accel * params.period / params.yaw_rate_resolution + 1.0);
+    if params.objective == DwaObjective::PythonRobotics && window > 1e5 {
+        return Err(c.fail(
+            &f("v_resolution"),
+            params.v_resolution,
+            &format!(
+                "with controller.dwa.yaw_rate_resolution = {} gives more than 100000 samples per window",
+                params.yaw_rate_resolution
             ),
         ));
     }

@@ -200,7 +200,7 @@ macro_rules! controllers {
     };
 }
 
-controllers!(asg_ism; apf, cbf, smc, dwa);
+controllers!(asg_ism; apf, cbf, smc, dwa, plan_track);
 
 /// Every name users type, in order (`asg-ism/full-state`, `asg-ism/look-ahead`, `apf`,
 /// `cbf`, `smc`, `dwa`).
