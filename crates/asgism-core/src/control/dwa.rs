@@ -644,7 +644,12 @@ impl<S: AsRef<[Obstacle]>> Controller for Dwa<S> {
         let (v, w) = m.body_rates(&meas.dphi);
         if t >= self.next_plan - 1e-9 * self.params.period {
             let pose = (meas.q[0], meas.q[1], meas.q[2]);
-            let (cmd, score) = self.plan(pose, v, w);
+            let (cv, cw) = match self.params.objective {
+                // PythonRobotics' state carries the previous command (x[3], x[4] = u).
+                DwaObjective::PythonRobotics => self.command,
+                DwaObjective::Fox1997 => (v, w),
+            };
+            let (cmd, score) = self.plan(pose, cv, cw);
             self.command = cmd;
             let target = wheel_rates(m, cmd.0, cmd.1);
             self.ramp = (t, self.reference(t).0, target);
