@@ -16,8 +16,8 @@
 //! ```text
 //! V_d = [max(v_min, v − a T), min(v_max, v + a T)] × [max(−ω_max, ω − α T), min(ω_max, ω + α T)]
 //! samples  v_i = v_lo + i Δv (v_i < v_hi),  ω_k = ω_lo + k Δω (ω_k < ω_hi)    (np.arange)
-//! rollout  θ ← θ + ω Δ, x ← x + v cos θ Δ, y ← y + v sin θ Δ, 31 Euler steps of Δ = 0.1 s
-//!          (its `while time <= predict_time` loop with predict_time = 3 s)
+//! rollout  θ ← θ + ω Δ, x ← x + v cos θ Δ, y ← y + v sin θ Δ, 30 Euler steps of Δ = 0.1 s
+//!          (its `while time <= predict_time: time += dt` loop with predict_time = 3 s)
 //! J = k_g |wrap(atan2(p*_y − y_e, p*_x − x_e) − θ_e)| + k_s (v_max − v) + k_o / min_k r_k
 //! ```
 //!
@@ -454,7 +454,14 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
     pub fn cost(&self, pose: (f64, f64, f64), r0: f64, v: f64, w: f64) -> Option<f64> {
         let pr = &self.params;
         let threshold = pr.margin.min(r0);
-        let steps = libm::floor(pr.horizon / pr.rollout_step + 1e-9) as usize + 1;
+        // Its `while time <= predict_time: time += dt` loop, float accumulation included
+        // (30 steps for 3 s and 0.1 s).
+        let mut steps = 0usize;
+        let mut time = 0.0;
+        while time <= pr.horizon && steps < 100_000 {
+            steps += 1;
+            time += pr.rollout_step;
+        }
         let (mut x, mut y, mut th) = pose;
         let mut min_r = r0;
         for _ in 0..steps {
