@@ -50,7 +50,8 @@ fn compare_on_the_paper_scene_writes_the_table_and_the_figures() {
             "apf",
             "cbf",
             "smc",
-            "dwa"
+            "dwa",
+            "plan-track"
         ]
     );
     for l in &lines[1..] {

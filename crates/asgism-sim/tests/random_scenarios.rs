@@ -132,7 +132,7 @@ proptest! {
         let _ = sc.warnings();
         let r = run(&sc, RunOptions::default());
         let s = &r.summary;
-        let named = ["completed", "stopped", "non_finite", "diverged", "singular", "control_failed", "infeasible"];
+        let named = ["completed", "stopped", "non_finite", "diverged", "singular", "control_failed", "infeasible", "no_path"];
         prop_assert!(named.contains(&s.status.as_str()), "status {}", s.status);
         if s.status == "completed" {
             // With no obstacle the clearance is +∞ (null in summary.json).

@@ -368,10 +368,13 @@ mod tests {
         let (v, kappa, rot) = pt.target((1.0, 0.0, 0.0));
         assert!(kappa.abs() < 1e-12 && rot == 0.0 && v > 0.9, "{v} {kappa}");
         // Near the corner the point is on the second segment, curvature to the left.
-        let g = pt.look_ahead_point(&Vector2::new(4.8, 0.0));
+        let g = pt.look_ahead_point(&Vector2::new(4.5, 0.0));
         assert!((g.x - 5.0).abs() < 1e-12 && g.y > 0.0, "{g}");
-        let (_, kappa, _) = pt.target((4.8, 0.0, 0.0));
-        assert!(kappa > 0.0);
+        let (_, kappa, rot) = pt.target((4.5, 0.0, 0.0));
+        assert!(kappa > 0.0 && rot == 0.0, "{kappa} {rot}");
+        // Closer to it the heading error exceeds π/4: rotate left in place.
+        let (v, _, rot) = pt.target((4.8, 0.0, 0.0));
+        assert!(v == 0.0 && rot == 1.0, "{v} {rot}");
     }
 
     /// Facing away from the path, the vehicle rotates in place towards it.

@@ -278,10 +278,14 @@ mod tests {
             "cbf",
             "smc",
             "dwa",
+            "plan-track",
         ];
         assert_eq!(names(), want);
         assert_eq!(compare_default(), want);
-        assert_eq!(kinds(), ["asg-ism", "apf", "cbf", "smc", "dwa"]);
+        assert_eq!(
+            kinds(),
+            ["asg-ism", "apf", "cbf", "smc", "dwa", "plan-track"]
+        );
         let mut n = names();
         n.dedup();
         assert_eq!(n.len(), want.len(), "names are unique");
