@@ -200,7 +200,7 @@ macro_rules! controllers {
     };
 }
 
-controllers!(asg_ism; apf, cbf, smc, dwa, asg_ism_safe);
+controllers!(asg_ism; asg_ism_safe, apf, cbf, smc, dwa, plan_track);
 
 /// Every name users type, in order (`asg-ism/full-state`, `asg-ism/look-ahead`, `apf`,
 /// `cbf`, `smc`, `dwa`).
@@ -278,6 +278,7 @@ mod tests {
             "cbf",
             "smc",
             "dwa",
+            "plan-track",
         ];
         let mut all = want.to_vec();
         all.push("asg-ism-safe");
@@ -285,7 +286,7 @@ mod tests {
         assert_eq!(compare_default(), want);
         assert_eq!(
             kinds(),
-            ["asg-ism", "apf", "cbf", "smc", "dwa", "asg-ism-safe"]
+            ["asg-ism", "asg-ism-safe", "apf", "cbf", "smc", "dwa", "plan-track"]
         );
         let mut n = names();
         n.dedup();
