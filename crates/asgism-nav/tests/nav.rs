@@ -75,7 +75,8 @@ fn fast_marching_approximates_the_euclidean_distance() {
         for i in (0..s.nx).step_by(5) {
             let x = s.node(i, j);
             let d = (x - goal).norm();
-            if d < 1.0 {
+            // Off the source, and inside the grid (the probe below is offset up-right).
+            if d < 1.0 || i + 1 >= s.nx || j + 1 >= s.ny {
                 continue;
             }
             worst_rel = worst_rel.max((plan.node_value(i, j) - d).abs() / d);
