@@ -92,6 +92,15 @@ pub struct ControllerReport {
     pub by_uncertainty: Vec<Bin>,
     /// Indices of the samples that did not succeed, ascending.
     pub failures: Vec<u64>,
+    /// Runs on samples where a collision-free path of the footprint disc exists
+    /// (`path = exists` in `samples.csv`).
+    pub runs_with_path: usize,
+    /// Successful runs among those.
+    pub successes_with_path: usize,
+    /// `successes_with_path / runs_with_path` (absent when no sample has a path).
+    pub success_rate_with_path: Option<f64>,
+    /// Runs that collided among those.
+    pub collided_with_path: usize,
 }
 
 /// The contents of `summary.json`.
@@ -114,6 +123,10 @@ pub struct CampaignReport {
     pub success: String,
     /// What the uncertainty level is.
     pub uncertainty: String,
+    /// Samples on which no collision-free path of the footprint disc exists, by
+    /// reason (`start_blocked`, `goal_blocked`, `enclosed`): their indices, ascending.
+    /// They are counted apart: a controller cannot be asked to reach their goal.
+    pub without_path: BTreeMap<String, Vec<u64>>,
     /// Per controller, in campaign order.
     pub controllers: Vec<ControllerReport>,
 }
@@ -136,13 +149,15 @@ pub fn report(c: &Campaign, table: &Table, shard: Option<(u64, u64)>) -> Campaig
             .column(n)
             .expect("samples.csv has every metric column")
     };
-    let (c_success, c_status, c_reached, c_collided, c_unc) = (
+    let (c_success, c_status, c_reached, c_collided, c_unc, c_path) = (
         col("success"),
         col("status"),
         col("reached"),
         col("collided"),
         col("uncertainty"),
+        col("path"),
     );
+    let mut without_path: BTreeMap<String, std::collections::BTreeSet<u64>> = BTreeMap::new();
     let bins = c.bins;
     let bound = c.uncertainty_bound;
     let mut samples_done = std::collections::BTreeSet::new();
@@ -230,6 +245,15 @@ pub fn report(c: &Campaign, table: &Table, shard: Option<(u64, u64)>) -> Campaig
             .map(index_of)
             .collect();
         failures.sort_unstable();
+        let with_path: Vec<&Vec<&str>> = rows.iter().filter(|r| r[c_path] == "exists").collect();
+        for r in rows.iter().filter(|r| r[c_path] != "exists") {
+            without_path
+                .entry(r[c_path].to_string())
+                .or_default()
+                .insert(index_of(r));
+        }
+        let runs_with_path = with_path.len();
+        let successes_with_path = with_path.iter().filter(|r| r[c_success] == "true").count();
         controllers.push(ControllerReport {
             controller: entry.name.clone(),
             runs,
@@ -246,6 +270,11 @@ pub fn report(c: &Campaign, table: &Table, shard: Option<(u64, u64)>) -> Campaig
             metrics,
             by_uncertainty,
             failures,
+            runs_with_path,
+            successes_with_path,
+            success_rate_with_path: (runs_with_path > 0)
+                .then(|| successes_with_path as f64 / runs_with_path as f64),
+            collided_with_path: with_path.iter().filter(|r| r[c_collided] == "true").count(),
         });
     }
     CampaignReport {
@@ -257,6 +286,10 @@ pub fn report(c: &Campaign, table: &Table, shard: Option<(u64, u64)>) -> Campaig
         samples_done: samples_done.len(),
         success: format!("{}: {}", c.success.name(), c.success.describe()),
         uncertainty: "largest relative deviation |p/p0 - 1| of a plant parameter p from the controller's nominal p0".into(),
+        without_path: without_path
+            .into_iter()
+            .map(|(k, v)| (k, v.into_iter().collect()))
+            .collect(),
         controllers,
     }
 }
@@ -320,23 +353,50 @@ pub fn markdown(r: &CampaignReport) -> String {
     );
     let _ = writeln!(
         s,
-        "| controller | runs | success | reached | collided | numerical failures |"
+        "| controller | runs | success | reached | collided | numerical failures | success where a path exists | collided where a path exists |"
     );
-    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|");
+    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|");
     for c in &r.controllers {
+        let with_path = match c.success_rate_with_path {
+            Some(rate) => format!(
+                "{} of {} ({})",
+                c.successes_with_path,
+                c.runs_with_path,
+                pct(rate)
+            ),
+            None => "–".into(),
+        };
         let _ = writeln!(
             s,
-            "| {} | {} | {} ({}) | {} | {} | {} |",
+            "| {} | {} | {} ({}) | {} | {} | {} | {with_path} | {} |",
             c.controller,
             c.runs,
             c.successes,
             pct(c.success_rate),
             c.reached,
             c.collided,
-            c.numerical_failures
+            c.numerical_failures,
+            c.collided_with_path
         );
     }
     s.push('\n');
+    if r.without_path.is_empty() {
+        let _ = writeln!(
+            s,
+            "A collision-free path of the footprint disc joins start and goal on every sample (flood fill on a {} m grid, independent of the controllers).\n",
+            super::sample::PATH_CHECK_RESOLUTION
+        );
+    } else {
+        let _ = writeln!(
+            s,
+            "Samples with no collision-free path of the footprint disc (flood fill on a {} m grid, independent of the controllers), counted apart:\n",
+            super::sample::PATH_CHECK_RESOLUTION
+        );
+        for (why, v) in &r.without_path {
+            let _ = writeln!(s, "- {why} ({}): {}", v.len(), ranges(v));
+        }
+        s.push('\n');
+    }
     let _ = writeln!(
         s,
         "Quantiles over the runs (finite values; `n` = how many):\n"

@@ -9,8 +9,14 @@ use crate::scenario::Scenario;
 use crate::simulation::{simulate, Observer, PerfectSensor, RunStatus, Sensor, Step, Timing};
 use asgism_core::disturbance::DisturbanceModel;
 use asgism_core::{DiffDriveParams, Disturbance, Obstacle, Penalty, Plant, State};
+use asgism_nav::reach::{path_exists, Reach};
 use nalgebra::{Vector2, Vector5};
 use std::ops::ControlFlow;
+
+/// Grid spacing of the path-existence check of a sample (m).
+pub const PATH_CHECK_RESOLUTION: f64 = 0.05;
+/// Free border of the path-existence check's grid around the scene (m).
+pub const PATH_CHECK_PADDING: f64 = 1.0;
 
 /// One draw of a campaign's distributions: everything that differs between samples.
 #[derive(Clone, Debug, PartialEq)]
@@ -43,6 +49,11 @@ pub struct Sample {
     pub start: (Vector2<f64>, f64),
     /// Random circles added to the obstacles.
     pub circles: Vec<Penalty>,
+    /// Whether a collision-free path of the base scene's footprint disc joins the start
+    /// and the goal among all the sample's obstacles, checked by
+    /// [`asgism_nav::reach::path_exists`] (a flood fill independent of every
+    /// controller).
+    pub path: Reach,
 }
 
 /// The sum of a sample's disturbance components.
@@ -170,11 +181,21 @@ pub struct SampleRun {
 impl Campaign {
     /// The column names of the sampled values (a prefix-free, fixed order).
     pub fn value_columns(&self) -> Vec<String> {
-        self.sample(0).values.into_iter().map(|(n, _)| n).collect()
+        self.draw_sample(0, false)
+            .values
+            .into_iter()
+            .map(|(n, _)| n)
+            .collect()
     }
 
     /// Draws sample `index`. Depends on the campaign and `index` only.
     pub fn sample(&self, index: u64) -> Sample {
+        self.draw_sample(index, true)
+    }
+
+    /// Draws sample `index`; with `check_path`, also decides whether a path exists
+    /// (otherwise [`Sample::path`] is [`Reach::Exists`] unchecked).
+    fn draw_sample(&self, index: u64, check_path: bool) -> Sample {
         let seed = sample_seed(self.seed, index);
         let mut values = Vec::new();
         let mut put = |name: &str, v: f64| values.push((name.to_string(), v));
@@ -312,6 +333,27 @@ impl Campaign {
             put("obstacles.count", circles.len() as f64);
         }
 
+        let path = if check_path {
+            let obstacles: Vec<Obstacle> = self
+                .base
+                .scene
+                .penalties
+                .iter()
+                .chain(circles.iter())
+                .map(|p| p.obstacle)
+                .collect();
+            path_exists(
+                &obstacles,
+                &start.0,
+                &self.base.scene.goal,
+                self.base.scene.footprint_radius,
+                PATH_CHECK_RESOLUTION,
+                PATH_CHECK_PADDING,
+            )
+        } else {
+            Reach::Exists
+        };
+
         Sample {
             index,
             seed,
@@ -325,6 +367,7 @@ impl Campaign {
             torque_limit,
             start,
             circles,
+            path,
         }
     }
 

@@ -1,6 +1,8 @@
 //! `samples.csv`: one row per (sample, controller).
 //!
-//! Columns: `index, seed, controller, uncertainty`, the sampled values (named by their
+//! Columns: `index, seed, controller, uncertainty, path` (`exists`, `start_blocked`,
+//! `goal_blocked` or `enclosed`: whether a collision-free path of the footprint disc
+//! joins start and goal, see [`super::sample::Sample::path`]), the sampled values (named by their
 //! campaign field, e.g. `plant.m_c`), `success`, then the metrics of `summary.json`
 //! (see [`crate::metrics::Summary`]): `status, failure_time, duration, final_distance,
 //! reached, time_to_goal, min_clearance, min_clearance_1 … min_clearance_K` (the base
@@ -45,7 +47,7 @@ const TAIL_METRICS: [&str; 10] = [
 
 /// The header of `samples.csv` for a campaign.
 pub fn header(c: &Campaign) -> Vec<String> {
-    let mut h: Vec<String> = ["index", "seed", "controller", "uncertainty"]
+    let mut h: Vec<String> = ["index", "seed", "controller", "uncertainty", "path"]
         .iter()
         .map(|s| s.to_string())
         .collect();
@@ -74,8 +76,12 @@ pub fn row(c: &Campaign, sample: &Sample, controller: usize, s: &Summary) -> Str
     let mut line = String::with_capacity(512);
     let _ = write!(
         line,
-        "{},{},{},{}",
-        sample.index, sample.seed, c.controllers[controller].name, sample.uncertainty
+        "{},{},{},{},{}",
+        sample.index,
+        sample.seed,
+        c.controllers[controller].name,
+        sample.uncertainty,
+        sample.path.name()
     );
     for (_, v) in &sample.values {
         let _ = write!(line, ",{v}");
