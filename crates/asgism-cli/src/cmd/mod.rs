@@ -3,5 +3,6 @@
 pub mod common;
 pub mod compare;
 pub mod report;
+pub mod report_beyond;
 pub mod run;
 pub mod sweep;

@@ -89,7 +89,7 @@ fn run_case(c: &Case) -> Outcome {
     }
 }
 
-fn f3(v: f64) -> String {
+pub(crate) fn f3(v: f64) -> String {
     if v.is_nan() {
         "–".into()
     } else if v.is_infinite() {
@@ -762,5 +762,7 @@ fn build(dir: &Path, fast: bool) -> Result<String> {
         f3(strong_hi)
     )?;
     writeln!(w, "- **Conditions under which the ISM part can be used:** a 2-D output with an invertible Jacobian, ρ = 0 (or ρ ≪ σ²_min(J) ≈ 0.005: ρ = 0.01 already lets sup‖s‖ grow to {}), a gain k_t that covers the disturbance (F⁺ = 0 lets it grow to {}), and a control period of 1 ms or shorter. The paper's claim of goal reaching with obstacle avoidance is not reproduced by any configuration in this report.", f3(rho_bad), f3(fplus0_bad))?;
+    writeln!(w)?;
+    md.push_str(&super::report_beyond::section(dir, fast)?);
     Ok(md)
 }

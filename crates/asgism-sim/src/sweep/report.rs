@@ -337,20 +337,11 @@ fn pct(x: f64) -> String {
     format!("{:.1} %", 100.0 * x)
 }
 
-/// `summary.md`: the tables of the report.
-pub fn markdown(r: &CampaignReport) -> String {
+/// The per-controller table of `summary.md` (runs, success, reached, collided,
+/// numerical failures, success and collisions where a path exists) and the list of
+/// samples without a path.
+pub fn markdown_controllers(r: &CampaignReport) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "# Campaign `{}`\n", r.campaign);
-    let shard = r
-        .shard
-        .as_ref()
-        .map(|k| format!(" — shard {k} only"))
-        .unwrap_or_default();
-    let _ = writeln!(
-        s,
-        "Base scenario `{}`, {} samples (seed {}), {} done{shard}. Success: {}.\n",
-        r.scenario, r.samples, r.seed, r.samples_done, r.success
-    );
     let _ = writeln!(
         s,
         "| controller | runs | success | reached | collided | numerical failures | success where a path exists | collided where a path exists |"
@@ -397,6 +388,24 @@ pub fn markdown(r: &CampaignReport) -> String {
         }
         s.push('\n');
     }
+    s
+}
+
+/// `summary.md`: the tables of the report.
+pub fn markdown(r: &CampaignReport) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "# Campaign `{}`\n", r.campaign);
+    let shard = r
+        .shard
+        .as_ref()
+        .map(|k| format!(" — shard {k} only"))
+        .unwrap_or_default();
+    let _ = writeln!(
+        s,
+        "Base scenario `{}`, {} samples (seed {}), {} done{shard}. Success: {}.\n",
+        r.scenario, r.samples, r.seed, r.samples_done, r.success
+    );
+    s.push_str(&markdown_controllers(r));
     let _ = writeln!(
         s,
         "Quantiles over the runs (finite values; `n` = how many):\n"
