@@ -5,4 +5,5 @@ pub mod compare;
 pub mod report;
 pub mod report_beyond;
 pub mod run;
+pub mod serve;
 pub mod sweep;
