@@ -275,9 +275,9 @@ fi
 
 # The small campaign: 24 samples of 10 s.
 sed -e 's/^name = .*/name = "slurm-test"/' -e 's/^samples = .*/samples = 24/' \
-    -e 's/^# set = .*/set = ["simulation.duration=10"]/' \
+    -e 's/^set = \[/set = ["simulation.duration=10", /' \
     "$repo/campaigns/paper-robustness.toml" >slurm-test.toml
-grep -q '^samples = 24$' slurm-test.toml && grep -q '^set = \["simulation.duration=10"\]$' slurm-test.toml ||
+grep -q '^samples = 24$' slurm-test.toml && grep -q '^set = \["simulation.duration=10", ' slurm-test.toml ||
     fail "could not derive the 24-sample campaign from campaigns/paper-robustness.toml"
 asgism sweep slurm-test.toml --out single --no-figures >/dev/null 2>&1 ||
     fail "the single-process sweep failed"

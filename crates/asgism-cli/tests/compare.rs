@@ -38,6 +38,7 @@ fn compare_on_the_paper_scene_writes_the_table_and_the_figures() {
         [
             "asg-ism/full-state",
             "asg-ism/look-ahead",
+            "asg-ism-safe",
             "apf",
             "cbf",
             "smc",

@@ -66,10 +66,25 @@ fn bad_settings_are_one_line_errors() {
             ],
             "start = (-0.5, 0)",
         ),
+        (
+            vec![
+                ("controller.kind", "asg-ism-safe"),
+                ("simulation.torque_limit", "0.05"),
+            ],
+            "simulation.torque_limit = 0.05: too low for asg-ism-safe",
+        ),
     ] {
         let e = scenario::from_str(scenario::PAPER_TOML, "paper", &sets(&pairs))
             .unwrap_err()
             .to_string();
         assert!(e.contains(want) && !e.contains('\n'), "{e}");
+    }
+    // The campaign's limits (25 N m, 40 N m) are far above what the reference needs.
+    for limit in ["25", "40"] {
+        let pairs = [
+            ("controller.kind", "asg-ism-safe"),
+            ("simulation.torque_limit", limit),
+        ];
+        assert!(scenario::from_str(scenario::PAPER_TOML, "paper", &sets(&pairs)).is_ok());
     }
 }

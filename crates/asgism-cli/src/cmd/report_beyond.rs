@@ -55,7 +55,12 @@ fn scene(src: &str, name: &str) -> Scenario {
 
 /// Deterministic starts: uniform over the scene's box, heading uniform, kept when the
 /// footprint disc plus `keep_out` clears every obstacle (SplitMix64 from `seed`).
-pub fn random_starts(sc: &Scenario, n: usize, keep_out: f64, seed: u64) -> Vec<(Vector2<f64>, f64)> {
+pub fn random_starts(
+    sc: &Scenario,
+    n: usize,
+    keep_out: f64,
+    seed: u64,
+) -> Vec<(Vector2<f64>, f64)> {
     let mut state = seed;
     let mut next = move || {
         state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
@@ -151,7 +156,11 @@ pub fn section(dir: &Path, fast: bool) -> anyhow::Result<String> {
             .map(|(c, r)| (c.as_str(), &r.recording))
             .collect();
         let sc = scene(
-            SCENES.iter().find(|(n, _)| *n == s.name).map(|(_, t)| *t).unwrap_or(""),
+            SCENES
+                .iter()
+                .find(|(n, _)| *n == s.name)
+                .map(|(_, t)| *t)
+                .unwrap_or(""),
             s.name,
         );
         let stem = format!("beyond_{}", s.name);
@@ -184,11 +193,20 @@ pub fn section(dir: &Path, fast: bool) -> anyhow::Result<String> {
                 if fast {
                     s.sim.duration = 20.0;
                 }
-                run(&s, RunOptions { record: false, ..RunOptions::default() })
+                run(
+                    &s,
+                    RunOptions {
+                        record: false,
+                        ..RunOptions::default()
+                    },
+                )
             })
             .collect();
         let reached = results.iter().filter(|r| r.summary.reached).count();
-        let no_path = results.iter().filter(|r| r.summary.status == "no_path").count();
+        let no_path = results
+            .iter()
+            .filter(|r| r.summary.status == "no_path")
+            .count();
         let collided = results.iter().filter(|r| r.summary.collided).count();
         let least = results
             .iter()
@@ -209,7 +227,7 @@ pub fn section(dir: &Path, fast: bool) -> anyhow::Result<String> {
     w.push('\n');
 
     // ---- The campaign ----------------------------------------------------------------
-    let samples = if fast { 4 } else { 200 };
+    let samples = if fast { 4 } else { 100 };
     let mut c = Campaign::from_text(
         CAMPAIGN,
         "campaigns/paper-robustness.toml",
@@ -235,7 +253,10 @@ pub fn section(dir: &Path, fast: bool) -> anyhow::Result<String> {
     }
     let (t, _) = table::parse(&text, "samples.csv", &table::header(&c))?;
     let r = report::report(&c, &t, None);
-    writeln!(w, "### 8.3 The robustness campaign ({samples} of its draws)\n")?;
+    writeln!(
+        w,
+        "### 8.3 The robustness campaign ({samples} of its draws)\n"
+    )?;
     writeln!(w, "`campaigns/paper-robustness.toml` (±30 % masses and inertias, the scaled viscous force plus random and sinusoidal torques, sensor noise, control periods 1–5 ms, torque limits none/40/25 N m, start pose, up to three random circles), its first {samples} samples; the full 1,000 are in the README (`asgism sweep campaigns/paper-robustness.toml`).\n")?;
     w.push_str(&report::markdown_controllers(&r));
     w.push('\n');

@@ -19,7 +19,7 @@ pub const KIND: Kind = Kind {
         name: "asg-ism-safe",
         label: "ASG-ISM made safe: geodesic-field nominal, body-disc barrier filter, boundary-layer ISM",
         select: &[("controller.kind", "asg-ism-safe")],
-        in_compare: false,
+        in_compare: true,
     }],
     validate,
 };
@@ -156,6 +156,28 @@ impl ControllerConfig for Spec {
                 p.k_v,
                 &format!("must satisfy k_v * simulation.control_period <= 1 (control period {t} s)"),
             ));
+        }
+        if let Some(limit) = sc.sim.torque_limit {
+            // The torque per wheel that accelerates the nominal vehicle straight ahead
+            // at the reference rate `ref_accel` from rest (both wheels alike:
+            // φ̈ = ref_accel / R): below it the law cannot follow its own reference.
+            let dm = sc.nominal.d_matrix();
+            let per = p.ref_accel / sc.nominal.r;
+            let need = ((dm[(0, 0)] + dm[(0, 1)]) * per)
+                .abs()
+                .max(((dm[(1, 0)] + dm[(1, 1)]) * per).abs());
+            if limit < need {
+                return Err(c.fail(
+                    "simulation.torque_limit",
+                    limit,
+                    &format!(
+                        "too low for asg-ism-safe: accelerating straight ahead at \
+                         controller.asg_ism_safe.ref_accel = {} m/s² needs {need:.3} N m per \
+                         wheel on the nominal vehicle (0 = no limit)",
+                        p.ref_accel
+                    ),
+                ));
+            }
         }
         let a = sc.scene.start;
         let d = sc

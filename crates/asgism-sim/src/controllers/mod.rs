@@ -274,19 +274,27 @@ mod tests {
         let want = [
             "asg-ism/full-state",
             "asg-ism/look-ahead",
+            "asg-ism-safe",
             "apf",
             "cbf",
             "smc",
             "dwa",
             "plan-track",
         ];
-        let mut all = want.to_vec();
-        all.push("asg-ism-safe");
+        let all = want.to_vec();
         assert_eq!(names(), all);
         assert_eq!(compare_default(), want);
         assert_eq!(
             kinds(),
-            ["asg-ism", "asg-ism-safe", "apf", "cbf", "smc", "dwa", "plan-track"]
+            [
+                "asg-ism",
+                "asg-ism-safe",
+                "apf",
+                "cbf",
+                "smc",
+                "dwa",
+                "plan-track"
+            ]
         );
         let mut n = names();
         n.dedup();
