@@ -3,6 +3,8 @@
 //!
 //! Exit status: 0 ok, 2 bad input, 3 numerical failure.
 
+// The argument docs are clap's help text, where `<campaign name>` is meant literally.
+#![allow(rustdoc::invalid_html_tags)]
 mod cmd;
 mod output;
 mod shard;

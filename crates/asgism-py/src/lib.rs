@@ -3,7 +3,7 @@
 //! The native module `asgism._native` of the Python package `asgism` (`python/`):
 //! thin pyo3 bindings over `asgism-sim` and `asgism-core`, with no second
 //! implementation of anything. Scenarios are loaded and validated by
-//! [`asgism_sim::scenario`], runs are [`asgism_sim::run`], controllers are built by
+//! [`asgism_sim::scenario`], runs are [`asgism_sim::run()`], controllers are built by
 //! [`Scenario::with_controller`] and [`Scenario::controller`], the plant is
 //! [`asgism_core::Plant`] integrated by [`asgism_sim::integrate::rk4_step`] (the same
 //! step as a Rust run), and the metrics of a co-simulation are

@@ -22,7 +22,7 @@
 //! * [`campaign::Campaign::sample`] — draw sample `i` ([`sample::Sample`]);
 //! * [`campaign::Campaign::run_sample`] — run it with one controller;
 //! * [`table`] — the rows of `samples.csv`, and reading them back;
-//! * [`report`] — `summary.json` and `summary.md`, from the rows alone.
+//! * [`mod@report`] — `summary.json` and `summary.md`, from the rows alone.
 //!
 //! Running many samples in parallel, resuming and sharding are the binary's
 //! (`asgism sweep`).
