@@ -228,7 +228,7 @@ fn controller_names_and_baseline_validation() {
         .unwrap_err()
         .to_string();
     assert!(
-        e.contains("must be one of asg-ism, apf, cbf, smc, dwa"),
+        e.contains("must be one of asg-ism, asg-ism-safe, apf, cbf, smc, dwa, plan-track"),
         "{e}"
     );
 }

@@ -342,7 +342,7 @@ async fn work_caps() {
         // Refused, not run (a run of that size takes minutes).
         assert!(t0.elapsed() < Duration::from_secs(5));
     }
-    // Six controllers multiply the work.
+    // Every controller of compare's default set multiplies the work.
     let (st, v) = post(
         a,
         "/api/compare",
@@ -350,8 +350,9 @@ async fn work_caps() {
     )
     .await;
     assert_eq!(st, 400);
+    let n = asgism_sim::controllers::compare_default().len();
     assert!(
-        error_of(&v).contains("× 6 controller(s) = 6000000 steps"),
+        error_of(&v).contains(&format!("× {n} controller(s) = {}000000 steps", n)),
         "{v}"
     );
 }
