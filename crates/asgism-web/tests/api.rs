@@ -465,7 +465,9 @@ async fn time_limit() {
 async fn many_concurrent_requests() {
     let a = start(Limits::default()).await;
     let body = json!({ "trajectories": false, "overrides": { "simulation.duration": 1 } });
-    let tasks: Vec<_> = (0..300)
+    // 64 clients, 16 times the concurrency limit. (With 300 the kernel reset a
+    // connection now and then on the loaded 2-core CI machine: see the session note.)
+    let tasks: Vec<_> = (0..64)
         .map(|_| {
             let body = body.clone();
             tokio::spawn(async move { post(a, "/api/run", &body).await.0 })
