@@ -9,8 +9,12 @@
 //! scenario, the `Vec` of penalties inside the cost, the controller box — is built
 //! before counting starts.
 
-// A global allocator is an `unsafe impl`; it only forwards to `System` and counts.
+// The counting global allocator is an `unsafe impl`; it only forwards to `System`.
 #![allow(unsafe_code)]
+
+mod counting_alloc;
+
+use counting_alloc::heap_events;
 
 use asgism_core::{
     AsgIsm, Controller, FullState, LookAhead, Penalty, PenaltyCost, Plant, State, StateVector,
@@ -20,49 +24,7 @@ use asgism_sim::integrate::rk4_step;
 use asgism_sim::scenario::{self, Scenario};
 use asgism_sim::simulation::{simulate, Observer, PerfectSensor, Step, Timing};
 use nalgebra::{Vector2, Vector5};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::ops::ControlFlow;
-
-struct Counting;
-
-thread_local! {
-    static EVENTS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn bump() {
-    // `try_with`: the slot may be gone while a thread is being torn down.
-    let _ = EVENTS.try_with(|c| c.set(c.get() + 1));
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        bump();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        bump();
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        bump();
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        bump();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-/// Heap events (allocations, reallocations, deallocations) on this thread during `f`.
-fn heap_events<R>(f: impl FnOnce() -> R) -> (usize, R) {
-    let before = EVENTS.with(Cell::get);
-    let r = f();
-    (EVENTS.with(Cell::get) - before, r)
-}
 
 fn params(sc: &Scenario) -> asgism_core::AsgIsmParams {
     match sc.controller.get::<AsgIsmSpec>() {

@@ -3,8 +3,12 @@
 //! paper scene. Its own test binary, for its counting `#[global_allocator]`; the
 //! counter is per thread.
 
-// A global allocator is an `unsafe impl`; it only forwards to `System` and counts.
+// The counting global allocator is an `unsafe impl`; it only forwards to `System`.
 #![allow(unsafe_code)]
+
+mod counting_alloc;
+
+use counting_alloc::heap_events;
 
 mod safe_common;
 
@@ -12,40 +16,6 @@ use asgism_core::Controller;
 use asgism_sim::simulation::{simulate, PerfectSensor, Timing};
 use nalgebra::Vector2;
 use safe_common::*;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
-struct Counting;
-
-thread_local! {
-    static EVENTS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn bump() {
-    let _ = EVENTS.try_with(|c| c.set(c.get() + 1));
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        bump();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        bump();
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        bump();
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        bump();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 #[test]
 fn safe_update_allocates_nothing() {
@@ -66,17 +36,17 @@ fn safe_update_allocates_nothing() {
     assert!(states.len() > 5000);
     let mut c = controller(&sc, &plan);
     c.reset(0.0, &states[0]);
-    let before = EVENTS.with(Cell::get);
-    let mut sum = Vector2::zeros();
-    for (i, st) in states.iter().enumerate() {
-        sum += c.update(i as f64 * 1e-3, st).unwrap();
-    }
-    let n = EVENTS.with(Cell::get) - before;
+    let (n, sum) = heap_events(|| {
+        let mut sum = Vector2::zeros();
+        for (i, st) in states.iter().enumerate() {
+            sum += c.update(i as f64 * 1e-3, st).unwrap();
+        }
+        sum
+    });
     assert_eq!(n, 0, "{n} heap events in {} updates", states.len());
     assert!(sum.iter().all(|v| v.is_finite()));
     // The counter works.
-    let before = EVENTS.with(Cell::get);
-    let v = vec![1.0f64; 16];
-    assert!(EVENTS.with(Cell::get) > before);
+    let (n, v) = heap_events(|| vec![1.0f64; 16]);
+    assert!(n > 0);
     drop(v);
 }

@@ -93,6 +93,7 @@ pub fn random_starts(
 
 struct SceneRows {
     name: &'static str,
+    sc: Scenario,
     rows: Vec<(String, RunResult)>,
 }
 
@@ -112,7 +113,7 @@ fn scene_rows(fast: bool) -> Vec<SceneRows> {
                     (c.to_string(), r)
                 })
                 .collect();
-            SceneRows { name, rows }
+            SceneRows { name, sc, rows }
         })
         .collect()
 }
@@ -155,18 +156,10 @@ pub fn section(dir: &Path, fast: bool) -> anyhow::Result<String> {
             .iter()
             .map(|(c, r)| (c.as_str(), &r.recording))
             .collect();
-        let sc = scene(
-            SCENES
-                .iter()
-                .find(|(n, _)| *n == s.name)
-                .map(|(_, t)| *t)
-                .unwrap_or(""),
-            s.name,
-        );
         let stem = format!("beyond_{}", s.name);
         asgism_plot::overlay_paths(
             &runs,
-            &sc.scene,
+            &s.sc.scene,
             &format!("{}: axle-midpoint paths, every controller", s.name),
             dir,
             &stem,
