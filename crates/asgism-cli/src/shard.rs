@@ -22,6 +22,11 @@
 /// Reads a scheduler variable: `Some(value)` when it is set (and not blank).
 pub type Env<'a> = &'a dyn Fn(&str) -> Option<String>;
 
+/// Whether sample `i` belongs to shard `k` of `n`: `i mod n = k`.
+pub fn in_shard(i: u64, k: u64, n: u64) -> bool {
+    i % n == k
+}
+
 /// Parses `--shard K/N`: `K` and `N` whole numbers with `0 ≤ K < N`.
 pub fn parse(s: &str) -> Result<(u64, u64), String> {
     let bad = || format!("--shard {s}: expected K/N with 0 ≤ K < N, e.g. --shard 0/4");

@@ -3,7 +3,7 @@
 pub mod common;
 pub mod compare;
 pub mod report;
-pub mod report_beyond;
 pub mod run;
+pub mod run_from_sweep;
 pub mod serve;
 pub mod sweep;

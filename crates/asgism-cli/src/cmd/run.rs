@@ -1,12 +1,14 @@
-//! `asgism run`: one scenario, end to end.
+//! `asgism run`: one scenario, end to end; and [`write_run_dir`], the one writer of a
+//! run directory (also used by `asgism run --from-sweep`, `cmd/run_from_sweep.rs`).
 
 use super::common::{load_scenario, progress_bar};
 use crate::output::{write_atomic, write_string};
 use crate::{NumericalFailure, UserError};
 use anyhow::{Context, Result};
-use asgism_sim::{run, RunOptions};
+use asgism_plot::replay::VehicleShape;
+use asgism_sim::{run, Recording, RunOptions, Scene, Summary};
 use clap::Args;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Arguments of `asgism run`.
 #[derive(Args, Debug)]
@@ -37,7 +39,7 @@ pub struct RunArgs {
 /// Runs the subcommand.
 pub fn main(args: RunArgs) -> Result<()> {
     if let Some(dir) = &args.from_sweep {
-        return super::sweep::rerun(
+        return super::run_from_sweep::rerun(
             dir,
             args.sample,
             args.controller.as_deref(),
@@ -70,32 +72,21 @@ pub fn main(args: RunArgs) -> Result<()> {
     );
     pb.finish_and_clear();
 
-    crate::output::prepare_dir(&dir)?;
-    write_atomic(&dir.join("trajectory.csv"), |w| {
-        result.recording.write_csv(w)
-    })?;
-    let json = serde_json::to_string_pretty(&result.summary)? + "\n";
-    write_string(&dir.join("summary.json"), &json)?;
-    write_string(&dir.join("scenario.toml"), &scenario_toml)?;
-    if !args.no_figures {
-        let title = format!("{} ({})", sc.name, sc.controller.label());
-        asgism_plot::paper_figures(&result.recording, &sc.scene, &title, &dir)
-            .with_context(|| format!("cannot draw the figures into {}", dir.display()))?;
-        let run = asgism_plot::replay::ReplayRun {
-            label: &sc.controller.label(),
+    let title = format!("{} ({})", sc.name, sc.controller.label());
+    let label = sc.controller.label();
+    write_run_dir(
+        &dir,
+        &RunDir {
             recording: &result.recording,
-            summary: Some(&result.summary),
-        };
-        asgism_plot::replay::write_replay(
-            &[run],
-            &sc.scene,
-            sc.plant.into(),
-            &title,
-            &dir,
-            "replay.html",
-        )
-        .with_context(|| format!("cannot write the replay into {}", dir.display()))?;
-    }
+            summary: &result.summary,
+            scenario_toml: &scenario_toml,
+            extra: &[],
+            figures: !args.no_figures,
+            scene: &sc.scene,
+            title: &title,
+            replay: Some((&label, sc.plant.into())),
+        },
+    )?;
     let s = &result.summary;
     println!(
         "{}: {} — status {}, final distance {:.3} m, reached {}, min clearance {:.3} m, time in obstacles {:.2} s, max |τ| {:.2} N m",
@@ -118,6 +109,56 @@ pub fn main(args: RunArgs) -> Result<()> {
             dir.join("summary.json").display()
         ))
         .into());
+    }
+    Ok(())
+}
+
+/// What a run directory holds: `trajectory.csv`, `summary.json`, `scenario.toml`, any
+/// extra text files, and (unless `figures` is false) the paper's figures and
+/// optionally `replay.html`.
+pub struct RunDir<'a> {
+    /// The recorded run (`trajectory.csv`, the figures).
+    pub recording: &'a Recording,
+    /// Its summary (`summary.json`).
+    pub summary: &'a Summary,
+    /// The text of `scenario.toml`.
+    pub scenario_toml: &'a str,
+    /// More files: (file name, text).
+    pub extra: &'a [(&'a str, String)],
+    /// Whether to draw the figures (and the replay).
+    pub figures: bool,
+    /// The scene, for the figures.
+    pub scene: &'a Scene,
+    /// The figures' title.
+    pub title: &'a str,
+    /// `replay.html`: the run's label and the vehicle drawn; `None` writes no replay.
+    pub replay: Option<(&'a str, VehicleShape)>,
+}
+
+/// Writes a run directory `dir` (created if needed; temporaries of killed runs in it
+/// are removed first), every file atomically.
+pub fn write_run_dir(dir: &Path, r: &RunDir<'_>) -> Result<()> {
+    crate::output::prepare_dir(dir)?;
+    write_atomic(&dir.join("trajectory.csv"), |w| r.recording.write_csv(w))?;
+    let json = serde_json::to_string_pretty(r.summary)? + "\n";
+    write_string(&dir.join("summary.json"), &json)?;
+    write_string(&dir.join("scenario.toml"), r.scenario_toml)?;
+    for (name, text) in r.extra {
+        write_string(&dir.join(name), text)?;
+    }
+    if !r.figures {
+        return Ok(());
+    }
+    asgism_plot::paper_figures(r.recording, r.scene, r.title, dir)
+        .with_context(|| format!("cannot draw the figures into {}", dir.display()))?;
+    if let Some((label, vehicle)) = r.replay {
+        let run = asgism_plot::replay::ReplayRun {
+            label,
+            recording: r.recording,
+            summary: Some(r.summary),
+        };
+        asgism_plot::replay::write_replay(&[run], r.scene, vehicle, r.title, dir, "replay.html")
+            .with_context(|| format!("cannot write the replay into {}", dir.display()))?;
     }
     Ok(())
 }

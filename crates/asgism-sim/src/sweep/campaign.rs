@@ -2,12 +2,12 @@
 //!
 //! Errors are one line naming the file, the field and the value, like scenario errors.
 
+use super::dist::{Check, Domain};
+pub use super::dist::{Dist, Field, ObstacleField};
 use super::file::{CampaignFile, DistFile};
-use super::rng::Rng;
 use crate::controllers;
 use crate::input::{self, split_key_value, InputError};
 use crate::scenario::{self, Scenario, ScenarioError, PAPER_TOML};
-use std::fmt::Display;
 use std::path::Path;
 
 /// The name of the built-in base scenario in a campaign's `scenario` field.
@@ -44,70 +44,6 @@ pub enum CampaignError {
 /// Parses campaign text into the file structure; `file` names it in messages.
 pub fn parse(src: &str, file: &str) -> Result<CampaignFile, CampaignError> {
     Ok(input::parse_toml(src, file)?)
-}
-
-/// A validated distribution of one scalar.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Dist {
-    /// `base · (1 + U(−r, r))`.
-    Rel(f64),
-    /// `base + U(−a, a)`.
-    Abs(f64),
-    /// `U(lo, hi)`.
-    Uniform(f64, f64),
-    /// One of the values, equally likely.
-    Choice(Vec<f64>),
-    /// A fixed value.
-    Value(f64),
-}
-
-impl Dist {
-    /// One draw around `base` (used by `rel` and `abs` only).
-    pub fn sample(&self, base: f64, rng: &mut Rng) -> f64 {
-        match self {
-            Dist::Rel(r) => base * (1.0 + rng.uniform(-r, *r)),
-            Dist::Abs(a) => base + rng.uniform(-a, *a),
-            Dist::Uniform(lo, hi) => rng.uniform(*lo, *hi),
-            Dist::Choice(v) => v[rng.below(v.len())],
-            Dist::Value(v) => *v,
-        }
-    }
-
-    /// The values a draw can take: `[lo, hi]`, or the listed values for a choice.
-    pub fn support(&self, base: f64) -> Vec<f64> {
-        match self {
-            Dist::Rel(r) => vec![base * (1.0 - r), base * (1.0 + r)],
-            Dist::Abs(a) => vec![base - a, base + a],
-            Dist::Uniform(lo, hi) => vec![*lo, *hi],
-            Dist::Choice(v) => v.clone(),
-            Dist::Value(v) => vec![*v],
-        }
-    }
-}
-
-/// The domain a sampled field must stay in.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum Domain {
-    Finite,
-    Positive,
-    NonNegative,
-}
-
-impl Domain {
-    fn holds(self, v: f64) -> bool {
-        match self {
-            Domain::Finite => v.is_finite(),
-            Domain::Positive => v.is_finite() && v > 0.0,
-            Domain::NonNegative => v.is_finite() && v >= 0.0,
-        }
-    }
-    fn describe(self) -> &'static str {
-        match self {
-            Domain::Finite => "finite",
-            Domain::Positive => "> 0",
-            Domain::NonNegative => "≥ 0",
-        }
-    }
 }
 
 /// What success means for a run.
@@ -149,36 +85,6 @@ impl Success {
                 Success::Safe => !collided,
             }
     }
-}
-
-/// One sampled scalar field: where it goes, its distribution and its base value.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Field {
-    /// Dotted name, also the `samples.csv` column (e.g. `plant.m_c`).
-    pub name: String,
-    /// The distribution.
-    pub dist: Dist,
-    /// The base scenario's value (for `rel` and `abs`).
-    pub base: f64,
-}
-
-/// The random obstacle field, validated.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ObstacleField {
-    /// Number of circles (rounded).
-    pub count: Dist,
-    /// Radius per circle (m).
-    pub radius: Dist,
-    /// Lower-left and upper-right corners of the centre region (m).
-    pub region: [[f64; 2]; 2],
-    /// Least distance of a forbidden disc to start and goal (m).
-    pub keep_clear: f64,
-    /// Penalty weight `μ`.
-    pub mu: f64,
-    /// Penalty offset `ε`.
-    pub eps: f64,
-    /// Margin `χ`.
-    pub chi: f64,
 }
 
 /// One controller of the campaign and the base scenario that runs it.
@@ -270,140 +176,6 @@ pub fn controller_overrides(name: &str) -> Option<Vec<(String, String)>> {
     }
 }
 
-/// The shared range checks ([`input::Check`]) with the campaign's own (distributions).
-struct Check<'a> {
-    input: input::Check<'a>,
-}
-
-impl Check<'_> {
-    fn fail(&self, field: &str, value: impl Display, message: &str) -> CampaignError {
-        self.input.fail(field, value, message).into()
-    }
-
-    fn dist(&self, field: &str, d: &DistFile) -> Result<Dist, CampaignError> {
-        let set = [
-            d.rel.is_some(),
-            d.abs.is_some(),
-            d.uniform.is_some(),
-            d.choice.is_some(),
-            d.value.is_some(),
-        ];
-        let shown = toml::to_string(d)
-            .map(|s| {
-                format!(
-                    "{{ {} }}",
-                    input::one_line(&s.replace('\n', ", ")).trim_end_matches(',')
-                )
-            })
-            .unwrap_or_else(|_| format!("{d:?}"));
-        if set.iter().filter(|b| **b).count() != 1 {
-            return Err(self.fail(
-                field,
-                shown,
-                "needs exactly one of rel, abs, uniform, choice, value",
-            ));
-        }
-        let finite = |v: f64, what: &str| self.input.finite(&format!("{field}.{what}"), v);
-        if let Some(r) = d.rel {
-            return Ok(Dist::Rel(
-                self.input.non_negative(&format!("{field}.rel"), r)?,
-            ));
-        }
-        if let Some(a) = d.abs {
-            return Ok(Dist::Abs(
-                self.input.non_negative(&format!("{field}.abs"), a)?,
-            ));
-        }
-        if let Some([lo, hi]) = d.uniform {
-            finite(lo, "uniform[0]")?;
-            finite(hi, "uniform[1]")?;
-            if lo > hi {
-                return Err(self.fail(
-                    &format!("{field}.uniform"),
-                    format!("[{lo}, {hi}]"),
-                    "needs lo ≤ hi",
-                ));
-            }
-            return Ok(Dist::Uniform(lo, hi));
-        }
-        if let Some(v) = &d.choice {
-            if v.is_empty() {
-                return Err(self.fail(
-                    &format!("{field}.choice"),
-                    "[]",
-                    "needs at least one value",
-                ));
-            }
-            for (k, x) in v.iter().enumerate() {
-                finite(*x, &format!("choice[{k}]"))?;
-            }
-            return Ok(Dist::Choice(v.clone()));
-        }
-        Ok(Dist::Value(finite(d.value.unwrap_or(f64::NAN), "value")?))
-    }
-
-    /// A distribution whose every draw lies in `domain`.
-    fn field(
-        &self,
-        name: &str,
-        d: &DistFile,
-        base: f64,
-        domain: Domain,
-    ) -> Result<Field, CampaignError> {
-        let dist = self.dist(name, d)?;
-        self.in_domain(name, &dist, base, domain)?;
-        Ok(Field {
-            name: name.into(),
-            dist,
-            base,
-        })
-    }
-
-    fn in_domain(
-        &self,
-        name: &str,
-        dist: &Dist,
-        base: f64,
-        domain: Domain,
-    ) -> Result<(), CampaignError> {
-        for v in dist.support(base) {
-            if !domain.holds(v) {
-                let what = match dist {
-                    Dist::Rel(r) => format!("{{ rel = {r} }} around the base value {base}"),
-                    Dist::Abs(a) => format!("{{ abs = {a} }} around the base value {base}"),
-                    Dist::Uniform(lo, hi) => format!("{{ uniform = [{lo}, {hi}] }}"),
-                    Dist::Choice(c) => format!("{{ choice = {c:?} }}"),
-                    Dist::Value(v) => format!("{{ value = {v} }}"),
-                };
-                return Err(self.fail(
-                    name,
-                    what,
-                    &format!("can give {v}; every sample must be {}", domain.describe()),
-                ));
-            }
-        }
-        Ok(())
-    }
-
-    /// A distribution that needs no base value (`rel` and `abs` are refused).
-    fn absolute(&self, name: &str, d: &DistFile, domain: Domain) -> Result<Field, CampaignError> {
-        let dist = self.dist(name, d)?;
-        if matches!(dist, Dist::Rel(_) | Dist::Abs(_)) {
-            return Err(self.fail(
-                name,
-                if d.rel.is_some() { "rel" } else { "abs" },
-                "has no base value: use uniform, choice or value",
-            ));
-        }
-        self.in_domain(name, &dist, 0.0, domain)?;
-        Ok(Field {
-            name: name.into(),
-            dist,
-            base: f64::NAN,
-        })
-    }
-}
-
 impl Campaign {
     /// Loads a campaign file and its base scenario.
     pub fn load(path: &Path) -> Result<Campaign, CampaignError> {
@@ -441,326 +213,25 @@ impl Campaign {
         let c = Check {
             input: input::Check { file },
         };
-        let scenario_err =
-            |field: &str, value: &str, source: ScenarioError| CampaignError::Scenario {
-                file: file.into(),
-                field: field.into(),
-                value: format!("\"{value}\""),
-                source: Box::new(source),
-            };
-
-        // The base scenario.
-        let (base_text, base_file) = match base {
-            BaseSource::Text(t, label) => (t.to_string(), label.to_string()),
-            BaseSource::Resolve(dir) if f.scenario == BUILTIN_PAPER => {
-                let _ = dir;
-                (PAPER_TOML.to_string(), BUILTIN_PAPER.to_string())
-            }
-            BaseSource::Resolve(dir) => {
-                if f.scenario.trim().is_empty() {
-                    return Err(c.fail(
-                        "scenario",
-                        "\"\"",
-                        "must name a scenario file (relative to the campaign) or builtin:paper",
-                    ));
-                }
-                let p = dir.join(&f.scenario);
-                let label = p.display().to_string();
-                let t = std::fs::read_to_string(&p).map_err(|e| {
-                    scenario_err(
-                        "scenario",
-                        &f.scenario,
-                        ScenarioError::Read {
-                            file: label.clone(),
-                            reason: e.to_string(),
-                        },
-                    )
-                })?;
-                (t, label)
-            }
-        };
-        let mut sets = Vec::with_capacity(f.set.len());
-        for (i, s) in f.set.iter().enumerate() {
-            match split_key_value(s) {
-                Some(kv) => sets.push(kv),
-                None => {
-                    return Err(c.fail(
-                        &format!("set[{i}]"),
-                        format!("\"{s}\""),
-                        "expected \"KEY=VALUE\", e.g. \"simulation.duration=10\"",
-                    ))
-                }
-            }
-        }
+        // The sections in the order their errors are reported.
+        let (base_text, base_file) = base_text(&f, &c, base)?;
+        let sets = sets(&f, &c)?;
         let base_sc = scenario::from_str(&base_text, &base_file, &sets).map_err(|e| {
             if f.set.is_empty() {
-                scenario_err("scenario", &f.scenario, e)
+                c.scenario_err("scenario", &f.scenario, e)
             } else {
-                scenario_err("set", &f.set.join(", "), e)
+                c.scenario_err("set", &f.set.join(", "), e)
             }
         })?;
-
-        // Controllers.
-        if f.controllers.is_empty() {
-            return Err(c.fail("controllers", "[]", "needs at least one controller"));
-        }
-        let mut controllers: Vec<ControllerEntry> = Vec::new();
-        for (i, name) in f.controllers.iter().enumerate() {
-            let field = format!("controllers[{i}]");
-            if name.trim().is_empty()
-                || name.contains(',')
-                || name.contains('"')
-                || name.contains('\n')
-            {
-                return Err(c.fail(
-                    &field,
-                    format!("\"{name}\""),
-                    "must be a controller name such as asg-ism/look-ahead (no commas or quotes)",
-                ));
-            }
-            if controllers.iter().any(|e| &e.name == name) {
-                return Err(c.fail(&field, format!("\"{name}\""), "is listed twice"));
-            }
-            let mut o = sets.clone();
-            o.extend(controller_overrides(name).ok_or_else(|| {
-                c.fail(
-                    &field,
-                    format!("\"{name}\""),
-                    &format!("must be base or one of {}", controllers::names().join(", ")),
-                )
-            })?);
-            let sc = scenario::from_str(&base_text, &base_file, &o)
-                .map_err(|e| scenario_err(&field, name, e))?;
-            controllers.push(ControllerEntry {
-                name: name.clone(),
-                scenario: sc,
-            });
-        }
-
-        if f.samples == 0 || f.samples > MAX_SAMPLES {
-            return Err(c.fail(
-                "samples",
-                f.samples,
-                &format!("must be in 1..={MAX_SAMPLES}"),
-            ));
-        }
-        if f.seed > i64::MAX as u64 {
-            return Err(c.fail("seed", f.seed, "must be in 0..=9223372036854775807"));
-        }
-        let success =
-            match c
-                .input
-                .one_of("success", &f.success, &["reached-safe", "reached", "safe"])?
-            {
-                "reached-safe" => Success::ReachedSafe,
-                "reached" => Success::Reached,
-                _ => Success::Safe,
-            };
-        if !(1..=100).contains(&f.bins) {
-            return Err(c.fail("bins", f.bins, "must be in 1..=100"));
-        }
-
-        // [plant]
-        let p = &f.plant;
-        let bp = base_sc.plant;
-        let nominal = base_sc.nominal;
-        let plant_fields: [(&str, &Option<DistFile>, f64, f64, Domain); 8] = [
-            ("m_c", &p.m_c, bp.m_c, nominal.m_c, Domain::Positive),
-            ("m_w", &p.m_w, bp.m_w, nominal.m_w, Domain::Positive),
-            ("i_c", &p.i_c, bp.i_c, nominal.i_c, Domain::Positive),
-            ("i_w", &p.i_w, bp.i_w, nominal.i_w, Domain::Positive),
-            ("i_m", &p.i_m, bp.i_m, nominal.i_m, Domain::Positive),
-            ("d", &p.d, bp.d, nominal.d, Domain::Finite),
-            ("l", &p.l, bp.l, nominal.l, Domain::Positive),
-            ("r", &p.r, bp.r, nominal.r, Domain::Positive),
-        ];
-        let mut plant = Vec::new();
-        let mut uncertainty_bound: f64 = 0.0;
-        for (n, d, b, nom, dom) in plant_fields {
-            let support = match d {
-                Some(d) => {
-                    let fld = c.field(&format!("plant.{n}"), d, b, dom)?;
-                    let s = fld.dist.support(b);
-                    plant.push(fld);
-                    s
-                }
-                None => vec![b],
-            };
-            if nom != 0.0 {
-                for v in support {
-                    uncertainty_bound = uncertainty_bound.max((v / nom - 1.0).abs());
-                }
-            }
-        }
-
-        // [disturbance]
-        let dd = &f.disturbance;
-        let disturbance_scale = dd
-            .scale
-            .as_ref()
-            .map(|d| c.field("disturbance.scale", d, 1.0, Domain::NonNegative))
-            .transpose()?;
-        let piecewise = match &dd.piecewise {
-            Some(pw) => Some([
-                c.absolute(
-                    "disturbance.piecewise.amplitude",
-                    &pw.amplitude,
-                    Domain::NonNegative,
-                )?,
-                c.absolute("disturbance.piecewise.period", &pw.period, Domain::Positive)?,
-            ]),
-            None => None,
-        };
-        let sinusoidal = match &dd.sinusoidal {
-            Some(s) => Some([
-                c.absolute(
-                    "disturbance.sinusoidal.amplitude",
-                    &s.amplitude,
-                    Domain::NonNegative,
-                )?,
-                c.absolute(
-                    "disturbance.sinusoidal.frequency",
-                    &s.frequency,
-                    Domain::NonNegative,
-                )?,
-                c.absolute("disturbance.sinusoidal.phase", &s.phase, Domain::Finite)?,
-            ]),
-            None => None,
-        };
-
-        // [noise]
-        let nz = &f.noise;
-        let mut noise: [Option<Field>; 4] = Default::default();
-        for (k, (n, d)) in [
-            ("position", &nz.position),
-            ("heading", &nz.heading),
-            ("wheel_angle", &nz.wheel_angle),
-            ("wheel_rate", &nz.wheel_rate),
-        ]
-        .into_iter()
-        .enumerate()
-        {
-            if let Some(d) = d {
-                noise[k] = Some(c.absolute(&format!("noise.{n}"), d, Domain::NonNegative)?);
-            }
-        }
-
-        // [simulation]
-        let sim = &f.simulation;
-        let dt = base_sc.sim.dt;
-        let control_period = match &sim.control_period {
-            Some(d) => {
-                let fld = c.field(
-                    "simulation.control_period",
-                    d,
-                    base_sc.sim.control_period(),
-                    Domain::Positive,
-                )?;
-                if let Dist::Choice(v) = &fld.dist {
-                    for (k, x) in v.iter().enumerate() {
-                        let r = x / dt;
-                        if *x < dt * (1.0 - 1e-9) || (r - r.round()).abs() > 1e-6 * r.max(1.0) {
-                            return Err(c.fail(
-                                &format!("simulation.control_period.choice[{k}]"),
-                                x,
-                                &format!(
-                                    "must be a whole multiple of the base simulation.dt = {dt}"
-                                ),
-                            ));
-                        }
-                    }
-                }
-                Some(fld)
-            }
-            None => None,
-        };
-        let torque_limit = sim
-            .torque_limit
-            .as_ref()
-            .map(|d| {
-                c.field(
-                    "simulation.torque_limit",
-                    d,
-                    base_sc.sim.torque_limit.unwrap_or(0.0),
-                    Domain::NonNegative,
-                )
-            })
-            .transpose()?;
-
-        // [start]
-        let st = &f.start;
-        let mut start = Vec::new();
-        for (n, d, b) in [
-            ("x", &st.x, base_sc.scene.start.x),
-            ("y", &st.y, base_sc.scene.start.y),
-            ("heading", &st.heading, base_sc.scene.start_heading),
-        ] {
-            if let Some(d) = d {
-                start.push(c.field(&format!("start.{n}"), d, b, Domain::Finite)?);
-            }
-        }
-
-        // [obstacles]
-        let obstacles = match &f.obstacles {
-            Some(o) => {
-                let count = c
-                    .absolute("obstacles.count", &o.count, Domain::NonNegative)?
-                    .dist;
-                for v in count.support(0.0) {
-                    if v.round() > MAX_CIRCLES as f64 {
-                        return Err(c.fail(
-                            "obstacles.count",
-                            v,
-                            &format!("can be at most {MAX_CIRCLES}"),
-                        ));
-                    }
-                }
-                let radius = c
-                    .absolute("obstacles.radius", &o.radius, Domain::Positive)?
-                    .dist;
-                let (s, g) = (base_sc.scene.start, base_sc.scene.goal);
-                let region = o.region.unwrap_or([
-                    [s.x.min(g.x) - 2.0, s.y.min(g.y) - 2.0],
-                    [s.x.max(g.x) + 2.0, s.y.max(g.y) + 2.0],
-                ]);
-                let [[x0, y0], [x1, y1]] = region;
-                if ![x0, y0, x1, y1].iter().all(|v| v.is_finite()) || x0 > x1 || y0 > y1 {
-                    return Err(c.fail(
-                        "obstacles.region",
-                        format!("[[{x0}, {y0}], [{x1}, {y1}]]"),
-                        "must be finite [[x_min, y_min], [x_max, y_max]] with min ≤ max",
-                    ));
-                }
-                c.input.non_negative("obstacles.keep_clear", o.keep_clear)?;
-                let cost = &base_sc.file.cost;
-                let mu = c
-                    .input
-                    .non_negative("obstacles.mu", o.mu.unwrap_or(cost.mu))?;
-                let eps = c
-                    .input
-                    .positive("obstacles.eps", o.eps.unwrap_or(cost.eps))?;
-                let chi = c.input.margin("obstacles.chi", o.chi.unwrap_or(cost.chi))?;
-                Some(ObstacleField {
-                    count,
-                    radius,
-                    region,
-                    keep_clear: o.keep_clear,
-                    mu,
-                    eps,
-                    chi,
-                })
-            }
-            None => None,
-        };
-
-        let name = f.name.clone().unwrap_or_else(|| stem.to_string());
-        if name.trim().is_empty() || name.contains(['/', '\\']) {
-            return Err(c.fail(
-                "name",
-                format!("\"{name}\""),
-                "must be a non-empty name without slashes (it names the output directory)",
-            ));
-        }
+        let controllers = controllers(&f, &c, &sets, &base_text, &base_file)?;
+        let success = run_settings(&f, &c)?;
+        let (plant, uncertainty_bound) = plant(&f, &c, &base_sc)?;
+        let (disturbance_scale, piecewise, sinusoidal) = disturbance(&f, &c)?;
+        let noise = noise(&f, &c)?;
+        let (control_period, torque_limit) = simulation(&f, &c, &base_sc)?;
+        let start = start(&f, &c, &base_sc)?;
+        let obstacles = obstacles(&f, &c, &base_sc)?;
+        let name = name(&f, &c, stem)?;
         Ok(Campaign {
             name,
             description: f.description.clone(),
@@ -797,4 +268,375 @@ impl Campaign {
     pub fn controller_index(&self, name: &str) -> Option<usize> {
         self.controllers.iter().position(|c| c.name == name)
     }
+}
+
+impl Check<'_> {
+    /// A base scenario that is invalid with campaign field `field` = `value`.
+    fn scenario_err(&self, field: &str, value: &str, source: ScenarioError) -> CampaignError {
+        CampaignError::Scenario {
+            file: self.input.file.into(),
+            field: field.into(),
+            value: format!("\"{value}\""),
+            source: Box::new(source),
+        }
+    }
+}
+
+/// `scenario`: the base scenario's text and how it is named in messages.
+fn base_text(
+    f: &CampaignFile,
+    c: &Check,
+    base: BaseSource<'_>,
+) -> Result<(String, String), CampaignError> {
+    Ok(match base {
+        BaseSource::Text(t, label) => (t.to_string(), label.to_string()),
+        BaseSource::Resolve(dir) if f.scenario == BUILTIN_PAPER => {
+            let _ = dir;
+            (PAPER_TOML.to_string(), BUILTIN_PAPER.to_string())
+        }
+        BaseSource::Resolve(dir) => {
+            if f.scenario.trim().is_empty() {
+                return Err(c.fail(
+                    "scenario",
+                    "\"\"",
+                    "must name a scenario file (relative to the campaign) or builtin:paper",
+                ));
+            }
+            let p = dir.join(&f.scenario);
+            let label = p.display().to_string();
+            let t = std::fs::read_to_string(&p).map_err(|e| {
+                c.scenario_err(
+                    "scenario",
+                    &f.scenario,
+                    ScenarioError::Read {
+                        file: label.clone(),
+                        reason: e.to_string(),
+                    },
+                )
+            })?;
+            (t, label)
+        }
+    })
+}
+
+/// `set`: the `KEY=VALUE` overrides of the base scenario.
+fn sets(f: &CampaignFile, c: &Check) -> Result<Vec<(String, String)>, CampaignError> {
+    let mut sets = Vec::with_capacity(f.set.len());
+    for (i, s) in f.set.iter().enumerate() {
+        match split_key_value(s) {
+            Some(kv) => sets.push(kv),
+            None => {
+                return Err(c.fail(
+                    &format!("set[{i}]"),
+                    format!("\"{s}\""),
+                    "expected \"KEY=VALUE\", e.g. \"simulation.duration=10\"",
+                ))
+            }
+        }
+    }
+    Ok(sets)
+}
+
+/// `controllers`: each name with the base scenario that runs it.
+fn controllers(
+    f: &CampaignFile,
+    c: &Check,
+    sets: &[(String, String)],
+    base_text: &str,
+    base_file: &str,
+) -> Result<Vec<ControllerEntry>, CampaignError> {
+    if f.controllers.is_empty() {
+        return Err(c.fail("controllers", "[]", "needs at least one controller"));
+    }
+    let mut controllers: Vec<ControllerEntry> = Vec::new();
+    for (i, name) in f.controllers.iter().enumerate() {
+        let field = format!("controllers[{i}]");
+        if name.trim().is_empty() || name.contains(',') || name.contains('"') || name.contains('\n')
+        {
+            return Err(c.fail(
+                &field,
+                format!("\"{name}\""),
+                "must be a controller name such as asg-ism/look-ahead (no commas or quotes)",
+            ));
+        }
+        if controllers.iter().any(|e| &e.name == name) {
+            return Err(c.fail(&field, format!("\"{name}\""), "is listed twice"));
+        }
+        let mut o = sets.to_vec();
+        o.extend(controller_overrides(name).ok_or_else(|| {
+            c.fail(
+                &field,
+                format!("\"{name}\""),
+                &format!("must be base or one of {}", controllers::names().join(", ")),
+            )
+        })?);
+        let sc = scenario::from_str(base_text, base_file, &o)
+            .map_err(|e| c.scenario_err(&field, name, e))?;
+        controllers.push(ControllerEntry {
+            name: name.clone(),
+            scenario: sc,
+        });
+    }
+    Ok(controllers)
+}
+
+/// `samples`, `seed`, `success` and `bins`; returns the success criterion.
+fn run_settings(f: &CampaignFile, c: &Check) -> Result<Success, CampaignError> {
+    if f.samples == 0 || f.samples > MAX_SAMPLES {
+        return Err(c.fail(
+            "samples",
+            f.samples,
+            &format!("must be in 1..={MAX_SAMPLES}"),
+        ));
+    }
+    if f.seed > i64::MAX as u64 {
+        return Err(c.fail("seed", f.seed, "must be in 0..=9223372036854775807"));
+    }
+    let success =
+        match c
+            .input
+            .one_of("success", &f.success, &["reached-safe", "reached", "safe"])?
+        {
+            "reached-safe" => Success::ReachedSafe,
+            "reached" => Success::Reached,
+            _ => Success::Safe,
+        };
+    if !(1..=100).contains(&f.bins) {
+        return Err(c.fail("bins", f.bins, "must be in 1..=100"));
+    }
+    Ok(success)
+}
+
+/// `[plant]`: the sampled true parameters and the uncertainty bound they imply.
+fn plant(
+    f: &CampaignFile,
+    c: &Check,
+    base_sc: &Scenario,
+) -> Result<(Vec<Field>, f64), CampaignError> {
+    let p = &f.plant;
+    let bp = base_sc.plant;
+    let nominal = base_sc.nominal;
+    let plant_fields: [(&str, &Option<DistFile>, f64, f64, Domain); 8] = [
+        ("m_c", &p.m_c, bp.m_c, nominal.m_c, Domain::Positive),
+        ("m_w", &p.m_w, bp.m_w, nominal.m_w, Domain::Positive),
+        ("i_c", &p.i_c, bp.i_c, nominal.i_c, Domain::Positive),
+        ("i_w", &p.i_w, bp.i_w, nominal.i_w, Domain::Positive),
+        ("i_m", &p.i_m, bp.i_m, nominal.i_m, Domain::Positive),
+        ("d", &p.d, bp.d, nominal.d, Domain::Finite),
+        ("l", &p.l, bp.l, nominal.l, Domain::Positive),
+        ("r", &p.r, bp.r, nominal.r, Domain::Positive),
+    ];
+    let mut plant = Vec::new();
+    let mut uncertainty_bound: f64 = 0.0;
+    for (n, d, b, nom, dom) in plant_fields {
+        let support = match d {
+            Some(d) => {
+                let fld = c.field(&format!("plant.{n}"), d, b, dom)?;
+                let s = fld.dist.support(b);
+                plant.push(fld);
+                s
+            }
+            None => vec![b],
+        };
+        if nom != 0.0 {
+            for v in support {
+                uncertainty_bound = uncertainty_bound.max((v / nom - 1.0).abs());
+            }
+        }
+    }
+    Ok((plant, uncertainty_bound))
+}
+
+/// The validated `[disturbance]`: scale, piecewise-constant and sinusoidal torques.
+type Disturbances = (Option<Field>, Option<[Field; 2]>, Option<[Field; 3]>);
+
+/// `[disturbance]`.
+fn disturbance(f: &CampaignFile, c: &Check) -> Result<Disturbances, CampaignError> {
+    let dd = &f.disturbance;
+    let disturbance_scale = dd
+        .scale
+        .as_ref()
+        .map(|d| c.field("disturbance.scale", d, 1.0, Domain::NonNegative))
+        .transpose()?;
+    let piecewise = match &dd.piecewise {
+        Some(pw) => Some([
+            c.absolute(
+                "disturbance.piecewise.amplitude",
+                &pw.amplitude,
+                Domain::NonNegative,
+            )?,
+            c.absolute("disturbance.piecewise.period", &pw.period, Domain::Positive)?,
+        ]),
+        None => None,
+    };
+    let sinusoidal = match &dd.sinusoidal {
+        Some(s) => Some([
+            c.absolute(
+                "disturbance.sinusoidal.amplitude",
+                &s.amplitude,
+                Domain::NonNegative,
+            )?,
+            c.absolute(
+                "disturbance.sinusoidal.frequency",
+                &s.frequency,
+                Domain::NonNegative,
+            )?,
+            c.absolute("disturbance.sinusoidal.phase", &s.phase, Domain::Finite)?,
+        ]),
+        None => None,
+    };
+    Ok((disturbance_scale, piecewise, sinusoidal))
+}
+
+/// `[noise]`.
+fn noise(f: &CampaignFile, c: &Check) -> Result<[Option<Field>; 4], CampaignError> {
+    let nz = &f.noise;
+    let mut noise: [Option<Field>; 4] = Default::default();
+    for (k, (n, d)) in [
+        ("position", &nz.position),
+        ("heading", &nz.heading),
+        ("wheel_angle", &nz.wheel_angle),
+        ("wheel_rate", &nz.wheel_rate),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        if let Some(d) = d {
+            noise[k] = Some(c.absolute(&format!("noise.{n}"), d, Domain::NonNegative)?);
+        }
+    }
+    Ok(noise)
+}
+
+/// `[simulation]`: the control period and the torque limit.
+fn simulation(
+    f: &CampaignFile,
+    c: &Check,
+    base_sc: &Scenario,
+) -> Result<(Option<Field>, Option<Field>), CampaignError> {
+    let sim = &f.simulation;
+    let dt = base_sc.sim.dt;
+    let control_period = match &sim.control_period {
+        Some(d) => {
+            let fld = c.field(
+                "simulation.control_period",
+                d,
+                base_sc.sim.control_period(),
+                Domain::Positive,
+            )?;
+            if let Dist::Choice(v) = &fld.dist {
+                for (k, x) in v.iter().enumerate() {
+                    let r = x / dt;
+                    if *x < dt * (1.0 - 1e-9) || (r - r.round()).abs() > 1e-6 * r.max(1.0) {
+                        return Err(c.fail(
+                            &format!("simulation.control_period.choice[{k}]"),
+                            x,
+                            &format!("must be a whole multiple of the base simulation.dt = {dt}"),
+                        ));
+                    }
+                }
+            }
+            Some(fld)
+        }
+        None => None,
+    };
+    let torque_limit = sim
+        .torque_limit
+        .as_ref()
+        .map(|d| {
+            c.field(
+                "simulation.torque_limit",
+                d,
+                base_sc.sim.torque_limit.unwrap_or(0.0),
+                Domain::NonNegative,
+            )
+        })
+        .transpose()?;
+    Ok((control_period, torque_limit))
+}
+
+/// `[start]`.
+fn start(f: &CampaignFile, c: &Check, base_sc: &Scenario) -> Result<Vec<Field>, CampaignError> {
+    let st = &f.start;
+    let mut start = Vec::new();
+    for (n, d, b) in [
+        ("x", &st.x, base_sc.scene.start.x),
+        ("y", &st.y, base_sc.scene.start.y),
+        ("heading", &st.heading, base_sc.scene.start_heading),
+    ] {
+        if let Some(d) = d {
+            start.push(c.field(&format!("start.{n}"), d, b, Domain::Finite)?);
+        }
+    }
+    Ok(start)
+}
+
+/// `[obstacles]`: the random circle field.
+fn obstacles(
+    f: &CampaignFile,
+    c: &Check,
+    base_sc: &Scenario,
+) -> Result<Option<ObstacleField>, CampaignError> {
+    let Some(o) = &f.obstacles else {
+        return Ok(None);
+    };
+    let count = c
+        .absolute("obstacles.count", &o.count, Domain::NonNegative)?
+        .dist;
+    for v in count.support(0.0) {
+        if v.round() > MAX_CIRCLES as f64 {
+            return Err(c.fail(
+                "obstacles.count",
+                v,
+                &format!("can be at most {MAX_CIRCLES}"),
+            ));
+        }
+    }
+    let radius = c
+        .absolute("obstacles.radius", &o.radius, Domain::Positive)?
+        .dist;
+    let (s, g) = (base_sc.scene.start, base_sc.scene.goal);
+    let region = o.region.unwrap_or([
+        [s.x.min(g.x) - 2.0, s.y.min(g.y) - 2.0],
+        [s.x.max(g.x) + 2.0, s.y.max(g.y) + 2.0],
+    ]);
+    let [[x0, y0], [x1, y1]] = region;
+    if ![x0, y0, x1, y1].iter().all(|v| v.is_finite()) || x0 > x1 || y0 > y1 {
+        return Err(c.fail(
+            "obstacles.region",
+            format!("[[{x0}, {y0}], [{x1}, {y1}]]"),
+            "must be finite [[x_min, y_min], [x_max, y_max]] with min ≤ max",
+        ));
+    }
+    c.input.non_negative("obstacles.keep_clear", o.keep_clear)?;
+    let cost = &base_sc.file.cost;
+    let mu = c
+        .input
+        .non_negative("obstacles.mu", o.mu.unwrap_or(cost.mu))?;
+    let eps = c
+        .input
+        .positive("obstacles.eps", o.eps.unwrap_or(cost.eps))?;
+    let chi = c.input.margin("obstacles.chi", o.chi.unwrap_or(cost.chi))?;
+    Ok(Some(ObstacleField {
+        count,
+        radius,
+        region,
+        keep_clear: o.keep_clear,
+        mu,
+        eps,
+        chi,
+    }))
+}
+
+/// `name`: the campaign's name (default: the file stem).
+fn name(f: &CampaignFile, c: &Check, stem: &str) -> Result<String, CampaignError> {
+    let name = f.name.clone().unwrap_or_else(|| stem.to_string());
+    if name.trim().is_empty() || name.contains(['/', '\\']) {
+        return Err(c.fail(
+            "name",
+            format!("\"{name}\""),
+            "must be a non-empty name without slashes (it names the output directory)",
+        ));
+    }
+    Ok(name)
 }

@@ -28,6 +28,7 @@
 //! (`asgism sweep`).
 
 pub mod campaign;
+pub mod dist;
 pub mod file;
 pub mod report;
 pub mod rng;

@@ -1,94 +1,16 @@
-//! `asgism report`: run a fixed list of scenarios and ablations and write
-//! `reproduction.md` with its figures: what the seed paper claims next to what was
-//! measured. The markdown is deterministic (no timings).
+//! The markdown of `asgism report`, sections 1–7: the paper's claims against
+//! measurement, Lemma 1, Theorem 1, obstacle avoidance, the ablations, the cross-check
+//! of the reduction and the conclusions. Every number is formatted by [`f3`].
 
-use super::common::progress_bar;
-use crate::output::write_string;
-use anyhow::Result;
-use asgism_core::{Penalty, PenaltyCost};
-use asgism_sim::checks::{
-    cost_minimum, desired_clearance, lemma1, lemma1_of_recording, path_clearance, LemmaCheck,
-    PathClearance,
-};
-use asgism_sim::scenario::{self, Scenario};
-use asgism_sim::{constrained, desired, run, Recording, RunOptions, Sample, Summary};
-use clap::Args;
-use nalgebra::{SVector, Vector2, Vector5};
-use rayon::prelude::*;
+use super::cases::{Outcome, PENALTIES};
+use super::{ideal_from, Measured};
+use asgism_sim::checks::{desired_clearance, path_clearance, PathClearance};
+use asgism_sim::Recording;
+use nalgebra::Vector2;
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
 
-/// Arguments of `asgism report`.
-#[derive(Args, Debug)]
-pub struct ReportArgs {
-    /// Output directory for reproduction.md and its figures.
-    #[arg(long, default_value = "out/report")]
-    pub out: PathBuf,
-    /// Skip the 10 µs control-period runs (for tests; the committed report uses all).
-    #[arg(long, hide = true)]
-    pub fast: bool,
-}
-
-type Sets = Vec<(String, String)>;
-
-fn sets(pairs: &[(&str, String)]) -> Sets {
-    pairs
-        .iter()
-        .map(|(k, v)| (k.to_string(), v.clone()))
-        .collect()
-}
-
-fn scenario_with(s: &Sets) -> Scenario {
-    scenario::from_str(scenario::PAPER_TOML, "paper", s).expect("report scenarios are valid")
-}
-
-/// One closed-loop case of the report.
-struct Case {
-    label: String,
-    sets: Sets,
-}
-
-struct Outcome {
-    sc: Scenario,
-    summary: Summary,
-    recording: Recording,
-    gain: f64,
-    final_v: f64,
-    max_v: f64,
-}
-
-fn run_case(c: &Case) -> Outcome {
-    let sc = scenario_with(&c.sets);
-    let r = run(&sc, RunOptions::default());
-    let mut ctl = sc.controller();
-    let x0 = sc.initial_state();
-    ctl.reset(0.0, &x0);
-    let gain = ctl
-        .update(0.0, &x0)
-        .map(|_| ctl.diagnostics().gain)
-        .unwrap_or(f64::NAN);
-    let max_v = r
-        .recording
-        .samples
-        .iter()
-        .map(|s| s.lyapunov)
-        .fold(0.0, f64::max);
-    let final_v = r
-        .recording
-        .samples
-        .last()
-        .map(|s| s.lyapunov)
-        .unwrap_or(f64::NAN);
-    Outcome {
-        sc,
-        summary: r.summary,
-        recording: r.recording,
-        gain,
-        final_v,
-        max_v,
-    }
-}
-
+/// A number with three decimals (scientific notation when very small or large),
+/// `–` for NaN and `∞` for infinity.
 pub(crate) fn f3(v: f64) -> String {
     if v.is_nan() {
         "–".into()
@@ -123,311 +45,29 @@ fn share_in_band(rec: &Recording, band: f64) -> f64 {
     inside as f64 / rec.samples.len() as f64
 }
 
-fn desired_recording(traj: &[desired::DesiredSample<2>], goal: Vector2<f64>) -> Recording {
-    let samples = traj
-        .iter()
-        .map(|d| {
-            let p = d.delta + goal;
-            Sample {
-                t: d.t,
-                q: [p.x, p.y, 0.0, 0.0, 0.0],
-                cost: d.cost,
-                output_point: [p.x, p.y],
-                ..Sample::default()
-            }
-        })
-        .collect();
-    Recording {
-        n_sliding: 0,
-        samples,
-    }
+/// What several sections quote about the ideal desired dynamics.
+struct Ideal {
+    /// `F*` of the paper's cost.
+    f_star: f64,
+    /// Time inside any obstacle (s).
+    inside: f64,
+    /// Least clearance over the obstacles (m).
+    min_clearance: f64,
 }
 
-/// Runs the subcommand.
-pub fn main(args: ReportArgs) -> Result<()> {
-    let dir = args.out;
-    crate::output::prepare_dir(&dir)?;
-    let md = build(&dir, args.fast)?;
-    write_string(&dir.join("reproduction.md"), &md)?;
-    println!("wrote {}", dir.join("reproduction.md").display());
-    Ok(())
-}
-
-fn la() -> (&'static str, String) {
-    ("controller.output", "look-ahead".to_string())
-}
-
-#[allow(clippy::vec_init_then_push)]
-fn build(dir: &Path, fast: bool) -> Result<String> {
-    let base = scenario::paper();
-    let goal = base.scene.goal;
-    let theta = 0.1;
-
-    // ---- The closed-loop cases -------------------------------------------------------
-    let mut cases: Vec<Case> = Vec::new();
-    cases.push(Case {
-        label: "full-state (literal)".into(),
-        sets: vec![],
-    });
-    cases.push(Case {
-        label: "look-ahead ℓ = 0.3 m".into(),
-        sets: sets(&[la()]),
-    });
-    // Goal-only (convex) cost for Lemma 1.
-    let no_obs = |o: &str| -> Sets {
-        let mut s = sets(&[("controller.output", o.to_string())]);
-        s.push(("obstacles".into(), "[]".into()));
-        s
+/// Sections 1–7 of `reproduction.md`.
+pub(super) fn sections(m: &Measured) -> Result<String, std::fmt::Error> {
+    let goal = m.base.scene.goal;
+    let ideal_c = desired_clearance(&m.ideal, goal, &m.base.scene.penalties, 0.01);
+    let id = Ideal {
+        f_star: m.f_star_paper.0,
+        inside: ideal_c.time_inside,
+        min_clearance: ideal_c
+            .min_per_obstacle
+            .iter()
+            .cloned()
+            .fold(f64::INFINITY, f64::min),
     };
-    cases.push(Case {
-        label: "lemma/full-state".into(),
-        sets: no_obs("full-state"),
-    });
-    cases.push(Case {
-        label: "lemma/look-ahead".into(),
-        sets: no_obs("look-ahead"),
-    });
-    // Theorem 1 against the control period and the switching function.
-    let periods: &[f64] = if fast {
-        &[1e-4, 1e-3, 1e-2]
-    } else {
-        &[1e-5, 1e-4, 1e-3, 1e-2]
-    };
-    let theorem_first = cases.len();
-    for out in ["full-state", "look-ahead"] {
-        for sw in ["sign", "saturation"] {
-            for &tc in periods {
-                let dt = tc.min(1e-3);
-                cases.push(Case {
-                    label: format!("thm1/{out}/{sw}/{tc}"),
-                    sets: sets(&[
-                        ("controller.output", out.into()),
-                        ("controller.switching", sw.into()),
-                        ("simulation.dt", dt.to_string()),
-                        ("simulation.control_period", tc.to_string()),
-                        ("simulation.record_period", "0.01".into()),
-                    ]),
-                });
-            }
-        }
-    }
-    // Obstacle avoidance against the penalty parameters.
-    let penalties: [(f64, f64); 4] = [(1.0, 0.5), (10.0, 0.5), (1.0, 0.05), (10.0, 0.05)];
-    let avoid_first = cases.len();
-    for out in ["full-state", "look-ahead"] {
-        for &(mu, eps) in &penalties {
-            let mut s = sets(&[
-                ("controller.output", out.into()),
-                ("cost.eps", eps.to_string()),
-            ]);
-            for k in 0..3 {
-                s.push((format!("obstacles.{k}.mu"), mu.to_string()));
-            }
-            cases.push(Case {
-                label: format!("avoid/{out}/{mu}/{eps}"),
-                sets: s,
-            });
-        }
-    }
-    // Ablations over ρ, ρ₀, F⁺.
-    let ablation_first = cases.len();
-    let mut ablations: Vec<(String, String, String)> = Vec::new();
-    for (out, rhos) in [
-        ("full-state", vec!["0.001", "0.01", "0.1", "1"]),
-        ("look-ahead", vec!["0", "0.0001", "0.001", "0.01"]),
-    ] {
-        for r in rhos {
-            ablations.push((out.into(), "controller.rho".into(), r.into()));
-        }
-        for r in ["0.1", "1", "10"] {
-            ablations.push((out.into(), "controller.rho0".into(), r.into()));
-        }
-        for f in ["0", "10", "50"] {
-            ablations.push((out.into(), "controller.f_plus".into(), f.into()));
-        }
-    }
-    for (out, k, v) in &ablations {
-        cases.push(Case {
-            label: format!("abl/{out}/{k}/{v}"),
-            sets: sets(&[("controller.output", out.clone()), (k, v.clone())]),
-        });
-    }
-
-    let pb = progress_bar(cases.len() as u64 + 2, "report");
-    pb.set_message("report");
-    let outcomes: Vec<Outcome> = cases
-        .par_iter()
-        .map(|c| {
-            pb.set_message(c.label.clone());
-            let o = run_case(c);
-            pb.inc(1);
-            o
-        })
-        .collect();
-
-    // ---- Ideal desired dynamics (37) on their own --------------------------------------
-    let cost2 = |pens: Vec<Penalty>| PenaltyCost::new(Vector2::new(1.0, 1.0), goal, pens);
-    let d0 = base.scene.start - goal;
-    let ideal = desired::integrate(
-        &cost2(base.scene.penalties.clone()),
-        theta,
-        d0,
-        SVector::<f64, 2>::zeros(),
-        60.0,
-        1e-3,
-        10,
-    );
-    let ideal_free = desired::integrate(
-        &cost2(vec![]),
-        theta,
-        d0,
-        SVector::<f64, 2>::zeros(),
-        60.0,
-        1e-3,
-        10,
-    );
-    let f_star_paper = cost_minimum(
-        &cost2(base.scene.penalties.clone()),
-        Vector2::new(-15.0, -15.0),
-        Vector2::new(25.0, 25.0),
-        0.05,
-    );
-    pb.inc(1);
-
-    // ---- Cross-check of the reduction --------------------------------------------------
-    let torque = |t: f64| Vector2::new(0.6 * (0.7 * t).sin() + 0.2, 0.5 * (1.3 * t).cos() - 0.1);
-    let cross = constrained::cross_check(
-        &base.nominal,
-        Vector5::new(-8.0, -5.0, 0.0, 0.0, 0.0),
-        Vector2::zeros(),
-        torque,
-        10.0,
-        1e-3,
-        10,
-    );
-    pb.inc(1);
-    pb.finish_and_clear();
-
-    // ---- Figures -----------------------------------------------------------------------
-    for (k, sub) in [(0usize, "full-state"), (1, "look-ahead")] {
-        let o = &outcomes[k];
-        let d = dir.join(sub);
-        asgism_plot::paper_figures(
-            &o.recording,
-            &o.sc.scene,
-            &format!("paper ({})", o.sc.controller.label()),
-            &d,
-        )?;
-    }
-    let ideal_rec = desired_recording(&ideal, goal);
-    asgism_plot::overlay_paths(
-        &[
-            ("full-state (literal)", &outcomes[0].recording),
-            ("look-ahead ℓ = 0.3 m", &outcomes[1].recording),
-            ("ideal desired dynamics (37)", &ideal_rec),
-        ],
-        &base.scene,
-        "Paths on the paper scene (Fig. 2)",
-        dir,
-        "paths",
-    )?;
-
-    // Theorem 1: ‖s_t‖ along both closed loops.
-    {
-        let norm_s = |o: &Outcome| -> Vec<(f64, f64)> {
-            let n = o.recording.n_sliding;
-            o.recording
-                .samples
-                .iter()
-                .map(|x| (x.t, x.s[..n].iter().map(|v| v * v).sum::<f64>().sqrt()))
-                .collect()
-        };
-        let series = vec![
-            ("full-state (literal)", norm_s(&outcomes[0])),
-            ("look-ahead ℓ = 0.3 m", norm_s(&outcomes[1])),
-        ];
-        asgism_plot::line_chart(
-            &series,
-            "Theorem 1: ‖s_t‖ should stay 0 from t = 0",
-            "t (s)",
-            "‖s_t‖ (units of s)",
-            true,
-            dir,
-            "theorem1_norm_s",
-        )?;
-    }
-
-    // Lemma 1 checks.
-    let eta_axle = -d0;
-    let lemma_rows: Vec<(String, LemmaCheck)> = {
-        let mut rows = Vec::new();
-        let free: Vec<(f64, f64)> = ideal_free.iter().map(|s| (s.t, s.cost)).collect();
-        rows.push((
-            "ideal desired dynamics (37), goal-only cost".to_string(),
-            lemma1(&free, 0.0, theta, &SVector::<f64, 2>::zeros(), &eta_axle),
-        ));
-        let zero = SVector::<f64, 2>::zeros();
-        for (k, name) in [
-            (3usize, "look-ahead closed loop, goal-only cost"),
-            (2, "full-state closed loop, goal-only cost"),
-        ] {
-            rows.push((
-                name.to_string(),
-                lemma1_of_recording(&outcomes[k].recording, goal, 0.0, theta, &zero),
-            ));
-        }
-        let with: Vec<(f64, f64)> = ideal.iter().map(|s| (s.t, s.cost)).collect();
-        let ds = f_star_paper.1 - goal;
-        rows.push((
-            "ideal desired dynamics (37), paper cost (not convex)".to_string(),
-            lemma1(&with, f_star_paper.0, theta, &ds, &eta_axle),
-        ));
-        rows.push((
-            "look-ahead closed loop, paper cost (not convex)".to_string(),
-            lemma1_of_recording(&outcomes[1].recording, goal, f_star_paper.0, theta, &ds),
-        ));
-        rows
-    };
-    {
-        let series: Vec<(&str, Vec<(f64, f64)>)> = vec![
-            (
-                "ideal (37), goal-only",
-                ideal_free
-                    .iter()
-                    .map(|s| (s.t, (s.cost) * (s.t + theta) / lemma_rows[0].1.phi0))
-                    .collect(),
-            ),
-            (
-                "look-ahead loop, goal-only",
-                outcomes[3]
-                    .recording
-                    .samples
-                    .iter()
-                    .map(|s| (s.t, s.cost * (s.t + theta) / lemma_rows[1].1.phi0))
-                    .collect(),
-            ),
-            (
-                "full-state loop, goal-only",
-                outcomes[2]
-                    .recording
-                    .samples
-                    .iter()
-                    .map(|s| (s.t, s.cost * (s.t + theta) / lemma_rows[2].1.phi0))
-                    .collect(),
-            ),
-        ];
-        asgism_plot::line_chart(
-            &series,
-            "Lemma 1: (F(δ_t) − F*)(t + θ)/Φ₀ must stay ≤ 1",
-            "t (s)",
-            "ratio (1)",
-            false,
-            dir,
-            "lemma1_ratio",
-        )?;
-    }
-
-    // ---- Markdown ----------------------------------------------------------------------
     let mut md = String::new();
     let w = &mut md;
     writeln!(
@@ -435,15 +75,27 @@ fn build(dir: &Path, fast: bool) -> Result<String> {
         "# Reproduction report: what the seed paper claims, and what asgism measures\n"
     )?;
     writeln!(w, "Generated by `asgism report` (`cargo run --release --bin asgism -- report --out docs`). Every number below comes from that command; rerun it to regenerate this file. Seed paper: Vargas, Meda, Poznyak, *ASG Version of Integral Sliding Mode Robust Controller for AV Nonholonomic 2D Models Avoiding Obstacles* (section 8 example). Scenario: `scenarios/paper.toml` (60 s, RK4 at 1 ms, control period 1 ms, the paper's viscous disturbance acting on the plant only). Deviations from the printed text: `docs/errata.md`.\n")?;
+    claims(w, m, &id)?;
+    lemma(w, m)?;
+    theorem(w, m)?;
+    avoidance(w, m, &id)?;
+    ablations(w, m)?;
+    cross_check(w, m)?;
+    conclusions(w, m, &id)?;
+    Ok(md)
+}
 
-    // Claims table.
-    let fs = &outcomes[0];
-    let lk = &outcomes[1];
-    let ideal_last = ideal.last().expect("samples");
+/// Section 1: the claims table.
+fn claims(w: &mut String, m: &Measured, id: &Ideal) -> std::fmt::Result {
+    let base = &m.base;
+    let fs = &m.outcomes.full_state;
+    let lk = &m.outcomes.look_ahead;
+    let f_star_paper = &m.f_star_paper;
+    let f_star = id.f_star;
+    let ideal_last = m.ideal.last().expect("samples");
     let ideal_dist = (ideal_last.delta).norm();
-    let ideal_c = desired_clearance(&ideal, goal, &base.scene.penalties, 0.01);
-    let (ideal_clear, ideal_inside) = (ideal_c.min_per_obstacle.clone(), ideal_c.time_inside);
-    let f_star = f_star_paper.0;
+    let ideal_inside = id.inside;
+    let min_ideal = id.min_clearance;
     writeln!(w, "## 1. The paper's claims against measurement\n")?;
     writeln!(w, "`F*` = {} (the infimum of the paper's cost (49) over the free plane, grid search, at ({}, {}) m). \"V → 0\" and \"s → 0\" read the last recorded sample; the sliding variable of the ideal dynamics is 0 by construction.\n", f3(f_star), f3(f_star_paper.1.x), f3(f_star_paper.1.y))?;
     writeln!(w, "| claim (seed) | full-state (literal) | look-ahead ℓ = 0.3 m | ideal desired dynamics (37) |")?;
@@ -491,7 +143,6 @@ fn build(dir: &Path, fast: bool) -> Result<String> {
         f3(lk.summary.time_in_obstacles),
         f3(ideal_inside)
     )?;
-    let min_ideal = ideal_clear.iter().cloned().fold(f64::INFINITY, f64::min);
     writeln!(
         w,
         "| min signed clearance (m; < 0 = inside) | {} | {} | {} |",
@@ -510,8 +161,11 @@ fn build(dir: &Path, fast: bool) -> Result<String> {
         "Figures 2–6 of each run: `full-state/`, `look-ahead/`; all three paths: `paths.png`.\n"
     )?;
     writeln!(w, "![paths](paths.png)\n")?;
+    Ok(())
+}
 
-    // Lemma 1.
+/// Section 2: Lemma 1.
+fn lemma(w: &mut String, m: &Measured) -> std::fmt::Result {
     writeln!(w, "## 2. Lemma 1: F(δ_t) − F* ≤ Φ₀/(t + θ) (39)–(40)\n")?;
     writeln!(w, "The bound holds iff the worst ratio (F(δ_t) − F*)(t + θ)/Φ₀ is ≤ 1. The decay exponent α is a least-squares fit of F − F* ≈ C(t + θ)^(−α) over t ≥ 1 s (the lemma's envelope has α = 1). With obstacles the cost is not convex (E8) and the lemma does not apply; those rows are measured anyway.\n")?;
     writeln!(
@@ -519,7 +173,7 @@ fn build(dir: &Path, fast: bool) -> Result<String> {
         "| trajectory | Φ₀ | worst ratio | at t (s) | holds? | α | final F − F* |"
     )?;
     writeln!(w, "|---|---|---|---|---|---|---|")?;
-    for (name, c) in &lemma_rows {
+    for (name, c) in m.lemma.rows() {
         writeln!(
             w,
             "| {name} | {} | {} | {} | {} | {} | {} |",
@@ -532,18 +186,19 @@ fn build(dir: &Path, fast: bool) -> Result<String> {
         )?;
     }
     writeln!(w, "\n![lemma 1](lemma1_ratio.png)\n")?;
+    Ok(())
+}
 
-    // Theorem 1.
+/// Section 3: Theorem 1 against the control period and the switching function.
+fn theorem(w: &mut String, m: &Measured) -> std::fmt::Result {
     writeln!(w, "## 3. Theorem 1: s_t = 0 from t = 0, against the control period and the switching function\n")?;
     writeln!(w, "A sampled-data sliding mode cannot hold s = 0 exactly; it can hold ‖s‖ within a band of order k_t·T_c. \"In band\" is the share of recorded samples with ‖s‖ ≤ 2√n·k_t·T_c (n = dimension of s). Saturation uses the boundary layer φ = 0.05. The integration step is min(T_c, 1 ms).\n")?;
     writeln!(w, "| output | switching | T_c (s) | k_t | sup‖s‖ | final ‖s‖ | in band | reached | final distance (m) | peak τ (N m) |")?;
     writeln!(w, "|---|---|---|---|---|---|---|---|---|---|")?;
-    let mut idx = theorem_first;
-    for out in ["full-state", "look-ahead"] {
-        for sw in ["sign", "saturation"] {
-            for &tc in periods {
-                let o = &outcomes[idx];
-                idx += 1;
+    for (t, o) in &m.outcomes.theorem {
+        let (out, sw, tc) = (t.out, t.sw, t.tc);
+        {
+            {
                 let n = o.recording.n_sliding as f64;
                 let band = 2.0 * n.sqrt() * o.gain * tc;
                 writeln!(
@@ -561,8 +216,16 @@ fn build(dir: &Path, fast: bool) -> Result<String> {
         }
     }
     writeln!(w, "\n![theorem 1](theorem1_norm_s.png)\n")?;
+    Ok(())
+}
 
-    // Obstacle avoidance.
+/// Section 4: obstacle avoidance.
+fn avoidance(w: &mut String, m: &Measured, id: &Ideal) -> std::fmt::Result {
+    let base = &m.base;
+    let goal = base.scene.goal;
+    let d0 = base.scene.start - goal;
+    let ideal_inside = id.inside;
+    let min_ideal = id.min_clearance;
     writeln!(w, "## 4. Obstacle avoidance (Fig. 2)\n")?;
     writeln!(w, "For each obstacle: the minimum signed clearance (m) of the axle midpoint to its forbidden area (exact Euclidean distance; negative = inside) / the time spent inside it (s), both from the 10 ms samples; then the time inside any obstacle (closed loops: from every 1 ms step). Published values: μ_j = 1, ε₀ = 0.5.\n")?;
     writeln!(w, "| trajectory | μ | ε | ellipse 1 | ellipse 2 | triangle | time inside any (s) | reached | final distance (m) |")?;
@@ -574,21 +237,13 @@ fn build(dir: &Path, fast: bool) -> Result<String> {
             f3(c.time_per_obstacle[k])
         )
     };
-    for &(mu, eps) in &penalties {
+    for &(mu, eps) in &PENALTIES {
         let mut s = base.scene.penalties.clone();
         for p in &mut s {
             p.mu = mu;
             p.eps = eps;
         }
-        let tr = desired::integrate(
-            &cost2(s.clone()),
-            theta,
-            d0,
-            SVector::<f64, 2>::zeros(),
-            60.0,
-            1e-3,
-            10,
-        );
+        let tr = ideal_from(goal, s.clone(), m.theta, d0);
         let c = desired_clearance(&tr, goal, &s, 0.01);
         let dist = tr.last().map(|x| x.delta.norm()).unwrap_or(f64::NAN);
         writeln!(
@@ -602,11 +257,9 @@ fn build(dir: &Path, fast: bool) -> Result<String> {
             f3(dist)
         )?;
     }
-    let mut idx = avoid_first;
-    for out in ["full-state", "look-ahead"] {
-        for &(mu, eps) in &penalties {
-            let o = &outcomes[idx];
-            idx += 1;
+    for (a, o) in &m.outcomes.avoid {
+        let (out, mu, eps) = (a.out, a.mu, a.eps);
+        {
             let c = path_clearance(
                 o.recording
                     .samples
@@ -628,14 +281,17 @@ fn build(dir: &Path, fast: bool) -> Result<String> {
         }
     }
     writeln!(w, "\nWith the published values the ideal desired dynamics themselves {} the obstacles (time inside {} s, minimum clearance {} m).\n", if ideal_inside > 0.0 { "**do not avoid**" } else { "avoid" }, f3(ideal_inside), f3(min_ideal))?;
+    Ok(())
+}
 
-    // Ablations.
+/// Section 5: the ablations over ρ, ρ₀ and F⁺.
+fn ablations(w: &mut String, m: &Measured) -> std::fmt::Result {
     writeln!(w, "## 5. Ablations over ρ, ρ₀ and F⁺ (eq. (43))\n")?;
     writeln!(w, "Defaults: full-state ρ = 0.01, look-ahead ρ = 0, ρ₀ = 1, F⁺ = 10. Control period and switching: section 3; penalty parameters: section 4.\n")?;
     writeln!(w, "| output | parameter | value | k_t | reached | final distance (m) | sup‖s‖ | final V | time in obstacles (s) | peak τ (N m) | chattering (N m/s) |")?;
     writeln!(w, "|---|---|---|---|---|---|---|---|---|---|---|")?;
-    for (k, (out, key, v)) in ablations.iter().enumerate() {
-        let o = &outcomes[ablation_first + k];
+    for (a, o) in &m.outcomes.ablation {
+        let (out, key, v) = (&a.out, &a.key, &a.value);
         let status = if o.summary.status == "completed" {
             String::new()
         } else {
@@ -656,8 +312,12 @@ fn build(dir: &Path, fast: bool) -> Result<String> {
         )?;
     }
     writeln!(w)?;
+    Ok(())
+}
 
-    // Cross-check.
+/// Section 6: the cross-check of the reduction (22) → (28).
+fn cross_check(w: &mut String, m: &Measured) -> std::fmt::Result {
+    let cross = &m.cross;
     let worst_q = cross
         .iter()
         .map(|s| (s.q_reduced - s.q_full).abs().max())
@@ -678,26 +338,33 @@ fn build(dir: &Path, fast: bool) -> Result<String> {
         f3(res_red),
         f3(res_full)
     )?;
+    Ok(())
+}
 
+/// Section 7: what the seed's method delivers.
+fn conclusions(w: &mut String, m: &Measured, id: &Ideal) -> std::fmt::Result {
+    let base = &m.base;
+    let goal = base.scene.goal;
+    let fs = &m.outcomes.full_state;
+    let lk = &m.outcomes.look_ahead;
+    let ideal_inside = id.inside;
     let find = |out: &str, key: &str, v: &str| -> f64 {
-        ablations
+        m.outcomes
+            .ablation
             .iter()
-            .position(|(o, k, x)| o == out && k == key && x == v)
-            .map(|i| outcomes[ablation_first + i].summary.max_norm_s)
+            .find(|(a, _)| a.out == out && a.key == key && a.value == v)
+            .map(|(_, o)| o.summary.max_norm_s)
             .unwrap_or(f64::NAN)
     };
     let rho_bad = find("look-ahead", "controller.rho", "0.01");
     let fplus0_bad = find("look-ahead", "controller.f_plus", "0");
     // Tracking of the ideal dynamics by the look-ahead loop, from its own start.
     let y0 = lk.recording.samples[0].output_point;
-    let ideal_la = desired::integrate(
-        &cost2(base.scene.penalties.clone()),
-        theta,
+    let ideal_la = ideal_from(
+        goal,
+        base.scene.penalties.clone(),
+        m.theta,
         Vector2::new(y0[0], y0[1]) - goal,
-        SVector::<f64, 2>::zeros(),
-        60.0,
-        1e-3,
-        10,
     );
     let track = |until: f64| {
         lk.recording
@@ -711,8 +378,6 @@ fn build(dir: &Path, fast: bool) -> Result<String> {
             .fold(0.0, f64::max)
     };
     let (track30, track60) = (track(30.0), track(60.0));
-
-    // Conclusion.
     writeln!(w, "## 7. What the seed's method delivers\n")?;
     writeln!(
         w,
@@ -732,15 +397,20 @@ fn build(dir: &Path, fast: bool) -> Result<String> {
     writeln!(
         w,
         "- **The desired dynamics are the weak part.** Lemma 1's O(1/t) bound holds on the convex goal-only cost (worst ratio {}), but convergence is slow and oscillatory: {} m from the goal after 60 s without obstacles (final F − F* = {}). With the published penalties (μ = 1, ε₀ = 0.5) the ideal dynamics pass through obstacles ({} s inside) — the penalty is flat inside an obstacle and not convex (E8) — and so does the closed loop ({} s inside).",
-        f3(lemma_rows[0].1.worst_ratio),
-        f3(ideal_free.last().map(|x| x.delta.norm()).unwrap_or(f64::NAN)),
-        f3(lemma_rows[0].1.final_gap),
+        f3(m.lemma.ideal_free.worst_ratio),
+        f3(m.ideal_free.last().map(|x| x.delta.norm()).unwrap_or(f64::NAN)),
+        f3(m.lemma.ideal_free.final_gap),
         f3(ideal_inside),
         f3(lk.summary.time_in_obstacles)
     )?;
-    let strong: Vec<&Outcome> = (0..penalties.len())
+    // The look-ahead loop with every penalty but the published one.
+    let strong: Vec<&Outcome> = m
+        .outcomes
+        .avoid
+        .iter()
+        .filter(|(a, _)| a.out == "look-ahead")
         .skip(1)
-        .map(|k| &outcomes[avoid_first + penalties.len() + k])
+        .map(|(_, o)| o)
         .collect();
     let strong_inside = strong
         .iter()
@@ -763,6 +433,5 @@ fn build(dir: &Path, fast: bool) -> Result<String> {
     )?;
     writeln!(w, "- **Conditions under which the ISM part can be used:** a 2-D output with an invertible Jacobian, ρ = 0 (or ρ ≪ σ²_min(J) ≈ 0.005: ρ = 0.01 already lets sup‖s‖ grow to {}), a gain k_t that covers the disturbance (F⁺ = 0 lets it grow to {}), and a control period of 1 ms or shorter. The paper's claim of goal reaching with obstacle avoidance is not reproduced by any configuration in this report.", f3(rho_bad), f3(fplus0_bad))?;
     writeln!(w)?;
-    md.push_str(&super::report_beyond::section(dir, fast)?);
-    Ok(md)
+    Ok(())
 }

@@ -26,23 +26,23 @@ pub const SCENES: [(&str, &str); 4] = [
     ("paper", scenario::PAPER_TOML),
     (
         "narrow-passage",
-        include_str!("../../../../scenarios/narrow-passage.toml"),
+        include_str!("../../../../../scenarios/narrow-passage.toml"),
     ),
     (
         "cluttered",
-        include_str!("../../../../scenarios/cluttered.toml"),
+        include_str!("../../../../../scenarios/cluttered.toml"),
     ),
     (
         "dead-end",
-        include_str!("../../../../scenarios/dead-end.toml"),
+        include_str!("../../../../../scenarios/dead-end.toml"),
     ),
 ];
 
 /// The campaign of the section (the committed one, with fewer samples).
-const CAMPAIGN: &str = include_str!("../../../../campaigns/paper-robustness.toml");
+const CAMPAIGN: &str = include_str!("../../../../../campaigns/paper-robustness.toml");
 
 fn f3(v: f64) -> String {
-    super::report::f3(v)
+    super::f3(v)
 }
 
 fn scene(src: &str, name: &str) -> Scenario {

@@ -1,0 +1,54 @@
+#!/bin/bash
+# scripts/same-outputs.sh OUTDIR: writes a fixed set of `asgism` outputs into OUTDIR
+# with the current release build (target/release/asgism; build it first with
+# `cargo build --release -p asgism-cli`), so that two trees can be compared byte for
+# byte: run it before a refactoring into /tmp/before, after it into /tmp/after, and
+# `diff -r /tmp/before /tmp/after` must print nothing (issue #10, "Must show").
+# ASGISM_BIN=PATH uses that binary instead (e.g. a copy of the build before a change,
+# so that the tree can be rebuilt while the script runs).
+#
+# OUTDIR/report/     `asgism report` (reproduction.md and its SVG figures)
+# OUTDIR/compare/    `asgism compare` of the paper scene (comparison.csv/.md, figures)
+#                    and compare.stdout (the table it prints)
+# OUTDIR/run/        `asgism run scenarios/paper.toml` (summary.json, trajectory.csv,
+#                    figures) and run.stdout
+# OUTDIR/sweep/      a 20-sample campaigns/paper-robustness.toml (`--samples 20`):
+#                    samples.csv, summary.json, figures; sweep.stdout
+# OUTDIR/rerun/      `asgism run --from-sweep OUTDIR/sweep --sample 3` and rerun.stdout
+# OUTDIR/merge/      the same campaign as 2 shards merged with `asgism sweep merge`
+#
+# Figures are included: they are deterministic (no timestamps). In the *.stdout files
+# the output directory is written OUTDIR and the sweep's wall time ("in 1.23 s") is
+# written "in T s"; nothing else is changed. Takes about 3 minutes on 2 idle cores.
+set -euo pipefail
+if [ $# -ne 1 ]; then
+    echo "usage: scripts/same-outputs.sh OUTDIR" >&2
+    exit 2
+fi
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+bin=${ASGISM_BIN:-$PWD/target/release/asgism}
+[ -x "$bin" ] || {
+    echo "scripts/same-outputs.sh: $bin missing; run cargo build --release -p asgism-cli" >&2
+    exit 2
+}
+out=$1
+if [ -e "$out" ]; then
+    echo "scripts/same-outputs.sh: $out exists; give a new directory" >&2
+    exit 2
+fi
+mkdir -p "$out"
+out=$(cd "$out" && pwd)
+# Normalise what depends on the wall clock or on the output path.
+norm() { sed -E -e "s#$out#OUTDIR#g" -e 's/ in [0-9]+\.[0-9]+ s / in T s /'; }
+
+"$bin" report --out "$out/report" | norm >"$out/report.stdout"
+"$bin" compare --out "$out/compare" | norm >"$out/compare.stdout"
+"$bin" run scenarios/paper.toml --out "$out/run" | norm >"$out/run.stdout"
+"$bin" sweep campaigns/paper-robustness.toml --samples 20 --out "$out/sweep" | norm >"$out/sweep.stdout"
+"$bin" run --from-sweep "$out/sweep" --sample 3 --out "$out/rerun" | norm >"$out/rerun.stdout"
+for k in 0 1; do
+    "$bin" sweep campaigns/paper-robustness.toml --samples 20 --shard "$k/2" --no-figures \
+        --out "$out/shards/shard-$k" | norm >"$out/shard-$k.stdout"
+done
+"$bin" sweep merge "$out/shards/shard-0" "$out/shards/shard-1" --out "$out/merge" | norm >"$out/merge.stdout"
+echo "scripts/same-outputs.sh: wrote $out"
