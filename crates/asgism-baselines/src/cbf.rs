@@ -1,6 +1,6 @@
 //! Control-barrier-function safety filter (Ames et al. 2017) over a nominal PD-to-goal
-//! law, on the look-ahead point, with a QP per update solved by Clarabel. A baseline
-//! for the ASG-ISM law.
+//! law, on the look-ahead point, with a QP per update solved exactly ([`crate::qp`]).
+//! A baseline for the ASG-ISM law.
 //!
 //! # Law
 //!
@@ -24,7 +24,9 @@
 //! which with `k₁ = α₁ + α₂`, `k₀ = α₁α₂` (`α₁, α₂ > 0`) is the cascade
 //! `ψ₁ = ḣ + α₁h ≥ 0`, `ψ̇₁ + α₂ψ₁ ≥ 0`: if `h(0) ≥ 0` and `ψ₁(0) ≥ 0` (true at rest
 //! outside the obstacles) then `h ≥ 0` for all time in continuous time with `p̈ = u`.
-//! The input is the solution of the QP, solved by Clarabel at every update,
+//! The input is the solution of the QP, solved at every update by enumerating its
+//! active sets ([`crate::qp::project`]: two unknowns, so the solution is `u_nom`, a
+//! projection onto one constraint's line or the vertex of two; exact up to rounding),
 //!
 //! ```text
 //! u = argmin ‖u − u_nom‖²   s.t.   ∇h_jᵀ u ≥ −ṗᵀ∇²h_j ṗ − k₁ḣ_j − k₀h_j   ∀j,
@@ -35,8 +37,9 @@
 //! When `u_nom` already satisfies every constraint it *is* the QP's solution and the
 //! solver is skipped. When the QP is infeasible the update fails with
 //! [`ControlError::Infeasible`] (the run ends with the status `infeasible`); there is
-//! no fallback input. A solver stop without a solution or a certificate gives
-//! [`ControlError::SolverFailed`].
+//! no fallback input. A non-finite constraint gives [`ControlError::NonFinite`]. (Until
+//! 2026 the QP was solved by the interior-point solver Clarabel, which stays the
+//! oracle of the solver's tests: they agree to 10⁻⁷ on random problems.)
 //!
 //! ## Barriers
 //!
@@ -78,15 +81,16 @@
 //! for enforcing high relative-degree safety-critical constraints", American Control
 //! Conference 2016; P. Glotfelter, J. Cortés, M. Egerstedt, "Nonsmooth barrier
 //! functions with applications to multi-robot systems", IEEE Control Systems Letters
-//! 1(2), 2017; P. J. Goulart, Y. Chen, "Clarabel: an interior-point solver for conic
-//! programs with quadratic objectives", arXiv:2405.12762, 2024.
+//! 1(2), 2017; J. Nocedal, S. J. Wright, *Numerical Optimization*, 2nd ed., Springer
+//! 2006, ch. 16 (the QP's solver); P. J. Goulart, Y. Chen, "Clarabel: an
+//! interior-point solver for conic programs with quadratic objectives",
+//! arXiv:2405.12762, 2024 (the solver's test oracle).
 
+use crate::qp::{self, QpError};
 use asgism_core::control::look_ahead::{kinematics, speed_limited_pd, torque};
 use asgism_core::{
     ControlError, Controller, Diagnostics, DiffDriveParams, LookAhead, Obstacle, State,
 };
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use nalgebra::{Matrix2, Vector2};
 
 /// Tuning of the CBF filter (SI units).
@@ -296,42 +300,10 @@ impl Cbf {
             return Ok((u_nom, u_nom));
         }
         self.qp_solves += 1;
-        // Clarabel: min ½uᵀPu + qᵀu  s.t.  A u + s = b, s ≥ 0, with A = −[a_jᵀ], b = −c.
-        let p_mat = CscMatrix::new(2, 2, vec![0, 1, 2], vec![0, 1], vec![1.0, 1.0]);
-        let q = [-u_nom.x, -u_nom.y];
-        let m = rows.len();
-        let mut col0 = Vec::with_capacity(m);
-        let mut col1 = Vec::with_capacity(m);
-        for (a, _) in &rows {
-            col0.push(-a.x);
-            col1.push(-a.y);
-        }
-        let mut nzval = col0;
-        nzval.extend(col1);
-        let rowval: Vec<usize> = (0..m).chain(0..m).collect();
-        let a_mat = CscMatrix::new(m, 2, vec![0, m, 2 * m], rowval, nzval);
-        let b: Vec<f64> = rows.iter().map(|(_, c)| -c).collect();
-        let cones = [SupportedConeT::NonnegativeConeT(m)];
-        let settings = DefaultSettings::<f64> {
-            verbose: false,
-            ..DefaultSettings::default()
-        };
-        let mut solver = DefaultSolver::new(&p_mat, &q, &a_mat, &b, &cones, settings)
-            .map_err(|_| ControlError::SolverFailed)?;
-        solver.solve();
-        match solver.solution.status {
-            SolverStatus::Solved | SolverStatus::AlmostSolved => {
-                let u = Vector2::new(solver.solution.x[0], solver.solution.x[1]);
-                if u.iter().all(|v| v.is_finite()) {
-                    Ok((u, u_nom))
-                } else {
-                    Err(ControlError::NonFinite)
-                }
-            }
-            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-                Err(ControlError::Infeasible)
-            }
-            _ => Err(ControlError::SolverFailed),
+        match qp::project(&u_nom, &rows) {
+            Ok(u) => Ok((u, u_nom)),
+            Err(QpError::Infeasible) => Err(ControlError::Infeasible),
+            Err(QpError::NonFinite) => Err(ControlError::NonFinite),
         }
     }
 }

@@ -1,8 +1,8 @@
 //! # asgism-baselines
 //!
 //! Baseline controllers of asgism that need `std`: the control-barrier-function safety
-//! filter [`cbf::Cbf`] (Ames et al. 2017), whose quadratic program is solved by
-//! Clarabel at every update. The `no_std` baselines (artificial potential field,
+//! filter [`cbf::Cbf`] (Ames et al. 2017), whose quadratic program is solved at every
+//! update by the exact small solver [`qp::project`]. The `no_std` baselines (artificial potential field,
 //! conventional sliding mode, dynamic window approach) are in
 //! [`asgism_core::control`].
 //!
@@ -10,5 +10,6 @@
 //! vehicle model and its measurements.
 
 pub mod cbf;
+pub mod qp;
 
 pub use cbf::{Cbf, CbfParams};

@@ -91,7 +91,7 @@ fn lookahead_state(x: f64, y: f64, th: f64, dphi: Vector2<f64>) -> State {
     }
 }
 
-/// With one violated constraint the Clarabel solution is the projection of `u_nom` onto
+/// With one violated constraint the QP solution is the projection of `u_nom` onto
 /// `{aᵀu ≥ c}` (to solver tolerance), and the constraint holds.
 #[test]
 fn qp_solution_is_the_projection_onto_the_active_constraint() {
