@@ -96,9 +96,10 @@
 //! (the integral, kept at the controller's rate with the left rectangle rule, removes
 //! the steady error the unknown viscous force would leave).
 //!
-//! The exact distance to an obstacle is computed only where a bounding-circle bound
-//! cannot already decide the minimum (or the collision), so the result is that of
-//! evaluating every obstacle at every point.
+//! The exact distance to an obstacle is computed only where a cheap lower bound (its
+//! bounding circle, and for an ellipse the scaled-ellipse bound `(s − 1) b`, computed
+//! once per re-plan) cannot already decide the minimum (or the collision), so the
+//! result is bit for bit that of evaluating every obstacle at every point.
 //!
 //! The diagnostics report the best objective value as the cost (`J` for
 //! `pythonrobotics`, `G` for `fox1997`; −1 when no sample was admissible); there is no
@@ -406,6 +407,106 @@ fn bounding_circle(ob: &Obstacle) -> (Vector2<f64>, f64) {
     }
 }
 
+/// A cheap lower bound of an obstacle's signed distance, computed once per re-plan.
+///
+/// * The bounding circle `(c, r)`: `d(p) ≥ ‖p − c‖ − r`.
+/// * For an ellipse `eᵀAe ≤ ℓ` (`e = p − c`, `ℓ = 1 − χ`) with smallest semi-axis
+///   `b = √(ℓ/λ_max(A))`, outside it: `p` lies on the boundary of the homothetic
+///   ellipse `E(s) = s E(1)` of scale `s = √(eᵀAe/ℓ) ≥ 1`, and `E(s) = E(1) +
+///   (s − 1) E(1)` contains `E(1)` plus the open disc of radius `(s − 1) b` in its
+///   interior; so no point of the forbidden ellipse `E(1)` is nearer to `p` than
+///   `(s − 1) b`, `d(p) ≥ (s − 1) b` (much tighter than the circle across an elongated
+///   ellipse).
+///
+/// The bound is lowered by `10⁻⁹ (1 + |bound|)` so that rounding can never make it
+/// exceed the computed exact distance: an obstacle is skipped only when its exact
+/// distance could not have changed the minimum, so the minimum is bit for bit that of
+/// evaluating every obstacle.
+#[derive(Clone, Copy, Debug)]
+struct Bound {
+    center: Vector2<f64>,
+    radius: f64,
+    /// `A/ℓ` and `b` of an ellipse.
+    ellipse: Option<(Matrix2<f64>, f64)>,
+}
+
+impl Bound {
+    fn new(ob: &Obstacle) -> Self {
+        let (center, radius) = bounding_circle(ob);
+        let ellipse = match ob {
+            Obstacle::Ellipse { a, chi, .. } => {
+                let level = 1.0 - chi;
+                let (p, q, r) = (a[(0, 0)], a[(0, 1)], a[(1, 1)]);
+                let l_max = 0.5 * (p + r) + sqrt(0.25 * (p - r) * (p - r) + q * q);
+                let b = sqrt(level / l_max);
+                if level > 0.0 && b.is_finite() {
+                    Some((a / level, b))
+                } else {
+                    None
+                }
+            }
+            _ => None,
+        };
+        Bound {
+            center,
+            radius,
+            ellipse,
+        }
+    }
+
+    #[inline]
+    fn lower(&self, p: &Vector2<f64>) -> f64 {
+        let e = p - self.center;
+        let mut lb = e.norm() - self.radius;
+        if let Some((a, b)) = &self.ellipse {
+            let s2 = e.dot(&(a * e));
+            if s2 > 1.0 {
+                lb = lb.max((sqrt(s2) - 1.0) * b);
+            }
+        }
+        lb - 1e-9 * (1.0 + lb.abs())
+    }
+}
+
+/// The bounds of up to this many obstacles are kept on the stack for one re-plan; the
+/// others are computed at each query.
+const CACHED_BOUNDS: usize = 32;
+
+/// Rollouts of up to this many points are scored nearest-bound first
+/// ([`Dwa::cost`]); longer ones point by point.
+const ROLLOUT_BUFFER: usize = 64;
+
+/// The [`Bound`]s of the first [`CACHED_BOUNDS`] obstacles.
+struct Bounds {
+    n: usize,
+    b: [Bound; CACHED_BOUNDS],
+}
+
+impl Bounds {
+    fn new(obstacles: &[Obstacle]) -> Self {
+        let empty = Bound {
+            center: Vector2::zeros(),
+            radius: 0.0,
+            ellipse: None,
+        };
+        let mut b = [empty; CACHED_BOUNDS];
+        let n = obstacles.len().min(CACHED_BOUNDS);
+        for (slot, ob) in b.iter_mut().zip(obstacles) {
+            *slot = Bound::new(ob);
+        }
+        Bounds { n, b }
+    }
+
+    #[inline]
+    fn lower(&self, i: usize, ob: &Obstacle, p: &Vector2<f64>) -> f64 {
+        if i < self.n {
+            self.b[i].lower(p)
+        } else {
+            Bound::new(ob).lower(p)
+        }
+    }
+}
+
 #[inline]
 fn wrap(a: f64) -> f64 {
     let mut a = a % (2.0 * PI);
@@ -467,12 +568,15 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
 
     /// Clearance `min(c, min_j d_j(p) − m)` at `p` (m), `c` the cap (`fox1997`).
     pub fn clearance(&self, p: &Vector2<f64>) -> f64 {
+        self.clearance_with(&Bounds::new(self.obstacles.as_ref()), p)
+    }
+
+    fn clearance_with(&self, bounds: &Bounds, p: &Vector2<f64>) -> f64 {
         let cap = self.params.clearance_cap;
         let m = self.params.margin;
         let mut best = cap;
-        for ob in self.obstacles.as_ref() {
-            let (c, r) = bounding_circle(ob);
-            if (p - c).norm() - r - m >= best {
+        for (i, ob) in self.obstacles.as_ref().iter().enumerate() {
+            if bounds.lower(i, ob, p) - m >= best {
                 continue;
             }
             best = best.min(ob.signed_distance(p) - m);
@@ -483,10 +587,13 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
     /// Smallest exact signed distance from `p` to an obstacle, if it is below `bound`
     /// (m); otherwise some value `≥ bound` (`+∞` without obstacles).
     pub fn distance_below(&self, p: &Vector2<f64>, bound: f64) -> f64 {
+        self.distance_below_with(&Bounds::new(self.obstacles.as_ref()), p, bound)
+    }
+
+    fn distance_below_with(&self, bounds: &Bounds, p: &Vector2<f64>, bound: f64) -> f64 {
         let mut best = bound;
-        for ob in self.obstacles.as_ref() {
-            let (c, r) = bounding_circle(ob);
-            if (p - c).norm() - r >= best {
+        for (i, ob) in self.obstacles.as_ref().iter().enumerate() {
+            if bounds.lower(i, ob, p) >= best {
                 continue;
             }
             best = best.min(ob.signed_distance(p));
@@ -497,6 +604,17 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
     /// The `pythonrobotics` cost `J` of the sample `(v, ω)` from pose `(x, y, θ)`, with
     /// `r0` the signed distance at the pose: `None` if a rollout point collides.
     pub fn cost(&self, pose: (f64, f64, f64), r0: f64, v: f64, w: f64) -> Option<f64> {
+        self.cost_with(&Bounds::new(self.obstacles.as_ref()), pose, r0, v, w)
+    }
+
+    fn cost_with(
+        &self,
+        bounds: &Bounds,
+        pose: (f64, f64, f64),
+        r0: f64,
+        v: f64,
+        w: f64,
+    ) -> Option<f64> {
         let pr = &self.params;
         let threshold = pr.margin.min(r0);
         // Its `while time <= predict_time: time += dt` loop, float accumulation included
@@ -509,16 +627,61 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
         }
         let (mut x, mut y, mut th) = pose;
         let mut min_r = r0;
-        for _ in 0..steps {
-            th += w * pr.rollout_step;
-            x += v * cos(th) * pr.rollout_step;
-            y += v * sin(th) * pr.rollout_step;
-            // Exact where it matters: the minimum so far, or a possible collision.
-            let r = self.distance_below(&Vector2::new(x, y), min_r.max(threshold + 1e-12));
-            if r <= threshold {
-                return None;
+        if steps <= ROLLOUT_BUFFER {
+            // The rollout first, with each point's lower bound; then the exact distances
+            // nearest-bound first, skipping the points whose bound already shows they
+            // neither collide nor lower the minimum. Both the minimum and the collision
+            // verdict are order-free, so this is the sequential loop below bit for bit,
+            // with far fewer exact distances.
+            let mut pts = [(0.0, 0.0, 0.0); ROLLOUT_BUFFER];
+            let mut order = [0u16; ROLLOUT_BUFFER];
+            let obstacles = self.obstacles.as_ref();
+            for k in 0..steps {
+                th += w * pr.rollout_step;
+                x += v * cos(th) * pr.rollout_step;
+                y += v * sin(th) * pr.rollout_step;
+                let p = Vector2::new(x, y);
+                let mut lb = f64::INFINITY;
+                for (i, ob) in obstacles.iter().enumerate() {
+                    lb = lb.min(bounds.lower(i, ob, &p));
+                }
+                pts[k] = (x, y, lb);
+                // Insertion by bound (a NaN bound sorts anywhere; it is never skipped).
+                let mut j = k;
+                while j > 0 && pts[order[j - 1] as usize].2 > lb {
+                    order[j] = order[j - 1];
+                    j -= 1;
+                }
+                order[j] = k as u16;
             }
-            min_r = min_r.min(r);
+            for &k in &order[..steps] {
+                let (px, py, lb) = pts[k as usize];
+                let bound = min_r.max(threshold + 1e-12);
+                if lb >= bound {
+                    continue;
+                }
+                let r = self.distance_below_with(bounds, &Vector2::new(px, py), bound);
+                if r <= threshold {
+                    return None;
+                }
+                min_r = min_r.min(r);
+            }
+        } else {
+            for _ in 0..steps {
+                th += w * pr.rollout_step;
+                x += v * cos(th) * pr.rollout_step;
+                y += v * sin(th) * pr.rollout_step;
+                // Exact where it matters: the minimum so far, or a possible collision.
+                let r = self.distance_below_with(
+                    bounds,
+                    &Vector2::new(x, y),
+                    min_r.max(threshold + 1e-12),
+                );
+                if r <= threshold {
+                    return None;
+                }
+                min_r = min_r.min(r);
+            }
         }
         let bearing = atan2(self.goal.y - y, self.goal.x - x);
         let heading = wrap(bearing - th).abs();
@@ -537,6 +700,10 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
     /// Scores one sample `(v, ω)` from pose `(x, y, θ)` with the `fox1997` objective:
     /// `Some(G)` if admissible.
     pub fn score(&self, pose: (f64, f64, f64), v: f64, w: f64) -> Option<f64> {
+        self.score_with(&Bounds::new(self.obstacles.as_ref()), pose, v, w)
+    }
+
+    fn score_with(&self, bounds: &Bounds, pose: (f64, f64, f64), v: f64, w: f64) -> Option<f64> {
         let pr = &self.params;
         let (x0, y0, th0) = pose;
         let d_goal = (self.goal - Vector2::new(x0, y0)).norm();
@@ -545,7 +712,7 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
         }
         // Collision threshold: the inflated boundary, or the current clearance if the
         // vehicle is already inside the margin (so that it may back out of it).
-        let c0 = self.clearance(&Vector2::new(x0, y0));
+        let c0 = self.clearance_with(bounds, &Vector2::new(x0, y0));
         let threshold = c0.min(0.0);
         let n = libm::ceil(pr.horizon / pr.rollout_step).max(1.0) as usize;
         let mut free = pr.clearance_cap;
@@ -561,7 +728,7 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
             } else {
                 (x0 + v * t * cos(th0), y0 + v * t * sin(th0))
             };
-            if self.clearance(&Vector2::new(x, y)) <= threshold {
+            if self.clearance_with(bounds, &Vector2::new(x, y)) <= threshold {
                 // Free path length: the arc travelled before this check point.
                 free = free.min(v * (k - 1) as f64 * pr.rollout_step);
                 break;
@@ -625,13 +792,14 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
         let v_lo = (v - pr.accel * t).max(pr.v_min).min(v_hi);
         let w_hi = (w + pr.yaw_accel * t).min(pr.omega_max);
         let w_lo = (w - pr.yaw_accel * t).max(-pr.omega_max).min(w_hi);
-        let r0 = self.distance_below(&p, f64::INFINITY);
+        let bounds = Bounds::new(self.obstacles.as_ref());
+        let r0 = self.distance_below_with(&bounds, &p, f64::INFINITY);
         let mut best: Option<(f64, (f64, f64))> = None;
         for i in 0..arange_len(v_lo, v_hi, pr.v_resolution) {
             let vi = v_lo + i as f64 * pr.v_resolution;
             for k in 0..arange_len(w_lo, w_hi, pr.yaw_rate_resolution) {
                 let wk = w_lo + k as f64 * pr.yaw_rate_resolution;
-                if let Some(j) = self.cost(pose, r0, vi, wk) {
+                if let Some(j) = self.cost_with(&bounds, pose, r0, vi, wk) {
                     if !matches!(best, Some((b, _)) if b < j) {
                         best = Some((j, (vi, wk)));
                     }
@@ -663,12 +831,13 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
                 lo + (hi - lo) * i as f64 / (n - 1) as f64
             }
         };
+        let bounds = Bounds::new(self.obstacles.as_ref());
         let mut best: Option<(f64, (f64, f64))> = None;
         for i in 0..pr.samples_v.max(1) {
             let vi = grid(v_lo, v_hi, pr.samples_v, i);
             for k in 0..pr.samples_omega.max(1) {
                 let wk = grid(w_lo, w_hi, pr.samples_omega, k);
-                if let Some(g) = self.score(pose, vi, wk) {
+                if let Some(g) = self.score_with(&bounds, pose, vi, wk) {
                     if !matches!(best, Some((b, _)) if g <= b) {
                         best = Some((g, (vi, wk)));
                     }
