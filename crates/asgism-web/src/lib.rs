@@ -13,6 +13,7 @@
 //! | `GET /api/controllers` | `{"controllers": [every registered name], "compare_default": [what `asgism compare` runs by default]}` |
 //! | `POST /api/run` | runs the scenario's own controller (or `controllers`) |
 //! | `POST /api/compare` | runs `asgism compare`'s default set (or `controllers`) with the footprint of `asgism compare` (`footprint`, else the scenario's, else 0.2 m) |
+//! | `POST /api/run/stream`, `POST /api/compare/stream` | the same runs, answered as they go: NDJSON events (below) |
 //! | `POST /api/toml` | the validated scenario as TOML text, `{"name", "toml"}`, which `asgism run` accepts unchanged |
 //!
 //! A `POST` body is JSON: `{"scenario": TOML text | the file as a JSON object
@@ -22,6 +23,22 @@
 //! "elapsed_ms", "runs": [{"controller", "summary"}], "replay"}`, where `summary` is
 //! `summary.json`'s content and `replay` the data `compare.html` draws
 //! ([`asgism_plot::replay::replay_value`]; omitted with `"trajectories": false`).
+//!
+//! ## Progress and cancel
+//!
+//! The `/stream` endpoints check the request exactly as their plain forms (a bad
+//! request is still an HTTP error before anything runs) and then answer `200` with
+//! `application/x-ndjson`, one JSON object per line:
+//!
+//! * `{"event": "start", "name", "controllers", "steps": [steps per run]}`;
+//! * `{"event": "progress", "done": [steps done per run], "steps", "elapsed_ms"}`
+//!   every [`stream::PROGRESS_PERIOD`];
+//! * `{"event": "run", "index", "controller", "summary"}` as each run finishes;
+//! * last, `{"event": "done", ...}` with the body `/api/compare` would give, or
+//!   `{"event": "error", "status": 408 | 500, "error": "..."}`.
+//!
+//! A client that closes the connection cancels the request: its runs stop within a
+//! few thousand steps of the next progress line and its place is freed.
 //!
 //! ## Errors and limits
 //!
@@ -48,12 +65,13 @@ use axum::routing::{get, post};
 use axum::{Json, Router};
 use serde::Deserialize;
 use serde_json::{json, Value};
-use tokio::sync::Semaphore;
+use tokio::sync::{OwnedSemaphorePermit, Semaphore};
 
 use asgism_sim::controllers;
 use asgism_sim::scenario::{self, file::ScenarioFile, Scenario};
 
 mod sim;
+mod stream;
 
 include!(concat!(env!("OUT_DIR"), "/scenes.rs"));
 
@@ -163,6 +181,8 @@ pub fn router(limits: Limits) -> Router {
         .route("/api/controllers", get(list_controllers))
         .route("/api/run", post(post_run))
         .route("/api/compare", post(post_compare))
+        .route("/api/run/stream", post(post_run_stream))
+        .route("/api/compare/stream", post(post_compare_stream))
         .route("/api/toml", post(post_toml))
         .fallback(|uri: Uri| async move {
             ApiError {
@@ -375,18 +395,41 @@ fn controller_names(req: &RunRequest, default: Vec<String>) -> Result<Vec<String
     Ok(names)
 }
 
+/// The scenario and controllers of a `/api/run` request.
+fn run_request(req: &RunRequest) -> Result<(Scenario, Vec<String>), ApiError> {
+    let mut sc = load(req)?;
+    let names = controller_names(req, vec![sc.controller.label()])?;
+    if let Some(f) = req.footprint {
+        set_footprint(&mut sc, f)?;
+    }
+    Ok((sc, names))
+}
+
+/// The scenario and controllers of a `/api/compare` request.
+fn compare_request(req: &RunRequest) -> Result<(Scenario, Vec<String>), ApiError> {
+    let mut sc = load(req)?;
+    let all = controllers::compare_default()
+        .into_iter()
+        .map(String::from)
+        .collect();
+    let names = controller_names(req, all)?;
+    let f = match req.footprint {
+        Some(f) => f,
+        None if sc.scene.footprint_radius > 0.0 => sc.scene.footprint_radius,
+        None => DEFAULT_FOOTPRINT,
+    };
+    set_footprint(&mut sc, f)?;
+    Ok((sc, names))
+}
+
 async fn post_run(
     State(st): State<Arc<AppState>>,
     body: Result<Bytes, BytesRejection>,
 ) -> Result<Json<Value>, ApiError> {
     let req = parse_request(body)?;
-    let sc = load(&req)?;
-    let names = controller_names(&req, vec![sc.controller.label()])?;
-    let mut sc = sc;
-    if let Some(f) = req.footprint {
-        set_footprint(&mut sc, f)?;
-    }
-    simulate(&st, sc, names, req.trajectories.unwrap_or(true)).await
+    let (sc, names) = run_request(&req)?;
+    let job = prepare(&st, sc, names, req.trajectories.unwrap_or(true))?;
+    simulate(&st, job).await
 }
 
 async fn post_compare(
@@ -394,19 +437,29 @@ async fn post_compare(
     body: Result<Bytes, BytesRejection>,
 ) -> Result<Json<Value>, ApiError> {
     let req = parse_request(body)?;
-    let mut sc = load(&req)?;
-    let all = controllers::compare_default()
-        .into_iter()
-        .map(String::from)
-        .collect();
-    let names = controller_names(&req, all)?;
-    let f = match req.footprint {
-        Some(f) => f,
-        None if sc.scene.footprint_radius > 0.0 => sc.scene.footprint_radius,
-        None => DEFAULT_FOOTPRINT,
-    };
-    set_footprint(&mut sc, f)?;
-    simulate(&st, sc, names, req.trajectories.unwrap_or(true)).await
+    let (sc, names) = compare_request(&req)?;
+    let job = prepare(&st, sc, names, req.trajectories.unwrap_or(true))?;
+    simulate(&st, job).await
+}
+
+async fn post_run_stream(
+    State(st): State<Arc<AppState>>,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Response, ApiError> {
+    let req = parse_request(body)?;
+    let (sc, names) = run_request(&req)?;
+    let job = prepare(&st, sc, names, req.trajectories.unwrap_or(true))?;
+    Ok(stream::respond(st.limits, job))
+}
+
+async fn post_compare_stream(
+    State(st): State<Arc<AppState>>,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Response, ApiError> {
+    let req = parse_request(body)?;
+    let (sc, names) = compare_request(&req)?;
+    let job = prepare(&st, sc, names, req.trajectories.unwrap_or(true))?;
+    Ok(stream::respond(st.limits, job))
 }
 
 async fn post_toml(body: Result<Bytes, BytesRejection>) -> Result<Json<Value>, ApiError> {
@@ -429,7 +482,7 @@ fn set_footprint(sc: &mut Scenario, f: f64) -> Result<(), ApiError> {
 }
 
 /// Sets a flag when dropped: the client went away or the time limit passed.
-struct CancelOnDrop(Arc<AtomicBool>);
+pub(crate) struct CancelOnDrop(pub(crate) Arc<AtomicBool>);
 
 impl Drop for CancelOnDrop {
     fn drop(&mut self) {
@@ -437,12 +490,24 @@ impl Drop for CancelOnDrop {
     }
 }
 
-async fn simulate(
+/// A request's runs, checked against the work caps, with its place among the
+/// [`Limits::max_concurrent`] simulating requests.
+pub(crate) struct Job {
+    sc: Scenario,
+    names: Vec<String>,
+    scenarios: Vec<Scenario>,
+    trajectories: bool,
+    permit: OwnedSemaphorePermit,
+}
+
+/// The checks every simulating request passes before anything runs: the controllers
+/// build on the scenario, the steps and rows caps (400) and a free place (503).
+fn prepare(
     st: &AppState,
     sc: Scenario,
     names: Vec<String>,
     trajectories: bool,
-) -> Result<Json<Value>, ApiError> {
+) -> Result<Job, ApiError> {
     let lim = st.limits;
     let scenarios = names
         .iter()
@@ -450,8 +515,7 @@ async fn simulate(
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| ApiError::bad(e.to_string()))?;
     // The work is known before anything runs.
-    let per_steps = scenarios.iter().map(|s| s.sim.n_steps() as u64);
-    let steps: u64 = per_steps.clone().sum();
+    let steps: u64 = scenarios.iter().map(|s| s.sim.n_steps() as u64).sum();
     let rows: u64 = scenarios
         .iter()
         .map(|s| s.sim.n_steps() as u64 / s.record_every.max(1) as u64 + 2)
@@ -481,30 +545,58 @@ async fn simulate(
         .permits
         .clone()
         .try_acquire_owned()
-        .map_err(|_| ApiError {
-            status: StatusCode::SERVICE_UNAVAILABLE,
-            message: format!(
-                "server busy: {} requests are simulating; try again shortly",
-                lim.max_concurrent
-            ),
-        })?;
+        .map_err(|_| busy(&lim))?;
+    Ok(Job {
+        sc,
+        names,
+        scenarios,
+        trajectories,
+        permit,
+    })
+}
+
+/// The 503 answer.
+fn busy(lim: &Limits) -> ApiError {
+    ApiError {
+        status: StatusCode::SERVICE_UNAVAILABLE,
+        message: format!(
+            "server busy: {} requests are simulating; try again shortly",
+            lim.max_concurrent
+        ),
+    }
+}
+
+/// The 408 message.
+fn time_limit_message(lim: &Limits) -> String {
+    format!(
+        "time limit: the runs took longer than {} s and were stopped (shorten \
+         simulation.duration, raise simulation.dt or run fewer controllers)",
+        lim.time_limit.as_secs_f64()
+    )
+}
+
+async fn simulate(st: &AppState, job: Job) -> Result<Json<Value>, ApiError> {
+    let lim = st.limits;
     let cancel = Arc::new(AtomicBool::new(false));
     let _guard = CancelOnDrop(cancel.clone());
     let started = Instant::now();
     let deadline = started + lim.time_limit;
     let flag = cancel.clone();
     let task = tokio::task::spawn_blocking(move || {
+        let Job {
+            sc,
+            names,
+            scenarios,
+            trajectories,
+            permit,
+        } = job;
         // The permit is held until the runs have really stopped.
         let _permit = permit;
-        sim::run_all(&sc, &names, &scenarios, &flag, deadline, trajectories)
+        sim::run_all(&sc, &names, &scenarios, &flag, deadline, trajectories, None)
     });
     let timed_out = || ApiError {
         status: StatusCode::REQUEST_TIMEOUT,
-        message: format!(
-            "time limit: the runs took longer than {} s and were stopped (shorten \
-             simulation.duration, raise simulation.dt or run fewer controllers)",
-            lim.time_limit.as_secs_f64()
-        ),
+        message: time_limit_message(&lim),
     };
     match tokio::time::timeout(lim.time_limit, task).await {
         Err(_) => {

@@ -4,7 +4,7 @@
 //! deadline.
 
 use std::ops::ControlFlow;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
 use asgism_plot::replay::{replay_value, ReplayRun, VehicleShape};
@@ -21,18 +21,32 @@ struct Stop<'a> {
     cancel: &'a AtomicBool,
     deadline: Instant,
     stopped: bool,
+    /// Steps done, published every [`CHECK_EVERY`] steps.
+    done: Option<&'a AtomicUsize>,
 }
 
 impl Observer for Stop<'_> {
     fn on_step(&mut self, step: &Step) -> ControlFlow<()> {
-        if step.index.is_multiple_of(CHECK_EVERY)
-            && (self.cancel.load(Ordering::Relaxed) || Instant::now() > self.deadline)
-        {
-            self.stopped = true;
-            return ControlFlow::Break(());
+        if step.index.is_multiple_of(CHECK_EVERY) {
+            if let Some(d) = self.done {
+                d.store(step.index, Ordering::Relaxed);
+            }
+            if self.cancel.load(Ordering::Relaxed) || Instant::now() > self.deadline {
+                self.stopped = true;
+                return ControlFlow::Break(());
+            }
         }
         ControlFlow::Continue(())
     }
+}
+
+/// What a streaming request watches while its runs go on: the steps each run has
+/// done, and a callback for each run that has finished (its index and summary).
+pub(crate) struct Watch<'a> {
+    /// Steps done per run.
+    pub done: &'a [AtomicUsize],
+    /// Called from the run's thread when it has finished.
+    pub finished: &'a (dyn Fn(usize, &RunResult) + Sync),
 }
 
 /// One run as [`asgism_sim::run`] with `Timing::Measure`; `None` when it was stopped.
@@ -40,6 +54,7 @@ pub(crate) fn run_cancellable(
     sc: &Scenario,
     cancel: &AtomicBool,
     deadline: Instant,
+    done: Option<&AtomicUsize>,
 ) -> Option<RunResult> {
     let plant = sc.plant();
     let mut controller = sc.controller();
@@ -56,6 +71,7 @@ pub(crate) fn run_cancellable(
         cancel,
         deadline,
         stopped: false,
+        done,
     };
     let mut obs = (stop, (rec, &mut metrics));
     let status = simulate(
@@ -80,7 +96,7 @@ pub(crate) fn run_cancellable(
 }
 
 /// Runs every scenario (one per controller, in parallel threads) and builds the answer;
-/// `None` when stopped.
+/// `None` when stopped. With `watch`, publishes the progress and each finished run.
 pub(crate) fn run_all(
     sc: &Scenario,
     names: &[String],
@@ -88,11 +104,25 @@ pub(crate) fn run_all(
     cancel: &AtomicBool,
     deadline: Instant,
     trajectories: bool,
+    watch: Option<&Watch<'_>>,
 ) -> Option<Value> {
     let results: Vec<Option<RunResult>> = std::thread::scope(|s| {
         let handles: Vec<_> = scenarios
             .iter()
-            .map(|one| s.spawn(move || run_cancellable(one, cancel, deadline)))
+            .enumerate()
+            .map(|(i, one)| {
+                s.spawn(move || {
+                    let done = watch.and_then(|w| w.done.get(i));
+                    let r = run_cancellable(one, cancel, deadline, done)?;
+                    if let Some(w) = watch {
+                        if let Some(d) = done {
+                            d.store(one.sim.n_steps(), Ordering::Relaxed);
+                        }
+                        (w.finished)(i, &r);
+                    }
+                    Some(r)
+                })
+            })
             .collect();
         handles
             .into_iter()

@@ -335,13 +335,23 @@ async fn work_caps() {
             "simulation.record_period = 0.001 s: 4000002 recorded rows",
         ),
     ] {
-        let t0 = std::time::Instant::now();
         let (st, v) = post(a, "/api/run", &json!({ "overrides": ov })).await;
         assert_eq!(st, 400, "{v}");
         assert!(error_of(&v).starts_with(start), "{}", error_of(&v));
-        // Refused, not run (a run of that size takes minutes).
-        assert!(t0.elapsed() < Duration::from_secs(5));
     }
+    // Refused, not run: with the time limit at 0 s a request that ran would be 408.
+    let strict = start(Limits {
+        time_limit: Duration::ZERO,
+        ..Limits::default()
+    })
+    .await;
+    let (st, v) = post(
+        strict,
+        "/api/run",
+        &json!({ "overrides": { "simulation.duration": 100000 } }),
+    )
+    .await;
+    assert_eq!(st, 400, "{v}");
     // Every controller of compare's default set multiplies the work.
     let (st, v) = post(
         a,
@@ -459,6 +469,75 @@ async fn time_limit() {
     assert!(ok, "the stopped run freed its place");
 }
 
+/// The resident set size of this process (the server runs in it), in KiB.
+fn rss_kib() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmRSS:"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse().ok())
+        })
+        .unwrap_or(0)
+}
+
+/// One request that may fail at the socket (a client of a thousand may be refused by
+/// the kernel's accept queue before the server sees it): `None` then.
+async fn try_post(addr: SocketAddr, path: &str, body: &[u8]) -> Option<(u16, String)> {
+    let mut s = TcpStream::connect(addr).await.ok()?;
+    s.write_all(head("POST", path, body.len()).as_bytes())
+        .await
+        .ok()?;
+    s.write_all(body).await.ok()?;
+    let mut resp = Vec::new();
+    s.read_to_end(&mut resp).await.ok()?;
+    (!resp.is_empty()).then(|| split(&resp))
+}
+
+/// A thousand clients at once, each asking for a run of the paper scene: every answer
+/// is 200 or 503 with the busy message (never another status), the server answers
+/// afterwards, and the process's resident memory grows by less than 64 MiB (printed
+/// with `--nocapture`; measured in the README).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_thousand_concurrent_requests() {
+    let a = start(Limits::default()).await;
+    let body = json!({ "trajectories": false, "overrides": { "simulation.duration": 2 } })
+        .to_string()
+        .into_bytes();
+    assert_eq!(try_post(a, "/api/run", &body).await.unwrap().0, 200);
+    let before = rss_kib();
+    let tasks: Vec<_> = (0..1000)
+        .map(|_| {
+            let body = body.clone();
+            tokio::spawn(async move { try_post(a, "/api/run", &body).await })
+        })
+        .collect();
+    let mut counts = std::collections::BTreeMap::new();
+    let mut refused = 0;
+    for t in tasks {
+        match t.await.unwrap() {
+            Some((st, b)) => {
+                if st == 503 {
+                    assert!(b.contains("server busy: 4 requests are simulating"), "{b}");
+                }
+                *counts.entry(st).or_insert(0) += 1;
+            }
+            None => refused += 1,
+        }
+    }
+    let after = rss_kib();
+    eprintln!(
+        "1000 clients: {counts:?}, {refused} refused at the socket; RSS {before} KiB before, \
+         {after} KiB after"
+    );
+    assert!(counts.keys().all(|s| *s == 200 || *s == 503), "{counts:?}");
+    assert!(counts.get(&200).copied().unwrap_or(0) > 0, "{counts:?}");
+    assert!(counts.get(&503).copied().unwrap_or(0) > 0, "{counts:?}");
+    assert!(refused < 500, "{refused} of 1000 refused at the socket");
+    assert!(after < before + 64 * 1024, "RSS {before} → {after} KiB");
+    assert_eq!(try_post(a, "/api/run", &body).await.unwrap().0, 200);
+}
+
 /// Many clients at once: each gets 200 or 503, never anything else, and the server
 /// answers afterwards.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -503,4 +582,156 @@ async fn toml_export_round_trips() {
     .await;
     assert_eq!(st, 400);
     assert!(error_of(&v).starts_with("scenario:3:"), "{v}");
+}
+
+/// The body of a chunked HTTP/1.1 answer.
+fn dechunk(body: &str) -> String {
+    let mut out = String::new();
+    let mut rest = body;
+    while let Some((size, tail)) = rest.split_once("\r\n") {
+        let Ok(n) = usize::from_str_radix(size.trim(), 16) else {
+            break;
+        };
+        if n == 0 || tail.len() < n {
+            break;
+        }
+        out.push_str(&tail[..n]);
+        rest = tail[n..].strip_prefix("\r\n").unwrap_or(&tail[n..]);
+    }
+    out
+}
+
+/// The events of a `/stream` answer.
+async fn stream_events(addr: SocketAddr, path: &str, body: &Value) -> (u16, Vec<Value>) {
+    let (st, b) = request(addr, "POST", path, body.to_string().as_bytes()).await;
+    if st != 200 {
+        return (st, vec![serde_json::from_str(&b).unwrap()]);
+    }
+    let events = dechunk(&b)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("{e}: {l}")))
+        .collect();
+    (st, events)
+}
+
+/// `/api/compare/stream`: a start line, progress lines, one line per finished run with
+/// the summary `/api/compare` gives, and last the whole `/api/compare` answer.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn stream_sends_progress_runs_and_the_answer() {
+    let a = start(Limits::default()).await;
+    let req = json!({ "controllers": ["cbf", "asg-ism/look-ahead", "dwa"],
+                      "overrides": { "simulation.duration": 20 } });
+    let (st, ev) = stream_events(a, "/api/compare/stream", &req).await;
+    assert_eq!(st, 200, "{ev:?}");
+    assert_eq!(ev[0]["event"], "start");
+    assert_eq!(
+        ev[0]["controllers"],
+        json!(["cbf", "asg-ism/look-ahead", "dwa"])
+    );
+    assert_eq!(ev[0]["steps"], json!([20000, 20000, 20000]));
+    let last = ev.last().unwrap();
+    assert_eq!(last["event"], "done", "{last}");
+    let (st, plain) = post(a, "/api/compare", &req).await;
+    assert_eq!(st, 200);
+    let runs: Vec<&Value> = ev.iter().filter(|e| e["event"] == "run").collect();
+    assert_eq!(runs.len(), 3);
+    for r in &runs {
+        let i = r["index"].as_u64().unwrap() as usize;
+        assert_eq!(r["controller"], plain["runs"][i]["controller"]);
+        assert_eq!(
+            without_timing(&r["summary"]),
+            without_timing(&plain["runs"][i]["summary"])
+        );
+    }
+    // The same trajectories (the replay's summaries differ in the measured update time).
+    assert_eq!(last["replay"]["scene"], plain["replay"]["scene"]);
+    for i in 0..3 {
+        let (x, y) = (
+            &last["replay"]["runs"][i]["frames"],
+            &plain["replay"]["runs"][i]["frames"],
+        );
+        assert!(x.is_object() && x == y, "run {i}: the frames differ");
+    }
+    for p in ev.iter().filter(|e| e["event"] == "progress") {
+        for (d, n) in p["done"].as_array().unwrap().iter().zip([20000u64; 3]) {
+            assert!(d.as_u64().unwrap() <= n, "{p}");
+        }
+    }
+    // Bad input is still a plain HTTP error, before anything streams.
+    let (st, ev) = stream_events(
+        a,
+        "/api/run/stream",
+        &json!({ "overrides": { "vehicle.m_c": -1 } }),
+    )
+    .await;
+    assert_eq!(st, 400, "{ev:?}");
+    assert!(error_of(&ev[0]).contains("vehicle.m_c"), "{}", ev[0]);
+}
+
+/// Past the time limit a stream ends with an error event carrying 408 and the message.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn stream_time_limit_is_an_error_event() {
+    let a = start(Limits {
+        time_limit: Duration::from_millis(300),
+        ..Limits::default()
+    })
+    .await;
+    let (st, ev) = stream_events(a, "/api/run/stream", &long_run()).await;
+    assert_eq!(st, 200);
+    let last = ev.last().unwrap();
+    assert_eq!(last["event"], "error", "{last}");
+    assert_eq!(last["status"], 408);
+    assert!(last["error"]
+        .as_str()
+        .unwrap()
+        .starts_with("time limit: the runs took longer than 0.3 s"));
+}
+
+/// Closing a stream cancels its runs: with one place, a run of 3 × 10⁷ steps (minutes)
+/// is started, shown to be running by a progress line, and the connection closed; the
+/// place is then free again long before that run could have ended.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn closing_a_stream_cancels_its_runs() {
+    let a = start(Limits {
+        max_concurrent: 1,
+        max_steps: 100_000_000,
+        max_rows: 100_000_000,
+        time_limit: Duration::from_secs(3600),
+        ..Limits::default()
+    })
+    .await;
+    let body = json!({ "controllers": ["asg-ism/look-ahead"], "trajectories": false,
+                       "overrides": { "simulation.duration": 30000,
+                                      "simulation.record_period": 100 } })
+    .to_string();
+    let mut s = TcpStream::connect(a).await.unwrap();
+    s.write_all(format!("{}{body}", head("POST", "/api/run/stream", body.len())).as_bytes())
+        .await
+        .unwrap();
+    // Read until a progress line shows steps done.
+    let mut seen = Vec::new();
+    let mut buf = [0u8; 4096];
+    loop {
+        let n = s.read(&mut buf).await.unwrap();
+        assert!(n > 0, "stream ended: {}", String::from_utf8_lossy(&seen));
+        seen.extend_from_slice(&buf[..n]);
+        let text = String::from_utf8_lossy(&seen);
+        if text.contains("\"event\":\"progress\"") && !text.contains("\"done\":[0]") {
+            break;
+        }
+    }
+    // The place is taken while it runs.
+    let small = json!({ "trajectories": false, "overrides": { "simulation.duration": 0.5 } });
+    let (st, v) = post(a, "/api/run", &small).await;
+    assert_eq!(st, 503, "{v}");
+    drop(s);
+    let mut freed = false;
+    for _ in 0..200 {
+        tokio::time::sleep(Duration::from_millis(50)).await;
+        if post(a, "/api/run", &small).await.0 == 200 {
+            freed = true;
+            break;
+        }
+    }
+    assert!(freed, "the runs of the closed stream were not stopped");
 }
