@@ -1,5 +1,6 @@
 /* asgism playground: a scene editor over the scenario file (the JSON form of
- * scenario.toml), the runs of POST /api/compare, the comparison table and the replay
+ * scenario.toml), the runs of POST /api/compare/stream (with progress and Cancel), the
+ * comparison table and the replay
  * viewer of compare.html. Obstacles keep their file form (ellipse centre and matrix A,
  * circle centre and radius, polygon half-planes n·p ≤ b); moves, rotations and
  * resizes act on that form directly, so an untouched obstacle is sent back exactly. */
@@ -50,6 +51,25 @@
     pts.sort(function (p, q) { return Math.atan2(p[1] - cy, p[0] - cx) - Math.atan2(q[1] - cy, q[0] - cx); });
     return pts;
   }
+  /* The principal axes of the ellipse (p − c)ᵀA(p − c) = 1: unit directions v0 (major),
+   * v1 (minor) and semi-axes e0 ≥ e1 (m); null unless A is positive definite. */
+  function ellipseAxes(A) {
+    var p = A[0][0], q = 0.5 * (A[0][1] + A[1][0]), r = A[1][1];
+    var mean = 0.5 * (p + r), rad = Math.sqrt(0.25 * (p - r) * (p - r) + q * q), l0 = mean - rad, l1 = mean + rad;
+    if (!(l0 > 0)) { return null; }
+    var v0 = Math.abs(q) > 1e-300 ? [q, l0 - p] : (p <= r ? [1, 0] : [0, 1]);
+    var nn = Math.hypot(v0[0], v0[1]); v0 = [v0[0] / nn, v0[1] / nn];
+    return { v0: v0, v1: [-v0[1], v0[0]], e0: 1 / Math.sqrt(l0), e1: 1 / Math.sqrt(l1) };
+  }
+  /* A = v0 v0ᵀ/e0² + v1 v1ᵀ/e1² (symmetric, rounded as the other edits). */
+  function ellipseMatrix(ax) {
+    var a0 = 1 / (ax.e0 * ax.e0), a1 = 1 / (ax.e1 * ax.e1), v0 = ax.v0, v1 = ax.v1;
+    var p = a0 * v0[0] * v0[0] + a1 * v1[0] * v1[0];
+    var q = a0 * v0[0] * v0[1] + a1 * v1[0] * v1[1];
+    var r = a0 * v0[1] * v0[1] + a1 * v1[1] * v1[1];
+    return [[r6(p), r6(q)], [r6(q), r6(r)]];
+  }
+  state.ellipseAxes = ellipseAxes;
   function outline(o) {
     var pts = [], k, n = 96;
     if (o.kind === "polygon") { return polyVertices(o.half_planes || []); }
@@ -57,12 +77,9 @@
       for (k = 0; k < n; k++) { var t = 2 * Math.PI * k / n; pts.push([o.center[0] + o.radius * Math.cos(t), o.center[1] + o.radius * Math.sin(t)]); }
       return pts;
     }
-    var A = o.a, p = A[0][0], q = 0.5 * (A[0][1] + A[1][0]), r = A[1][1];
-    var mean = 0.5 * (p + r), rad = Math.sqrt(0.25 * (p - r) * (p - r) + q * q), l0 = mean - rad, l1 = mean + rad;
-    if (!(l0 > 0)) { return pts; }
-    var v0 = Math.abs(q) > 1e-300 ? [q, l0 - p] : (p <= r ? [1, 0] : [0, 1]);
-    var nn = Math.hypot(v0[0], v0[1]); v0 = [v0[0] / nn, v0[1] / nn];
-    var v1 = [-v0[1], v0[0]], e0 = 1 / Math.sqrt(l0), e1 = 1 / Math.sqrt(l1);
+    var ax = ellipseAxes(o.a);
+    if (!ax) { return pts; }
+    var v0 = ax.v0, v1 = ax.v1, e0 = ax.e0, e1 = ax.e1;
     for (k = 0; k < n; k++) {
       var s = 2 * Math.PI * k / n, c = Math.cos(s), si = Math.sin(s);
       pts.push([o.center[0] + v0[0] * e0 * c + v1[0] * e1 * si, o.center[1] + v0[1] * e0 * c + v1[1] * e1 * si]);
@@ -109,6 +126,78 @@
     o.half_planes = o.half_planes.map(function (h) {
       var nc = h[0] * ctr[0] + h[1] * ctr[1];
       return [h[0], h[1], r6(nc + k * (h[2] - nc))];
+    });
+  }
+
+  /* ---------- drag handles of the selected obstacle ----------
+   * circle: "radius" on its rim; ellipse: "axis" 0 and 1 at the ends of its major and
+   * minor semi-axes (each sets that semi-axis, keeping the other and the orientation)
+   * and "rotate" beyond the major axis; polygon: "scale" at its farthest vertex (scales
+   * it about its centre) and "rotate" above it. A rotation handle turns the obstacle
+   * about its centre by the angle the pointer sweeps. */
+  var HANDLE_OFFSET_PX = 28, HANDLE_HIT_PX = 9;
+  function handles() {
+    if (!state.file || state.sel < 0 || state.sel >= state.file.obstacles.length) { return []; }
+    var o = state.file.obstacles[state.sel], c = centerOf(o), off = HANDLE_OFFSET_PX / state.view.s, out = [];
+    if (o.kind === "circle") {
+      out.push({ kind: "radius", w: [c[0] + o.radius, c[1]] });
+    } else if (o.kind === "ellipse") {
+      var ax = ellipseAxes(o.a);
+      if (!ax) { return []; }
+      out.push({ kind: "axis", i: 0, w: [c[0] + ax.v0[0] * ax.e0, c[1] + ax.v0[1] * ax.e0] });
+      out.push({ kind: "axis", i: 1, w: [c[0] + ax.v1[0] * ax.e1, c[1] + ax.v1[1] * ax.e1] });
+      out.push({ kind: "rotate", w: [c[0] + ax.v0[0] * (ax.e0 + off), c[1] + ax.v0[1] * (ax.e0 + off)] });
+    } else {
+      var far = null, R = 0;
+      polyVertices(o.half_planes || []).forEach(function (p) { var d = Math.hypot(p[0] - c[0], p[1] - c[1]); if (d > R) { R = d; far = p; } });
+      if (!far) { return []; }
+      out.push({ kind: "scale", w: far.slice() });
+      out.push({ kind: "rotate", w: [c[0], c[1] + R + off] });
+    }
+    out.forEach(function (h) { h.px = toPx(h.w[0], h.w[1]); h.center = c; });
+    return out;
+  }
+  state.handles = handles;
+  function hitHandle(px, py) {
+    var hs = handles();
+    for (var k = 0; k < hs.length; k++) { if (Math.hypot(px - hs[k].px[0], py - hs[k].px[1]) <= HANDLE_HIT_PX) { return hs[k]; } }
+    return null;
+  }
+  function dragHandle(o, h, from, to) {
+    var c = centerOf(o);
+    if (h.kind === "radius") { o.radius = r3(Math.max(0.05, Math.hypot(to[0] - c[0], to[1] - c[1]))); return; }
+    if (h.kind === "axis") {
+      var ax = ellipseAxes(o.a);
+      if (!ax) { return; }
+      // The axis being dragged keeps its identity even when it becomes the longer one.
+      var v = h.i === 0 ? h.v || ax.v0 : h.v || ax.v1, other = h.i === 0 ? ax.e1 : ax.e0;
+      if (!h.v) { h.v = v; h.other = other; }
+      var L = Math.max(0.05, Math.abs((to[0] - c[0]) * h.v[0] + (to[1] - c[1]) * h.v[1]));
+      var w = [-h.v[1], h.v[0]];
+      o.a = ellipseMatrix({ v0: h.v, e0: L, v1: w, e1: h.other });
+      return;
+    }
+    if (h.kind === "scale") {
+      var d0 = Math.hypot(from[0] - c[0], from[1] - c[1]), d1 = Math.hypot(to[0] - c[0], to[1] - c[1]);
+      if (d0 > 1e-9 && d1 > 0.05) { scale(o, d1 / d0); }
+      return;
+    }
+    if (h.kind === "rotate") {
+      var phi = Math.atan2(to[1] - c[1], to[0] - c[0]) - Math.atan2(from[1] - c[1], from[0] - c[0]);
+      if (isFinite(phi) && phi !== 0) { rotate(o, phi); }
+    }
+  }
+  function drawHandles() {
+    var hs = handles();
+    hs.forEach(function (h) {
+      g.lineWidth = 1.5; g.strokeStyle = "#2255cc"; g.fillStyle = "#fff";
+      if (h.kind === "rotate") {
+        var c = toPx(h.center[0], h.center[1]);
+        g.setLineDash([3, 3]); g.beginPath(); g.moveTo(c[0], c[1]); g.lineTo(h.px[0], h.px[1]); g.stroke(); g.setLineDash([]);
+        g.beginPath(); g.arc(h.px[0], h.px[1], 6, 0, 2 * Math.PI); g.fill(); g.stroke();
+      } else {
+        g.fillRect(h.px[0] - 5, h.px[1] - 5, 10, 10); g.strokeRect(h.px[0] - 5, h.px[1] - 5, 10, 10);
+      }
     });
   }
 
@@ -169,6 +258,7 @@
     var sp = toPx(f.start.x, f.start.y), h = f.start.heading;
     g.fillStyle = "#000"; g.fillRect(sp[0] - 6, sp[1] - 6, 12, 12);
     g.strokeStyle = "#000"; g.lineWidth = 2; g.beginPath(); g.moveTo(sp[0], sp[1]); g.lineTo(sp[0] + 22 * Math.cos(h), sp[1] - 22 * Math.sin(h)); g.stroke();
+    drawHandles();
   }
 
   function changed() {
@@ -190,7 +280,9 @@
   function evPos(e) { var r = cv.getBoundingClientRect(); return [e.clientX - r.left, e.clientY - r.top]; }
   cv.addEventListener("mousedown", function (e) {
     if (!state.file) { return; }
-    var p = evPos(e), h = hit(p[0], p[1]);
+    var p = evPos(e), hd = hitHandle(p[0], p[1]);
+    if (hd) { state.drag = { h: { what: "handle", k: state.sel, handle: hd }, w: toWorld(p[0], p[1]) }; draw(); return; }
+    var h = hit(p[0], p[1]);
     if (h && h.what === "obstacle") { state.sel = h.k; }
     state.drag = h ? { h: h, w: toWorld(p[0], p[1]) } : null;
     if (!h) { state.sel = -1; }
@@ -201,6 +293,7 @@
     var p = evPos(e), w = toWorld(p[0], p[1]), d = state.drag, dx = w[0] - d.w[0], dy = w[1] - d.w[1];
     if (d.h.what === "start") { state.file.start.x = r3(w[0]); state.file.start.y = r3(w[1]); }
     else if (d.h.what === "goal") { state.file.goal.x = r3(w[0]); state.file.goal.y = r3(w[1]); }
+    else if (d.h.what === "handle") { dragHandle(state.file.obstacles[d.h.k], d.h.handle, d.w, w); }
     else { translate(state.file.obstacles[d.h.k], dx, dy); }
     d.w = w;
     changed();
@@ -327,9 +420,54 @@
     var ctl = new AbortController(), t0 = performance.now();
     state.abort = ctl;
     $("run").disabled = true; $("cancel").disabled = false;
-    var timer = setInterval(function () { $("status").textContent = "running " + names.length + " controller(s)… " + ((performance.now() - t0) / 1000).toFixed(1) + " s"; }, 100);
     var body = { scenario: state.file, controllers: names, footprint: state.file.simulation.footprint_radius };
-    return api("POST", "/api/compare", body, ctl.signal).then(function (res) {
+    state.progress = { done: names.map(function () { return 0; }), steps: null, finished: [], events: 0 };
+    var showProgress = function () {
+      var pr = state.progress, secs = ((performance.now() - t0) / 1000).toFixed(1), frac = 0;
+      if (pr.steps) {
+        var tot = 0, dn = 0;
+        pr.steps.forEach(function (n, k) { tot += n; dn += pr.finished.indexOf(k) >= 0 ? n : Math.min(n, pr.done[k]); });
+        frac = tot > 0 ? dn / tot : 0;
+      }
+      $("progress").value = frac;
+      $("status").textContent = "running " + names.length + " controller(s)… " + Math.round(100 * frac) + " %, " +
+        pr.finished.length + " done, " + secs + " s";
+    };
+    $("progress").hidden = false;
+    var timer = setInterval(showProgress, 100);
+    // POST /api/compare/stream: NDJSON events (start, progress, run, then done or error).
+    return fetch("/api/compare/stream", {
+      method: "POST", signal: ctl.signal, headers: { "content-type": "application/json" }, body: JSON.stringify(body)
+    }).then(function (r) {
+      if (!r.ok) { return r.json().then(function (j) { throw new Error(j.error || ("HTTP " + r.status)); }); }
+      var reader = r.body.getReader(), dec = new TextDecoder(), buf = "", result = null;
+      var handle = function (ev) {
+        var pr = state.progress;
+        pr.events++;
+        if (ev.event === "start") { pr.steps = ev.steps; }
+        else if (ev.event === "progress") { pr.done = ev.done; pr.steps = ev.steps; }
+        else if (ev.event === "run") { pr.finished.push(ev.index); }
+        else if (ev.event === "done") { result = ev; }
+        else if (ev.event === "error") { throw new Error(ev.error); }
+      };
+      var pump = function () {
+        return reader.read().then(function (c) {
+          if (c.value) { buf += dec.decode(c.value, { stream: true }); }
+          var nl;
+          while ((nl = buf.indexOf("\n")) >= 0) {
+            var ln = buf.slice(0, nl); buf = buf.slice(nl + 1);
+            if (ln.trim()) { handle(JSON.parse(ln)); }
+          }
+          if (c.done) {
+            if (!result) { throw new Error("the server ended the stream without a result"); }
+            return result;
+          }
+          showProgress();
+          return pump();
+        });
+      };
+      return pump();
+    }).then(function (res) {
       showResult(res);
       // Time from pressing Run to the drawn result (after the browser painted it).
       return new Promise(function (ok) { requestAnimationFrame(function () { ok(res); }); });
@@ -337,10 +475,13 @@
       state.lastRunMs = performance.now() - t0;
       $("status").textContent = "done in " + state.lastRunMs.toFixed(0) + " ms";
     }).catch(function (e) {
-      $("status").textContent = e.name === "AbortError" ? "cancelled" : "failed";
-      if (e.name !== "AbortError") { showError(e); }
+      var cancelled = e.name === "AbortError";
+      state.cancelled = (state.cancelled || 0) + (cancelled ? 1 : 0);
+      $("status").textContent = cancelled ? "cancelled" : "failed";
+      if (!cancelled) { showError(e); }
     }).finally(function () {
       clearInterval(timer); state.abort = null;
+      $("progress").hidden = true;
       $("run").disabled = false; $("cancel").disabled = true;
     });
   }
