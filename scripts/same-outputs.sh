@@ -7,7 +7,7 @@
 # ASGISM_BIN=PATH uses that binary instead (e.g. a copy of the build before a change,
 # so that the tree can be rebuilt while the script runs).
 #
-# OUTDIR/report/     `asgism report` (reproduction.md and its SVG figures)
+# OUTDIR/report/     `asgism report` (reproduction.md and its figures)
 # OUTDIR/compare/    `asgism compare` of the paper scene (comparison.csv/.md, figures)
 #                    and compare.stdout (the table it prints)
 # OUTDIR/run/        `asgism run scenarios/paper.toml` (summary.json, trajectory.csv,
@@ -17,9 +17,12 @@
 # OUTDIR/rerun/      `asgism run --from-sweep OUTDIR/sweep --sample 3` and rerun.stdout
 # OUTDIR/merge/      the same campaign as 2 shards merged with `asgism sweep merge`
 #
-# Figures are included: they are deterministic (no timestamps). In the *.stdout files
-# the output directory is written OUTDIR and the sweep's wall time ("in 1.23 s") is
-# written "in T s"; nothing else is changed. Takes about 3 minutes on 2 idle cores.
+# Figures are included: they are deterministic (no timestamps). Normalised, and
+# nothing else: the output directory, written OUTDIR, in the *.stdout files and in
+# rerun/scenario.toml; the sweep's wall time ("in 1.23 s" -> "in T s"); and the one
+# wall-clock measurement in the files, compare's mean time per control update (the
+# last column of comparison.csv, comparison.md and the printed table, "mean_update_ns"
+# in compare.html), written T. Takes about 4 minutes on 2 idle cores.
 set -euo pipefail
 if [ $# -ne 1 ]; then
     echo "usage: scripts/same-outputs.sh OUTDIR" >&2
@@ -51,4 +54,10 @@ for k in 0 1; do
         --out "$out/shards/shard-$k" | norm >"$out/shard-$k.stdout"
 done
 "$bin" sweep merge "$out/shards/shard-0" "$out/shards/shard-1" --out "$out/merge" | norm >"$out/merge.stdout"
+# The rerun's scenario.toml names the sweep directory it came from.
+sed -i "s#$out#OUTDIR#g" "$out/rerun/scenario.toml"
+# compare's timing column (see above).
+sed -i -E '2,$s/,[0-9.e+-]+$/,T/' "$out/compare/comparison.csv"
+sed -i -E 's/^(\| .*\| )[0-9.]+ \|$/\1T |/' "$out/compare/comparison.md" "$out/compare.stdout"
+sed -i -E 's/"mean_update_ns":[0-9.e+-]+/"mean_update_ns":T/g' "$out/compare/compare.html"
 echo "scripts/same-outputs.sh: wrote $out"
