@@ -9,7 +9,8 @@
 //!
 //! Every chart is drawn once, generically over the plotters backend, and rendered to
 //! both formats. Files are written under a temporary name in the target directory
-//! and renamed into place, so a reader never sees a half-written figure. Text uses
+//! and renamed into place ([`atomic`], the one atomic writer of asgism, also used by
+//! the CLI), so a reader never sees a half-written figure. Text uses
 //! the embedded DejaVu Sans font (no system fonts are needed).
 //!
 //! Long recordings are thinned before drawing (at most about 4000 points per series;
@@ -21,10 +22,13 @@ use std::path::{Path, PathBuf};
 
 use asgism_sim::{Recording, Scene};
 
+pub mod atomic;
 mod charts;
 mod data;
 mod render;
 pub mod replay;
+
+pub use render::PAUSE_VAR;
 
 use charts::{color, Histogram, Line, LineChart, SceneFigure, Stacked};
 use data::Thin;

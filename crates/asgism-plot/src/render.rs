@@ -1,15 +1,16 @@
 //! Rendering a figure once, generically over the plotters backend, to SVG and PNG,
-//! with atomic file replacement.
+//! with atomic file replacement ([`crate::atomic`]).
 
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::OnceLock;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
+use crate::atomic;
 use crate::PlotError;
 
 /// Size of every figure in pixels (SVG user units and PNG pixels).
@@ -58,20 +59,24 @@ fn paint<DB: DrawingBackend, F: Figure>(fig: &F, root: &DrawingArea<DB, Shift>) 
     root.present()
 }
 
-/// A fresh temporary path in `dir` whose name ends in `.ext` (the PNG encoder picks
-/// the format from the extension).
-pub(crate) fn temp_path(dir: &Path, stem: &str, ext: &str) -> PathBuf {
-    static COUNTER: AtomicU64 = AtomicU64::new(0);
-    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-    dir.join(format!(".{stem}.tmp-{}-{n}.{ext}", std::process::id()))
-}
+/// The test-only environment variable [`PAUSE_VAR`]: when it holds a number of
+/// seconds, the process sleeps that long once, right after the temporary of its first
+/// figure is written and before it is renamed into place, so that a test can kill a
+/// run while it writes figures. Not for users.
+pub const PAUSE_VAR: &str = "ASGISM_TEST_PAUSE_IN_FIGURES";
 
-/// Moves `tmp` onto `dest`, removing `tmp` on failure.
-pub(crate) fn commit(tmp: &Path, dest: &Path) -> Result<(), PlotError> {
-    fs::rename(tmp, dest).map_err(|e| {
-        let _ = fs::remove_file(tmp);
-        PlotError::Io(e)
-    })
+fn pause_for_tests() {
+    static DONE: AtomicBool = AtomicBool::new(false);
+    let Some(secs) = std::env::var(PAUSE_VAR)
+        .ok()
+        .and_then(|v| v.trim().parse::<f64>().ok())
+        .filter(|s| s.is_finite() && *s > 0.0)
+    else {
+        return;
+    };
+    if !DONE.swap(true, Ordering::Relaxed) {
+        std::thread::sleep(std::time::Duration::from_secs_f64(secs.min(3600.0)));
+    }
 }
 
 pub(crate) fn check_stem(stem: &str) -> Result<(), PlotError> {
@@ -102,22 +107,23 @@ pub(crate) fn write_figure<F: Figure>(
         let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
         paint(fig, &root).map_err(draw_err)?;
     }
-    let tmp = temp_path(dir, stem, "svg");
+    let tmp = atomic::temp_path(&svg_path);
     if let Err(e) = fs::write(&tmp, svg.as_bytes()) {
         let _ = fs::remove_file(&tmp);
         return Err(PlotError::Io(e));
     }
-    commit(&tmp, &svg_path)?;
+    pause_for_tests();
+    atomic::commit(&tmp, &svg_path)?;
 
     let png_path = dir.join(format!("{stem}.png"));
-    let tmp = temp_path(dir, stem, "png");
+    let tmp = atomic::temp_path(&png_path);
     let drawn = {
         let root = BitMapBackend::new(&tmp, SIZE).into_drawing_area();
         paint(fig, &root).map_err(draw_err)
         // The backend is dropped here; it would save an unpresented image on drop.
     };
     match drawn {
-        Ok(()) if tmp.is_file() => commit(&tmp, &png_path)?,
+        Ok(()) if tmp.is_file() => atomic::commit(&tmp, &png_path)?,
         Ok(()) => {
             return Err(PlotError::Draw(format!(
                 "PNG encoder wrote no file for {stem}"

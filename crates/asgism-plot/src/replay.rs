@@ -25,7 +25,6 @@ use std::path::{Path, PathBuf};
 use asgism_sim::{Recording, Scene, Summary};
 use serde_json::{json, Map, Value};
 
-use crate::render::{commit, temp_path};
 use crate::PlotError;
 
 /// The viewer script (plain JavaScript, no dependencies): `AsgReplay.create(el, data)`.
@@ -383,12 +382,7 @@ pub fn write_replay(
     std::fs::create_dir_all(dir)?;
     let html = replay_html(runs, scene, vehicle, title);
     let dest = dir.join(file_name);
-    let tmp = temp_path(dir, stem, "html");
-    if let Err(e) = std::fs::write(&tmp, html.as_bytes()) {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(PlotError::Io(e));
-    }
-    commit(&tmp, &dest)?;
+    crate::atomic::write_bytes(&dest, html.as_bytes())?;
     Ok(dest)
 }
 

@@ -238,7 +238,7 @@ pub fn main(args: CompareArgs) -> Result<()> {
         .collect();
     pb.finish_and_clear();
 
-    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    crate::output::prepare_dir(&dir)?;
     let table = markdown(&sc, footprint, &rows);
     write_string(&dir.join("comparison.csv"), &csv(&rows))?;
     write_string(&dir.join("comparison.md"), &table)?;

@@ -36,6 +36,7 @@ pub(super) fn draw(m: &Measured, dir: &Path) -> Result<()> {
     let theta = m.theta;
     for (run, sub) in [(&o.full_state, "full-state"), (&o.look_ahead, "look-ahead")] {
         let d = dir.join(sub);
+        crate::output::prepare_dir(&d)?;
         asgism_plot::paper_figures(
             &run.recording,
             &run.sc.scene,

@@ -8,7 +8,7 @@ use super::dir::{
 use super::results::finish;
 use super::{user, MergeArgs};
 use crate::output::write_string;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use asgism_sim::sweep::table::{self, Table};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -97,7 +97,7 @@ pub(super) fn merge(args: MergeArgs) -> Result<()> {
             )));
         }
     }
-    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    crate::output::prepare_dir(&dir)?;
     write_string(&dir.join(CAMPAIGN_FILE), &c.text)?;
     write_string(&dir.join(BASE_FILE), &c.base_text)?;
     write_string(

@@ -123,7 +123,7 @@ pub(super) fn sweep_main(args: SweepArgs) -> Result<()> {
             eprintln!("warning: {}: {} on the base scenario: {w}", c.file, e.name);
         }
     }
-    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    crate::output::prepare_dir(&dir)?;
     write_string(&dir.join(CAMPAIGN_FILE), &c.text)?;
     write_string(&dir.join(BASE_FILE), &c.base_text)?;
     write_string(
