@@ -1,49 +1,259 @@
 """Co-simulation of asgism controllers on the MuJoCo vehicle against the Rust plant.
 
     .venv/bin/python python/examples/cosim.py [--duration 60] [--span 30]
-        [--controllers asg-ism/look-ahead,asg-ism/full-state,...] [--scenario FILE]
+        [--controllers asg-ism/look-ahead,asg-ism/full-state,...] [--all]
+        [--scenario FILE] [--friction 1.0] [--markdown FILE]
 
-For each controller: the run on the Rust plant (the reduced model (28)) and on MuJoCo
-(asgism.mujoco.cosimulate), the verdicts of both, the largest distance between the two
-paths of the axle midpoint over the first SPAN seconds and over the whole run, the
-contact metrics and the wall-clock time of the co-simulation. Prints a Markdown table.
+For each controller (``--all``: every controller of the registry,
+``asgism.CONTROLLERS``): the run on the Rust plant (the reduced model (28)) and on
+MuJoCo (``asgism.mujoco.cosimulate``), the verdicts of both, the largest distance
+between the two paths of the axle midpoint over the first SPAN seconds and over the
+whole run, and the contact metrics. Without ``--markdown`` it prints a Markdown table
+with the wall-clock times of the runs.
+
+``--markdown FILE`` writes instead the deterministic fragment (no wall-clock time)
+that ``asgism report`` embeds as the last section of ``docs/reproduction.md``:
+
+    .venv/bin/python python/examples/cosim.py --all --markdown docs/mujoco-table.md
+
+The file is written to a temporary file next to it and renamed, so an interrupted run
+leaves the old one. ``python/tests/test_mujoco_doc.py`` checks the committed fragment.
 """
 
 import argparse
+import os
+import sys
+import tempfile
 import time
+from typing import List, Optional, Tuple
 
 import numpy as np
 
 import asgism
 import asgism.mujoco as am
 
+#: Bound of the issue on the look-ahead law's path distance to the Rust plant (m).
+PATH_BOUND = 0.10
+#: Bound of the issue on the share of samples with an unloaded tyre for asg-ism-safe.
+UNLOADED_BOUND = 0.01
 
-def main() -> None:
+
+def path_distance(a: asgism.Run, b: asgism.Run, span: Optional[float] = None) -> float:
+    """Largest distance (m) between the axle midpoints of two runs at the same recorded
+    instants (``t ≤ span`` when given)."""
+    n = min(len(a.trajectory["t"]), len(b.trajectory["t"]))
+    d = np.hypot(a.trajectory["x"][:n] - b.trajectory["x"][:n],
+                 a.trajectory["y"][:n] - b.trajectory["y"][:n])
+    if span is not None:
+        d = d[a.trajectory["t"][:n] <= span + 1e-9]
+    return float(d.max()) if d.size else float("nan")
+
+
+def verdict(r: asgism.Run) -> str:
+    """Reached or not, with or without a collision."""
+    s = r.summary
+    reach = "reaches the goal" if s["reached"] else "does not reach"
+    n = s["collisions"]
+    return f"{reach}, {'no collision' if n == 0 else f'{n} collision' + ('s' if n > 1 else '')}"
+
+
+def same_verdict(a: asgism.Run, b: asgism.Run) -> bool:
+    return (a.summary["reached"] == b.summary["reached"]
+            and (a.summary["collisions"] > 0) == (b.summary["collisions"] > 0))
+
+
+def compare_columns(s: dict) -> List[str]:
+    """The columns of ``asgism compare``'s table (``comparison.md``) but the wall-clock
+    one, formatted as there."""
+    ttg = s["time_to_goal"]
+    return [s["status"], "yes" if s["reached"] else "no",
+            "" if ttg is None else f"{ttg:.2f}", f"{s['final_distance']:.3f}",
+            f"{s['min_clearance']:.3f}", f"{s['time_in_obstacles']:.2f}", str(s["collisions"]),
+            f"{s['control_effort']:.1f}", f"{s['max_abs_torque']:.2f}", f"{s['chattering']:.1f}"]
+
+
+def contact_columns(c: Optional[dict]) -> List[str]:
+    if c is None:
+        return ["", "", ""]
+    return [f"{100 * c['unloaded_share']:.2f} %", f"{100 * c['sliding_share']:.2f} %",
+            f"{c['max_lateral_slip']:.4f}"]
+
+
+def run_pairs(sc: asgism.Scenario, names: List[str], friction: float
+              ) -> List[Tuple[str, asgism.Run, asgism.Run, float]]:
+    """(name, Rust run, MuJoCo run, Rust wall time) per controller."""
+    out = []
+    for name in names:
+        t0 = time.perf_counter()
+        r = asgism.run(sc, name)
+        t_r = time.perf_counter() - t0
+        m = am.cosimulate(sc, name, friction=friction)
+        out.append((name, r, m, t_r))
+        print(f"cosim: {name}: {m.status}, {m.wall_time:.1f} s", file=sys.stderr, flush=True)
+    return out
+
+
+COMPARE_HEADER = ("| controller | plant | status | reached | time to goal (s) | final distance (m) "
+                  "| min clearance (m) | time in obstacles (s) | collisions "
+                  "| control effort (N² m² s) | peak torque (N m) | chattering (N m/s) "
+                  "| tyre < 20 % static load | tyre sliding > 1 cm/s | max lateral slip (m/s) |\n"
+                  "|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+
+
+def markdown(sc: asgism.Scenario, pairs, args) -> str:
+    """The deterministic fragment of ``docs/reproduction.md`` (see the module docs)."""
+    mj0 = pairs[0][2]
+    c0 = mj0.contact
+    sim = sc.sim
+    cmd = command(args)
+    w = []
+    w.append(f"Generated by `.venv/bin/python {cmd}` (`python/asgism/mujoco.py`, "
+             f"mujoco {am._mj.__version__}); `asgism report` embeds this file "
+             "(`docs/mujoco-table.md`) verbatim, and `python/tests/test_mujoco_doc.py` checks "
+             "it against fresh runs.\n")
+    w.append(
+        f"The scene `{sc.name}` for {sim['duration']:g} s with every controller of the "
+        "registry, once on the Rust plant (the reduced model (28), the run of `asgism compare`) "
+        "and once on the MuJoCo vehicle of `asgism.mujoco`: the scenario's true plant "
+        "parameters, two driven wheels touching the ground through frictional contacts "
+        f"(friction coefficient {c0['friction']:g}), two frictionless casters "
+        f"{am.CASTER_OFFSET:g} m ahead of and behind the axle, physics step "
+        f"{1000 * c0['timestep']:g} ms, the controller updated every "
+        f"{1000 * sim['dt'] * sim['steps_per_control']:g} ms from the measured q, φ̇ (the "
+        "scenario has no sensor noise), its torque saturated as in Rust and held, the "
+        "disturbance F̄ applied as generalised forces on the wheel joints. Footprint disc "
+        f"{sc.scene['footprint_radius']:g} m, as `asgism compare`. The summary columns come "
+        "from the Rust metrics over the recorded steps of either plant.\n")
+    w.append(COMPARE_HEADER)
+    for name, r, m, _ in pairs:
+        w.append("| " + " | ".join([name, "Rust (28)"] + compare_columns(r.summary)
+                                   + contact_columns(None)) + " |")
+        w.append("| " + " | ".join([name, "MuJoCo"] + compare_columns(m.summary)
+                                   + contact_columns(m.contact)) + " |")
+    sn = c0["static_normal_force"]
+    w.append(
+        "\nTyre < 20 % static load: share of physics steps in which a driven tyre's normal "
+        f"force is below 20 % of its static value ({sn[0]:.2f} N right, {sn[1]:.2f} N left; 0 "
+        "when the wheel is in the air). Tyre sliding: share of physics steps in which a driven "
+        "tyre's contact point slides over the ground faster than 1 cm/s. Max lateral slip: the "
+        "largest speed of a tyre's contact point along its axle. The other columns are those of "
+        "`asgism compare` (see its table in the README).\n")
+    w.append("Against the Rust plant (path distance: the largest distance between the axle "
+             "midpoints on MuJoCo and on the reduced model at the same recorded instants):\n")
+    w.append(f"| controller | verdict on the Rust plant | verdict on MuJoCo | same | path distance, "
+             f"t ≤ {args.span:g} s (m) | path distance, whole run (m) |\n"
+             "|---|---|---|---|---:|---:|")
+    for name, r, m, _ in pairs:
+        w.append(f"| {name} | {verdict(r)} | {verdict(m)} | "
+                 f"{'yes' if same_verdict(r, m) else '**no**'} | "
+                 f"{path_distance(m, r, args.span):.4f} | {path_distance(m, r):.4f} |")
+    w.append("")
+    by = {name: (r, m) for name, r, m, _ in pairs}
+    claims = []
+    if "asg-ism/full-state" in by:
+        r, m = by["asg-ism/full-state"]
+        c = m.contact
+        claims.append(
+            f"* The literal full-state law: {'the same' if same_verdict(r, m) else '**not the same**'} "
+            f"verdict on both plants ({verdict(m)}). Its torque reversals (peak "
+            f"{m.summary['max_abs_torque']:.1f} N m, chattering {m.summary['chattering']:.0f} N m/s) "
+            f"leave a tyre below 20 % of its static load in {100 * c['unloaded_share']:.2f} % of the "
+            f"physics steps (smallest normal force {100 * c['min_normal_ratio']:.0f} % of static) and "
+            f"sliding in {100 * c['sliding_share']:.2f} %: the no-slip, no-pitch assumption of (28) "
+            "does not hold under that law on this vehicle.")
+    if "asg-ism/look-ahead" in by:
+        r, m = by["asg-ism/look-ahead"]
+        d = path_distance(m, r, args.span)
+        ok = d <= PATH_BOUND
+        claims.append(
+            f"* The look-ahead law: the path stays within {d:.4f} m of the Rust plant's over the "
+            f"first {args.span:g} s ({'within' if ok else '**beyond**'} the issue's "
+            f"{PATH_BOUND:g} m), {path_distance(m, r):.4f} m over the whole run.")
+    if "asg-ism-safe" in by:
+        r, m = by["asg-ism-safe"]
+        s, c = m.summary, m.contact
+        ok = s["reached"] and s["collisions"] == 0 and c["unloaded_share"] <= UNLOADED_BOUND
+        claims.append(
+            f"* `asg-ism-safe` on MuJoCo: {'reaches' if s['reached'] else '**does not reach**'} the "
+            f"goal with {s['collisions']} collisions, a tyre below 20 % of its static load in "
+            f"{100 * c['unloaded_share']:.2f} % of the physics steps (the issue's bound: "
+            f"{100 * UNLOADED_BOUND:g} %; smallest normal force "
+            f"{100 * c['min_normal_ratio']:.0f} % of static), largest lateral slip "
+            f"{1000 * c['max_lateral_slip']:.1f} mm/s: "
+            f"{'the requirement holds' if ok else '**the requirement fails**'}.")
+    far = [(name, path_distance(m, r)) for name, r, m, _ in pairs
+           if path_distance(m, r) > PATH_BOUND]
+    claims.append(
+        f"* Paths more than {PATH_BOUND:g} m from the Rust plant's at some instant of the run: "
+        + (", ".join(f"{n} ({d:.2f} m)" for n, d in far) if far else "none")
+        + f"; every other controller stays within {PATH_BOUND:g} m.")
+    w.extend(claims)
+    return "\n".join(w) + "\n"
+
+
+def command(a) -> str:
+    """The command that writes the committed fragment with these options (canonical:
+    the defaults left out, the output named ``docs/mujoco-table.md``)."""
+    c = ["python/examples/cosim.py"]
+    c += ["--all"] if a.all else ["--controllers", a.controllers]
+    if a.scenario is not None:
+        c += ["--scenario", a.scenario]
+    if a.duration != 60.0:
+        c += ["--duration", f"{a.duration:g}"]
+    if a.span != 30.0:
+        c += ["--span", f"{a.span:g}"]
+    if a.friction != 1.0:
+        c += ["--friction", f"{a.friction:g}"]
+    return " ".join(c + ["--markdown", "docs/mujoco-table.md"])
+
+
+def write_atomic(path: str, text: str) -> None:
+    d = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(dir=d, prefix=".cosim-", suffix=".md")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+
+
+def main(argv: Optional[List[str]] = None) -> None:
+    argv = sys.argv[1:] if argv is None else argv
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--scenario", default=None, help="scenario file (default: the paper's)")
     ap.add_argument("--duration", type=float, default=60.0)
     ap.add_argument("--span", type=float, default=30.0)
     ap.add_argument("--controllers", default="asg-ism/look-ahead,asg-ism/full-state")
+    ap.add_argument("--all", action="store_true", help="every controller of the registry")
     ap.add_argument("--friction", type=float, default=1.0)
-    a = ap.parse_args()
+    ap.add_argument("--markdown", default=None, metavar="FILE",
+                    help="write the deterministic fragment of docs/reproduction.md to FILE")
+    a = ap.parse_args(argv)
+    if a.markdown is not None:
+        d = os.path.dirname(os.path.abspath(a.markdown))
+        if not os.path.isdir(d):
+            ap.error(f"--markdown {a.markdown}: directory {d} does not exist")
     sc = asgism.load_scenario(a.scenario, {"simulation.duration": a.duration})
     fp = asgism._footprint(sc, None)
     sc = sc.with_overrides({"simulation.footprint_radius": fp})
+    names = list(asgism.CONTROLLERS) if a.all else a.controllers.split(",")
+    # Validate every name before running any.
+    for n in names:
+        sc.with_controller(n)
+    pairs = run_pairs(sc, names, a.friction)
+    if a.markdown is not None:
+        write_atomic(a.markdown, markdown(sc, pairs, a))
+        print(f"cosim: wrote {a.markdown}", file=sys.stderr)
+        return
     print(f"scenario {sc.name}, {a.duration} s, footprint {fp} m, friction {a.friction}")
     print()
     print("| controller | plant | status | reached | final distance (m) | min clearance (m) | collisions "
           f"| path diff ≤ {a.span:g} s (m) | path diff all (m) | unloaded < 20 % | sliding > 1 cm/s "
           "| max lateral slip (m/s) | wall time (s) |")
     print("|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
-    for name in a.controllers.split(","):
-        t0 = time.perf_counter()
-        r = asgism.run(sc, name)
-        t_r = time.perf_counter() - t0
-        m = am.cosimulate(sc, name, friction=a.friction)
-        n = min(len(r.trajectory["t"]), len(m.trajectory["t"]))
-        d = np.hypot(m.trajectory["x"][:n] - r.trajectory["x"][:n],
-                     m.trajectory["y"][:n] - r.trajectory["y"][:n])
-        span = r.trajectory["t"][:n] <= a.span + 1e-9
+    for name, r, m, t_r in pairs:
         for run, plant, wall in ((r, "rust", t_r), (m, "mujoco", m.wall_time)):
             s = run.summary
             c = run.contact
@@ -52,7 +262,7 @@ def main() -> None:
             if c is None:
                 cols += ["", "", "", "", "", f"{wall:.2f}"]
             else:
-                cols += [f"{d[span].max():.4f}", f"{d.max():.4f}",
+                cols += [f"{path_distance(m, r, a.span):.4f}", f"{path_distance(m, r):.4f}",
                          f"{100 * c['unloaded_share']:.2f} %", f"{100 * c['sliding_share']:.2f} %",
                          f"{c['max_lateral_slip']:.4f}", f"{wall:.2f}"]
             print("| " + " | ".join(cols) + " |")

@@ -79,6 +79,23 @@ def test_controller_bad_calls():
     assert np.all(np.isfinite(c.update(0.0, q, d)))
 
 
+@pytest.mark.parametrize("kind", asgism.CONTROLLERS)
+def test_every_controller_kind_rejects_update_before_reset_and_bad_states(kind):
+    sc = asgism.load_scenario()
+    c = asgism.Controller(sc, kind)
+    q, d = sc.initial_state()
+    with pytest.raises(RuntimeError, match="before Controller.reset"):
+        c.update(0.0, q, d)
+    c.reset(0.0, q, d)
+    bad = d.copy()
+    bad[1] = math.inf
+    with pytest.raises(ValueError, match=r"dphi\[1\] = inf: must be finite"):
+        c.update(0.0, q, bad)
+    with pytest.raises(ValueError, match=r"q must have shape \(5,\)"):
+        c.update(0.0, q[:3], d)
+    assert np.all(np.isfinite(c.update(0.0, q, d)))
+
+
 def test_control_error_is_raised_not_crashed():
     # rho = 0 with the full-state output makes J Jᵀ + ρI singular (5×5 of rank 2).
     sc = asgism.load_scenario(None, {"controller.rho": 0})

@@ -123,12 +123,13 @@ def test_cosimulation_of_the_look_ahead_law_tracks_the_rust_plant():
     assert c["steps"] == 20000
 
 
-@pytest.mark.parametrize("controller", ["asg-ism/full-state", "apf", "cbf", "smc", "dwa"])
+@pytest.mark.parametrize("controller", [c for c in asgism.CONTROLLERS if c != "asg-ism/look-ahead"])
 def test_short_cosimulation_of_each_controller(controller):
-    """3 s of each law on MuJoCo: completed, same verdicts as on the Rust plant, the
-    path within 10 cm of the Rust plant's over those 3 s (the tested span), and the
-    contact metrics of the 60 s runs in the README (the full-state law unloads the
-    tyres, the others do not)."""
+    """3 s of each registered law (the look-ahead one has its own test above) on
+    MuJoCo: completed, same verdicts as on the Rust plant, the path within 10 cm of the
+    Rust plant's over those 3 s (the tested span), and the contact metrics of the 60 s
+    runs in docs/mujoco-table.md (the full-state law unloads the tyres, the others do
+    not)."""
     sc = asgism.load_scenario(None, {"simulation.duration": 3})
     r = asgism.run(sc, controller)
     m = am.cosimulate(sc, controller)
@@ -146,10 +147,18 @@ def test_short_cosimulation_of_each_controller(controller):
         assert c["unloaded_share"] < 0.01 and c["sliding_share"] < 0.01
 
 
-def test_unstable_or_failed_runs_end_with_a_named_status():
+def test_unstable_or_failed_runs_end_with_a_named_status(tmp_path, monkeypatch):
+    # MuJoCo writes its warnings to MUJOCO_LOG.TXT in the working directory.
+    monkeypatch.chdir(tmp_path)
     sc = asgism.load_scenario(None, {"simulation.duration": 1})
     m = am.cosimulate(sc.with_overrides({"simulation.divergence_bound": 7.5}))
     assert m.status == "diverged" and m.summary["failure_time"] == pytest.approx(0.0005)
+    # Wheels of 1 g and 1e-6 kg m² under the law's 20 N m torques: MuJoCo's accelerations
+    # blow up (its "unstable" warning) before any state passes the (disabled) bound.
+    tiny = {"plant.i_w": 1e-6, "plant.i_m": 1e-6, "plant.m_w": 1e-3,
+            "simulation.divergence_bound": 1e300}
+    m = am.cosimulate(sc.with_overrides(tiny))
+    assert m.status == "non_finite" and 0 < m.summary["failure_time"] < 0.01
     m = am.cosimulate(sc.with_overrides({"controller.rho": 0}))
     assert m.status == "singular" and m.summary["failure_time"] == 0.0
     m = am.cosimulate(sc.with_overrides({"simulation.stop_at_goal": True, "goal.x": -8.0,

@@ -75,7 +75,8 @@ def closed_loop(sc, kind=None):
 
 @pytest.mark.parametrize(
     "output,kind",
-    [("look-ahead", None), ("full-state", None), ("full-state", "apf"), ("full-state", "cbf")],
+    [("look-ahead", None), ("full-state", None)]
+    + [("full-state", k) for k in asgism.CONTROLLERS if not k.startswith("asg-ism/")],
 )
 def test_controller_plant_loop_reproduces_run(output, kind):
     sc = asgism.load_scenario(
