@@ -4,12 +4,14 @@
 //!
 //! The pieces: this file (arguments, the runs and checks the report needs), `cases.rs`
 //! (the closed-loop cases, by name), `figures.rs`, `markdown.rs` (sections 1–7) and
-//! `beyond.rs` (section 8, "Beyond the paper: asg-ism-safe").
+//! `beyond.rs` (section 8, "Beyond the paper: asg-ism-safe"), `mujoco.rs` (section 9,
+//! the committed MuJoCo co-simulation fragment).
 
 mod beyond;
 mod cases;
 mod figures;
 mod markdown;
+mod mujoco;
 
 use crate::cmd::common::progress_bar;
 use crate::output::write_string;
@@ -216,5 +218,6 @@ fn build(dir: &Path, fast: bool) -> Result<String> {
     figures::draw(&m, dir)?;
     let mut md = markdown::sections(&m)?;
     md.push_str(&beyond::section(dir, fast)?);
+    md.push_str(&mujoco::section());
     Ok(md)
 }
