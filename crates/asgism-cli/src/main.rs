@@ -1,11 +1,15 @@
 //! `asgism`: run the seed paper's ASG-ISM controller on scenario files, write
 //! trajectories, summaries and figures.
 //!
-//! Exit status: 0 ok, 2 bad input, 3 numerical failure.
+//! Exit status: 0 ok (also when the reader of stdout went away), 2 bad input (and an
+//! output that cannot be written), 3 numerical failure.
 
 // The argument docs are clap's help text, where `<campaign name>` is meant literally.
 #![allow(rustdoc::invalid_html_tags)]
 mod cmd;
+mod console;
+mod lock;
+mod outdir;
 mod output;
 mod shard;
 
@@ -77,15 +81,15 @@ fn main() -> ExitCode {
         Command::Sweep(args) => cmd::sweep::main(args),
         Command::Report(args) => cmd::report::main(args),
         Command::Serve(args) => cmd::serve::main(args),
-        Command::Scenario => {
-            print!("{}", asgism_sim::scenario::PAPER_TOML);
-            Ok(())
-        }
+        Command::Scenario => console::print(asgism_sim::scenario::PAPER_TOML),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            if let Some(u) = e.downcast_ref::<UserError>() {
+            if e.downcast_ref::<console::StdoutClosed>().is_some() {
+                // The reader of stdout went away (`| head`): not an error.
+                ExitCode::SUCCESS
+            } else if let Some(u) = e.downcast_ref::<UserError>() {
                 eprintln!("error: {u}");
                 ExitCode::from(2)
             } else if let Some(n) = e.downcast_ref::<NumericalFailure>() {

@@ -195,7 +195,7 @@ impl Campaign {
 
     /// Draws sample `index`; with `check_path`, also decides whether a path exists
     /// (otherwise [`Sample::path`] is [`Reach::Exists`] unchecked).
-    fn draw_sample(&self, index: u64, check_path: bool) -> Sample {
+    pub(crate) fn draw_sample(&self, index: u64, check_path: bool) -> Sample {
         let seed = sample_seed(self.seed, index);
         let mut values = Vec::new();
         let mut put = |name: &str, v: f64| values.push((name.to_string(), v));

@@ -1,0 +1,84 @@
+//! An exclusive advisory lock on an output directory, so that two `asgism` processes
+//! never write into one directory at once (two `asgism sweep --resume` of one shard
+//! started together would otherwise lose one process's rows to an unlinked file).
+//!
+//! The lock is `flock(2)` (`LOCK_EX | LOCK_NB`, through [`std::fs::File::try_lock`]) on
+//! the file `DIR/.asgism.lock`, opened for writing. The kernel releases it when the
+//! process ends, however it ends (a SIGKILL, a lost node), so a lock file left by a
+//! dead process never blocks: the next process locks it and writes its own PID into
+//! it. The PID in the file is only for the message of a second process ("in use by
+//! PID N"); the lock itself is the kernel's. The file is never removed (removing it
+//! would let a third process lock a new file while a second still holds the old one).
+//!
+//! On NFS, Linux emulates `flock` with byte-range (`fcntl`) locks held by the server,
+//! which is why the file is opened for writing: a shard directory on a cluster's
+//! shared filesystem is locked across nodes too, as long as the server supports
+//! locking (NFSv4, or NFSv3 with `lockd`; a mount with `nolock` gives local locks only).
+
+use crate::UserError;
+use std::fs::{File, OpenOptions, TryLockError};
+use std::io::{Read, Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
+
+/// The name of the lock file inside a locked directory.
+pub const LOCK_FILE: &str = ".asgism.lock";
+
+/// An exclusive lock on a directory, held until dropped (or the process ends).
+#[derive(Debug)]
+pub struct DirLock {
+    // Held for its lock; closing the file releases it.
+    _file: File,
+    path: PathBuf,
+}
+
+impl DirLock {
+    /// The lock file's path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+}
+
+/// Takes the exclusive lock on `dir` (which must exist) for `what` (e.g. "sweep"), or
+/// fails at once with a one-line [`UserError`] naming the process that holds it.
+pub fn lock_dir(dir: &Path, what: &str) -> Result<DirLock, UserError> {
+    let path = dir.join(LOCK_FILE);
+    let io = |e: std::io::Error| {
+        UserError(format!(
+            "{}: cannot lock the output directory: {e}",
+            path.display()
+        ))
+    };
+    let mut file = OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(&path)
+        .map_err(io)?;
+    match file.try_lock() {
+        Ok(()) => {}
+        Err(TryLockError::WouldBlock) => {
+            let mut text = String::new();
+            let _ = file.read_to_string(&mut text);
+            let holder = match text.trim().parse::<u32>() {
+                Ok(pid) => format!("PID {pid}"),
+                Err(_) => "another process".to_string(),
+            };
+            return Err(UserError(format!(
+                "{}: in use by {holder} (another asgism {what} writes there); wait for it to end or choose another --out",
+                dir.display()
+            )));
+        }
+        Err(TryLockError::Error(e)) => return Err(io(e)),
+    }
+    // Ours now: record our PID for the message of a second process.
+    let pid = std::process::id();
+    (|| -> std::io::Result<()> {
+        file.set_len(0)?;
+        file.seek(SeekFrom::Start(0))?;
+        writeln!(file, "{pid}")?;
+        file.flush()
+    })()
+    .map_err(io)?;
+    Ok(DirLock { _file: file, path })
+}

@@ -1,0 +1,181 @@
+//! Checks of an output directory, made before anything is simulated or written
+//! (issue 15, items 5, 6, 11):
+//!
+//! * **usable**: `--out` is a directory or can be created (not below a regular file,
+//!   not a dangling symbolic link), is writable (a probe file is created and removed),
+//!   and no output name in it is taken by something other than a regular file (a
+//!   directory named `summary.json`): otherwise a one-line error, exit status 2, before
+//!   the simulation, and the previous results stay as they were;
+//! * **never an input**: a run does not write its `scenario.toml` (the effective
+//!   scenario, comments lost) over the scenario file it reads: `asgism run
+//!   d/scenario.toml --out d` is refused;
+//! * **one kind of result**: a directory holding a sweep (`sweep.json`) takes no run,
+//!   one holding a run (`trajectory.csv`) takes no sweep, and a sweep of another
+//!   campaign is not replaced by a merge, unless `--force`.
+
+use crate::UserError;
+use std::path::{Path, PathBuf};
+
+/// What an output directory holds already.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Holds {
+    /// Nothing asgism wrote (missing, empty, or other files only).
+    Nothing,
+    /// The result of `asgism run` (or `run --from-sweep`): `trajectory.csv`.
+    Run,
+    /// A sweep or merged sweep: `sweep.json`, with the campaign text it stores.
+    Sweep(Option<String>),
+    /// The result of `asgism compare`: `comparison.csv`.
+    Compare,
+    /// The result of `asgism report`: `reproduction.md`.
+    Report,
+}
+
+impl Holds {
+    /// How a message names it.
+    pub fn describe(&self) -> &'static str {
+        match self {
+            Holds::Nothing => "nothing",
+            Holds::Run => "the result of a run (trajectory.csv)",
+            Holds::Sweep(_) => "a sweep (sweep.json)",
+            Holds::Compare => "a comparison (comparison.csv)",
+            Holds::Report => "a report (reproduction.md)",
+        }
+    }
+}
+
+/// What `dir` holds.
+pub fn holds(dir: &Path) -> Holds {
+    let is = |n: &str| dir.join(n).is_file();
+    if is("sweep.json") {
+        Holds::Sweep(std::fs::read_to_string(dir.join("campaign.toml")).ok())
+    } else if is("trajectory.csv") {
+        Holds::Run
+    } else if is("comparison.csv") {
+        Holds::Compare
+    } else if is("reproduction.md") {
+        Holds::Report
+    } else {
+        Holds::Nothing
+    }
+}
+
+/// Refuses to write a result of kind `want` (`Holds::Run` or `Holds::Sweep(Some(campaign
+/// text))`) into `dir` when it holds another kind, or another campaign's sweep, unless
+/// `force`.
+pub fn check_kind(dir: &Path, want: &Holds, force: bool) -> Result<(), UserError> {
+    if force {
+        return Ok(());
+    }
+    let has = holds(dir);
+    let clash = match (&has, want) {
+        (Holds::Nothing, _) => None,
+        (Holds::Run, Holds::Run) => None,
+        (Holds::Sweep(a), Holds::Sweep(b)) if a == b => None,
+        (Holds::Sweep(_), Holds::Sweep(_)) => Some("a sweep of another campaign".to_string()),
+        (h, _) => Some(h.describe().to_string()),
+    };
+    match clash {
+        None => Ok(()),
+        Some(what) => Err(UserError(format!(
+            "--out {}: holds {what}; writing {} there would replace it: choose another --out, or pass --force",
+            dir.display(),
+            match want {
+                Holds::Run => "a run",
+                _ => "this sweep",
+            }
+        ))),
+    }
+}
+
+/// Refuses an output directory whose `names` would replace one of the `inputs` (files
+/// the command reads).
+pub fn check_not_input(dir: &Path, names: &[&str], inputs: &[&Path]) -> Result<(), UserError> {
+    for n in names {
+        let out = dir.join(n);
+        for i in inputs {
+            if same_file(&out, i) {
+                return Err(UserError(format!(
+                    "--out {}: would replace the input {} with {n}: choose another --out",
+                    dir.display(),
+                    i.display()
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Whether two paths name one existing file.
+fn same_file(a: &Path, b: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (std::fs::metadata(a), std::fs::metadata(b)) {
+        (Ok(x), Ok(y)) => x.dev() == y.dev() && x.ino() == y.ino(),
+        _ => false,
+    }
+}
+
+/// Makes `dir` ready for the files `names`: creates it if needed, checks that it is
+/// writable and that none of `names` is taken by something other than a regular file.
+/// Every failure is one line naming `--out`.
+pub fn prepare(dir: &Path, names: &[&str]) -> Result<(), UserError> {
+    let fail = |why: String| UserError(format!("--out {}: {why}", dir.display()));
+    match std::fs::symlink_metadata(dir) {
+        Ok(m) if m.file_type().is_symlink() && std::fs::metadata(dir).is_err() => {
+            return Err(fail(format!(
+                "is a symbolic link to {}, which does not exist",
+                std::fs::read_link(dir)
+                    .map(|p| p.display().to_string())
+                    .unwrap_or_else(|_| "?".into())
+            )));
+        }
+        Ok(_) if !dir.is_dir() => return Err(fail("exists and is not a directory".into())),
+        Ok(_) => {}
+        Err(_) => {
+            if let Some(f) = file_ancestor(dir) {
+                return Err(fail(format!(
+                    "cannot be created: {} is not a directory",
+                    f.display()
+                )));
+            }
+            std::fs::create_dir_all(dir).map_err(|e| fail(format!("cannot be created: {e}")))?;
+        }
+    }
+    let probe = dir.join(format!(".asgism-probe.tmp{}", std::process::id()));
+    std::fs::write(&probe, b"")
+        .map_err(|e| fail(format!("cannot write into the directory: {e}")))?;
+    let _ = std::fs::remove_file(&probe);
+    for n in names {
+        let p = dir.join(n);
+        if let Ok(m) = std::fs::symlink_metadata(&p) {
+            let file = if m.file_type().is_symlink() {
+                // Renaming replaces the link itself, whatever it points to.
+                true
+            } else {
+                m.is_file()
+            };
+            if !file {
+                return Err(fail(format!(
+                    "{} is in the way of an output file (it is not a regular file): move it, or choose another --out",
+                    p.display()
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The nearest existing ancestor of `dir`, if it is not a directory.
+fn file_ancestor(dir: &Path) -> Option<PathBuf> {
+    let mut p = dir.parent();
+    while let Some(a) = p {
+        if a.as_os_str().is_empty() {
+            return None;
+        }
+        if let Ok(m) = std::fs::metadata(a) {
+            return (!m.is_dir()).then(|| a.to_path_buf());
+        }
+        p = a.parent();
+    }
+    None
+}
