@@ -18,7 +18,7 @@
 use crate::UserError;
 use std::fs::{File, OpenOptions, TryLockError};
 use std::io::{Read, Seek, SeekFrom, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The name of the lock file inside a locked directory.
 pub const LOCK_FILE: &str = ".asgism.lock";
@@ -28,14 +28,6 @@ pub const LOCK_FILE: &str = ".asgism.lock";
 pub struct DirLock {
     // Held for its lock; closing the file releases it.
     _file: File,
-    path: PathBuf,
-}
-
-impl DirLock {
-    /// The lock file's path.
-    pub fn path(&self) -> &Path {
-        &self.path
-    }
 }
 
 /// Takes the exclusive lock on `dir` (which must exist) for `what` (e.g. "sweep"), or
@@ -80,5 +72,5 @@ pub fn lock_dir(dir: &Path, what: &str) -> Result<DirLock, UserError> {
         file.flush()
     })()
     .map_err(io)?;
-    Ok(DirLock { _file: file, path })
+    Ok(DirLock { _file: file })
 }

@@ -118,7 +118,7 @@ fn same_file(a: &Path, b: &Path) -> bool {
 /// Makes `dir` ready for the files `names`: creates it if needed, checks that it is
 /// writable and that none of `names` is taken by something other than a regular file.
 /// Every failure is one line naming `--out`.
-pub fn prepare(dir: &Path, names: &[&str]) -> Result<(), UserError> {
+pub fn prepare<S: AsRef<str>>(dir: &Path, names: &[S]) -> Result<(), UserError> {
     let fail = |why: String| UserError(format!("--out {}: {why}", dir.display()));
     match std::fs::symlink_metadata(dir) {
         Ok(m) if m.file_type().is_symlink() && std::fs::metadata(dir).is_err() => {
@@ -146,7 +146,7 @@ pub fn prepare(dir: &Path, names: &[&str]) -> Result<(), UserError> {
         .map_err(|e| fail(format!("cannot write into the directory: {e}")))?;
     let _ = std::fs::remove_file(&probe);
     for n in names {
-        let p = dir.join(n);
+        let p = dir.join(n.as_ref());
         if let Ok(m) = std::fs::symlink_metadata(&p) {
             let file = if m.file_type().is_symlink() {
                 // Renaming replaces the link itself, whatever it points to.
@@ -178,4 +178,84 @@ fn file_ancestor(dir: &Path) -> Option<PathBuf> {
         p = a.parent();
     }
     None
+}
+
+/// The files `asgism run` writes into its directory, and `extra` ones.
+pub fn run_names(extra: &[&str]) -> Vec<String> {
+    let mut names: Vec<String> = ["trajectory.csv", "summary.json", "scenario.toml", "replay.html"]
+        .iter()
+        .chain(extra)
+        .map(|s| s.to_string())
+        .collect();
+    for s in asgism_plot::PAPER_FIGURE_STEMS {
+        names.push(format!("{s}.svg"));
+        names.push(format!("{s}.png"));
+    }
+    names
+}
+
+/// Files written together: each is written in full under a temporary name first
+/// ([`FileSet::stage`]), and only when all are written are they renamed into place
+/// ([`FileSet::commit`]). A failure while writing (a full disk) leaves the previous
+/// files as they were, and the temporaries are removed.
+#[derive(Debug, Default)]
+pub struct FileSet {
+    staged: Vec<(PathBuf, PathBuf)>,
+}
+
+impl FileSet {
+    /// An empty set.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Writes `path`'s content through `f` to its temporary (`.NAME.tmpPID` beside it,
+    /// the name the stale-temporary cleanup knows).
+    pub fn stage(
+        &mut self,
+        path: &Path,
+        f: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>,
+    ) -> anyhow::Result<()> {
+        use anyhow::Context;
+        let dir = path
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
+        let res = (|| -> std::io::Result<()> {
+            let file = std::fs::File::create(&tmp)?;
+            let mut w = std::io::BufWriter::with_capacity(1 << 16, file);
+            f(&mut w)?;
+            let file = w.into_inner().map_err(|e| e.into_error())?;
+            file.sync_data()
+        })();
+        if res.is_err() {
+            let _ = std::fs::remove_file(&tmp);
+        }
+        res.with_context(|| format!("cannot write {}", path.display()))?;
+        self.staged.push((tmp, path.to_path_buf()));
+        Ok(())
+    }
+
+    /// Renames every staged file into place.
+    pub fn commit(mut self) -> anyhow::Result<()> {
+        use anyhow::Context;
+        for (tmp, path) in std::mem::take(&mut self.staged) {
+            std::fs::rename(&tmp, &path)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+        }
+        Ok(())
+    }
+}
+
+impl Drop for FileSet {
+    fn drop(&mut self) {
+        for (tmp, _) in &self.staged {
+            let _ = std::fs::remove_file(tmp);
+        }
+    }
 }
