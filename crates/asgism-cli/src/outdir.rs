@@ -182,11 +182,16 @@ fn file_ancestor(dir: &Path) -> Option<PathBuf> {
 
 /// The files `asgism run` writes into its directory, and `extra` ones.
 pub fn run_names(extra: &[&str]) -> Vec<String> {
-    let mut names: Vec<String> = ["trajectory.csv", "summary.json", "scenario.toml", "replay.html"]
-        .iter()
-        .chain(extra)
-        .map(|s| s.to_string())
-        .collect();
+    let mut names: Vec<String> = [
+        "trajectory.csv",
+        "summary.json",
+        "scenario.toml",
+        "replay.html",
+    ]
+    .iter()
+    .chain(extra)
+    .map(|s| s.to_string())
+    .collect();
     for s in asgism_plot::PAPER_FIGURE_STEMS {
         names.push(format!("{s}.svg"));
         names.push(format!("{s}.png"));

@@ -5,6 +5,9 @@
 //! rewrite the file) and fails if the committed file differs.
 
 mod common;
+// round 2: output
+#[path = "output_cases/mod.rs"]
+mod output_cases;
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -121,6 +124,8 @@ fn reliability_table_matches_docs() {
             errors[0].replace('|', "\\|")
         ));
     }
+    // round 2: output (its own table: these cases do not fit the form above)
+    md.push_str(&output_cases::section());
     let kill = kill_mid_write_trials();
     md.push_str(&format!(
         "\n## A run killed mid-write\n\n`asgism run` writing a 60,000-row `trajectory.csv` over a previous complete run was killed with SIGKILL after {} different delays ({}–{} ms). Had none of those kills landed mid-write, up to 40 more runs would have been killed the moment a temporary file appeared in the output directory (here: {}). Every time, each output file was either byte-identical to the previous run's or the complete new one: {} kills left the old files, {} left complete new ones, {} left a mixture of complete old and new files, and none left a truncated file. {} kills interrupted a write (a temporary file was left behind).\n",
@@ -198,6 +203,8 @@ fn kill_mid_write_trials() -> KillStats {
             .flatten()
             .map(|e| e.file_name().to_string_lossy().into_owned())
             .filter(|n| !names.contains(&n.as_str()))
+            // The writability probe of the output-directory check is no output file.
+            .filter(|n| !n.starts_with(".asgism-probe"))
             .collect()
     };
     // 40 kills after fixed delays, then up to 40 killed as soon as a temporary shows

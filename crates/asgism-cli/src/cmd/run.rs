@@ -2,8 +2,8 @@
 //! run directory (also used by `asgism run --from-sweep`, `cmd/run_from_sweep.rs`).
 
 use super::common::{load_scenario, progress_bar};
-use crate::output::{write_atomic, write_string};
-use crate::{NumericalFailure, UserError};
+use crate::outdir::{self, Holds};
+use crate::{outln, NumericalFailure};
 use anyhow::{Context, Result};
 use asgism_plot::replay::VehicleShape;
 use asgism_sim::{run, Recording, RunOptions, Scene, Summary};
@@ -34,6 +34,9 @@ pub struct RunArgs {
     /// Controller for --from-sweep [default: the campaign's first].
     #[arg(long, value_name = "NAME", requires = "from_sweep")]
     pub controller: Option<String>,
+    /// Write into --out even if it holds a sweep or another kind of result.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Runs the subcommand.
@@ -45,6 +48,7 @@ pub fn main(args: RunArgs) -> Result<()> {
             args.controller.as_deref(),
             args.out.as_deref(),
             args.no_figures,
+            args.force,
         );
     }
     let sc = load_scenario(args.scenario.as_deref(), &args.sets)?;
@@ -52,13 +56,14 @@ pub fn main(args: RunArgs) -> Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&sc.name));
-    if dir.exists() && !dir.is_dir() {
-        return Err(UserError(format!(
-            "--out {}: exists and is not a directory",
-            dir.display()
-        ))
-        .into());
+    // The output directory, checked before the simulation: never the input scenario,
+    // not another kind of result (unless --force), creatable, writable, no directory in
+    // place of an output file.
+    if let Some(input) = args.scenario.as_deref() {
+        outdir::check_not_input(&dir, &["scenario.toml"], &[input])?;
     }
+    outdir::check_kind(&dir, &Holds::Run, args.force)?;
+    outdir::prepare(&dir, &outdir::run_names(&[]))?;
     let scenario_toml = toml::to_string(&sc.file).context("cannot serialise the scenario")?;
 
     let pb = progress_bar((sc.sim.duration * 1000.0).round() as u64, "simulating");
@@ -88,7 +93,7 @@ pub fn main(args: RunArgs) -> Result<()> {
         },
     )?;
     let s = &result.summary;
-    println!(
+    outln!(
         "{}: {} — status {}, final distance {:.3} m, reached {}, min clearance {:.3} m, time in obstacles {:.2} s, max |τ| {:.2} N m",
         sc.name,
         sc.controller.label(),
@@ -98,8 +103,8 @@ pub fn main(args: RunArgs) -> Result<()> {
         s.min_clearance,
         s.time_in_obstacles,
         s.max_abs_torque
-    );
-    println!("wrote {}", dir.display());
+    )?;
+    outln!("wrote {}", dir.display())?;
     if result.status.is_failure() {
         return Err(NumericalFailure(format!(
             "{}: the run ended with status `{}` at t = {:.4} s (see {})",
@@ -139,13 +144,19 @@ pub struct RunDir<'a> {
 /// are removed first), every file atomically.
 pub fn write_run_dir(dir: &Path, r: &RunDir<'_>) -> Result<()> {
     crate::output::prepare_dir(dir)?;
-    write_atomic(&dir.join("trajectory.csv"), |w| r.recording.write_csv(w))?;
+    // The data files replace the previous ones together or not at all: each is written
+    // in full under its temporary name before any is renamed into place.
+    let mut set = outdir::FileSet::new();
+    set.stage(&dir.join("trajectory.csv"), |w| r.recording.write_csv(w))?;
     let json = serde_json::to_string_pretty(r.summary)? + "\n";
-    write_string(&dir.join("summary.json"), &json)?;
-    write_string(&dir.join("scenario.toml"), r.scenario_toml)?;
+    set.stage(&dir.join("summary.json"), |w| w.write_all(json.as_bytes()))?;
+    set.stage(&dir.join("scenario.toml"), |w| {
+        w.write_all(r.scenario_toml.as_bytes())
+    })?;
     for (name, text) in r.extra {
-        write_string(&dir.join(name), text)?;
+        set.stage(&dir.join(name), |w| w.write_all(text.as_bytes()))?;
     }
+    set.commit()?;
     if !r.figures {
         return Ok(());
     }

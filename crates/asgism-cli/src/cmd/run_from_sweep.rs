@@ -4,7 +4,7 @@
 use super::common::progress_bar;
 use super::run::{write_run_dir, RunDir};
 use super::sweep::{load_dir, slug};
-use crate::{NumericalFailure, UserError};
+use crate::{outln, NumericalFailure, UserError};
 use anyhow::{Context, Result};
 use asgism_sim::sweep::table;
 use std::path::Path;
@@ -22,6 +22,7 @@ pub fn rerun(
     controller: Option<&str>,
     out: Option<&Path>,
     no_figures: bool,
+    force: bool,
 ) -> Result<()> {
     let (c, _) = load_dir(dir)?;
     let index = index.ok_or_else(|| user("--from-sweep needs --sample I"))?;
@@ -45,12 +46,9 @@ pub fn rerun(
     let out = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| dir.join(format!("sample-{index}-{}", slug(&name))));
-    if out.exists() && !out.is_dir() {
-        return Err(user(format!(
-            "--out {}: exists and is not a directory",
-            out.display()
-        )));
-    }
+    // Checked before the simulation, as `asgism run` does (`crate::outdir`).
+    crate::outdir::check_kind(&out, &crate::outdir::Holds::Run, force)?;
+    crate::outdir::prepare(&out, &crate::outdir::run_names(&["sample.csv"]))?;
     let sample = c.sample(index);
     let sc = c.scenario_for(&sample, ctrl);
     let pb = progress_bar(1, "simulating");
@@ -99,11 +97,11 @@ pub fn rerun(
         },
     )?;
     let s = &run.summary;
-    println!(
+    outln!(
         "{} sample {index} (seed {}): {name} — status {}, final distance {:.3} m, reached {}, min clearance {:.3} m, time in obstacles {:.2} s, max |τ| {:.2} N m",
         c.name, sample.seed, s.status, s.final_distance, s.reached, s.min_clearance, s.time_in_obstacles, s.max_abs_torque
-    );
-    println!("wrote {}", out.display());
+    )?;
+    outln!("wrote {}", out.display())?;
     if run.status.is_failure() {
         return Err(NumericalFailure(format!(
             "sample {index}: the run ended with status `{}` at t = {:.4} s (see {})",

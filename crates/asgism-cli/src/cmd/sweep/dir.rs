@@ -4,10 +4,9 @@
 
 use crate::shard::in_shard;
 use crate::UserError;
-use asgism_sim::sweep::table::{Row, Table};
-use asgism_sim::sweep::{self, BaseSource, Campaign};
+use asgism_sim::sweep::table::{self, Row, Table};
+use asgism_sim::sweep::{BaseSource, Campaign};
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeSet;
 use std::path::Path;
 
 /// `sweep.json`: what a sweep directory holds.
@@ -99,8 +98,36 @@ pub(super) fn manifest_of(c: &Campaign, k: u64, n: u64) -> Manifest {
     }
 }
 
-/// Checks that `table` holds exactly one row per (sample of shard K/N, controller),
-/// all belonging to the campaign.
+/// The files a sweep directory holds besides the figures.
+const SWEEP_FILES: [&str; 6] = [
+    CAMPAIGN_FILE,
+    BASE_FILE,
+    MANIFEST_FILE,
+    SAMPLES_FILE,
+    "summary.json",
+    "summary.md",
+];
+
+/// Every file name a sweep of `c` writes into its directory (checked by
+/// [`crate::outdir::prepare`] before anything runs).
+pub(super) fn output_names(c: &Campaign) -> Vec<String> {
+    let mut names: Vec<String> = SWEEP_FILES.iter().map(|s| s.to_string()).collect();
+    let mut stems = vec!["success_vs_uncertainty".to_string()];
+    stems.extend(
+        c.controllers
+            .iter()
+            .map(|e| format!("clearance_{}", super::slug(&e.name))),
+    );
+    for s in stems {
+        names.push(format!("{s}.svg"));
+        names.push(format!("{s}.png"));
+    }
+    names
+}
+
+/// Checks that `table` (sorted by [`Table::sort`]) holds exactly one row per (sample
+/// of shard K/N, controller), each passing [`table::RowCheck`] (every cell parsed,
+/// every re-derivable field re-derived).
 pub(super) fn check_complete(
     c: &Campaign,
     table: &Table,
@@ -108,46 +135,76 @@ pub(super) fn check_complete(
     n: u64,
     file: &str,
 ) -> Result<(), String> {
-    let mut seen = BTreeSet::new();
+    let mut check = table::RowCheck::new(c);
+    let mut prev: Option<&Row> = None;
     for r in &table.rows {
-        check_row(c, r, k, n).map_err(|m| format!("{file}: {m}"))?;
-        if !seen.insert((r.index, r.controller.clone())) {
+        check_row(&mut check, r, k, n).map_err(|m| format!("{file}: {m}"))?;
+        if prev.is_some_and(|p| p.index == r.index && p.controller == r.controller) {
             return Err(format!(
                 "{file}: sample {} of {} appears twice",
                 r.index, r.controller
             ));
         }
+        prev = Some(r);
     }
     let want = (0..c.samples).filter(|i| in_shard(*i, k, n)).count() * c.controllers.len();
-    if seen.len() != want {
+    if table.rows.len() != want {
         return Err(format!(
             "{file}: holds {} of the {want} rows of shard {k}/{n}",
-            seen.len()
+            table.rows.len()
         ));
     }
     Ok(())
 }
 
-/// A row belongs to the campaign and the shard, with the sample's own seed.
-pub(super) fn check_row(c: &Campaign, r: &Row, k: u64, n: u64) -> Result<(), String> {
-    if r.index >= c.samples || !in_shard(r.index, k, n) {
+/// A row belongs to the shard and passes [`table::RowCheck`].
+pub(super) fn check_row(
+    check: &mut table::RowCheck,
+    r: &Row,
+    k: u64,
+    n: u64,
+) -> Result<(), String> {
+    if !in_shard(r.index, k, n) {
         return Err(format!(
-            "sample {} does not belong to shard {k}/{n} of {} samples",
-            r.index, c.samples
-        ));
-    }
-    if c.controller_index(&r.controller).is_none() {
-        return Err(format!(
-            "sample {}: controller `{}` is not in the campaign",
-            r.index, r.controller
-        ));
-    }
-    let seed = sweep::rng::sample_seed(c.seed, r.index).to_string();
-    if r.line.split(',').nth(1) != Some(seed.as_str()) {
-        return Err(format!(
-            "sample {}: the seed is not this campaign's",
+            "sample {} does not belong to shard {k}/{n}",
             r.index
         ));
     }
-    Ok(())
+    check.check(&r.line).map(|_| ())
+}
+
+/// Writes `samples.csv` (atomically) from its header and rows, a row at a time (no
+/// second copy of the file in memory).
+pub(super) fn write_rows(path: &Path, header: &[String], rows: &[Row]) -> anyhow::Result<()> {
+    crate::output::write_atomic(path, |w| {
+        w.write_all(header.join(",").as_bytes())?;
+        w.write_all(b"\n")?;
+        for r in rows {
+            w.write_all(r.line.as_bytes())?;
+            w.write_all(b"\n")?;
+        }
+        Ok(())
+    })
+}
+
+/// One bit per sample index: the samples done, without a list of them.
+pub(super) struct Bits(Vec<u64>);
+
+impl Bits {
+    /// `n` bits, all clear.
+    pub(super) fn new(n: u64) -> Bits {
+        Bits(vec![0; n.div_ceil(64) as usize])
+    }
+    /// Sets bit `i`.
+    pub(super) fn set(&mut self, i: u64) {
+        self.0[(i / 64) as usize] |= 1 << (i % 64);
+    }
+    /// Bit `i`.
+    pub(super) fn get(&self, i: u64) -> bool {
+        self.0[(i / 64) as usize] & (1 << (i % 64)) != 0
+    }
+    /// The number of bits set.
+    pub(super) fn count(&self) -> usize {
+        self.0.iter().map(|w| w.count_ones() as usize).sum()
+    }
 }

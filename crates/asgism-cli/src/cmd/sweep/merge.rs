@@ -2,13 +2,15 @@
 //! exactly the single-process result.
 
 use super::dir::{
-    check_complete, load_dir, manifest_of, read_text, BASE_FILE, CAMPAIGN_FILE, MANIFEST_FILE,
-    SAMPLES_FILE,
+    check_complete, load_dir, manifest_of, output_names, read_text, write_rows, BASE_FILE,
+    CAMPAIGN_FILE, MANIFEST_FILE, SAMPLES_FILE,
 };
 use super::results::finish;
 use super::{user, MergeArgs};
+use crate::outdir::Holds;
+use crate::outln;
 use crate::output::write_string;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use asgism_sim::sweep::table::{self, Table};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -67,8 +69,9 @@ pub(super) fn merge(args: MergeArgs) -> Result<()> {
     for (d, _, mi) in &loaded {
         let p = d.join(SAMPLES_FILE);
         let label = p.display().to_string();
-        let (t, partial) =
+        let (mut t, partial) =
             table::parse(&read_text(&p)?, &label, &header).map_err(|e| user(e.to_string()))?;
+        t.sort(&c);
         if partial {
             return Err(user(format!(
                 "{label}: ends in a partial line: finish the shard with --resume first"
@@ -83,12 +86,6 @@ pub(super) fn merge(args: MergeArgs) -> Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&c.name));
-    if dir.exists() && !dir.is_dir() {
-        return Err(user(format!(
-            "--out {}: exists and is not a directory",
-            dir.display()
-        )));
-    }
     for (d, _, _) in &loaded {
         if same_dir(d, &dir) {
             return Err(user(format!(
@@ -97,20 +94,25 @@ pub(super) fn merge(args: MergeArgs) -> Result<()> {
             )));
         }
     }
-    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    // A merged result replaces only a result of the same campaign, unless --force;
+    // the directory is usable and ours alone while we write.
+    crate::outdir::check_kind(&dir, &Holds::Sweep(Some(c.text.clone())), args.force)?;
+    crate::outdir::prepare(&dir, &output_names(&c))?;
+    let _lock = crate::lock::lock_dir(&dir, "sweep merge")?;
     write_string(&dir.join(CAMPAIGN_FILE), &c.text)?;
     write_string(&dir.join(BASE_FILE), &c.base_text)?;
     write_string(
         &dir.join(MANIFEST_FILE),
         &(serde_json::to_string_pretty(&manifest_of(&c, 0, 1))? + "\n"),
     )?;
-    write_string(&dir.join(SAMPLES_FILE), &all.to_text())?;
+    write_rows(&dir.join(SAMPLES_FILE), &header, &all.rows)?;
     let digest = finish(&c, &all, 0, 1, &dir, args.no_figures)?;
-    println!(
+    outln!(
         "{}: merged {n} shards, {} samples — {digest}",
-        c.name, c.samples
-    );
-    println!("wrote {}", dir.display());
+        c.name,
+        c.samples
+    )?;
+    outln!("wrote {}", dir.display())?;
     Ok(())
 }
 

@@ -72,6 +72,9 @@ pub struct SweepArgs {
     /// Do not draw the figures.
     #[arg(long)]
     pub no_figures: bool,
+    /// Write into --out even if it holds the result of a run or another kind of result.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Subcommands of `asgism sweep`.
@@ -93,6 +96,10 @@ pub struct MergeArgs {
     /// Do not draw the figures.
     #[arg(long)]
     pub no_figures: bool,
+    /// Replace what --out holds even if it is another campaign's sweep or another kind
+    /// of result.
+    #[arg(long)]
+    pub force: bool,
 }
 
 pub(super) fn user(msg: impl Into<String>) -> anyhow::Error {

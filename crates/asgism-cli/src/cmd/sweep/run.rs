@@ -3,24 +3,29 @@
 //! sample's rows in one write), then rewrite `samples.csv` sorted and write the results.
 
 use super::dir::{
-    check_complete, check_row, manifest_of, read_text, Manifest, BASE_FILE, CAMPAIGN_FILE,
-    MANIFEST_FILE, SAMPLES_FILE,
+    check_complete, manifest_of, output_names, read_text, write_rows, Bits, Manifest, BASE_FILE,
+    CAMPAIGN_FILE, MANIFEST_FILE, SAMPLES_FILE,
 };
 use super::results::finish;
 use super::{user, SweepArgs};
 use crate::cmd::common::progress_bar;
+use crate::outdir::Holds;
+use crate::outln;
 use crate::output::write_string;
 use crate::shard::in_shard;
 use anyhow::{Context, Result};
 use asgism_sim::sweep::campaign::MAX_SAMPLES;
-use asgism_sim::sweep::table::{self, Row, Table};
+use asgism_sim::sweep::table::{self, Row};
 use asgism_sim::sweep::Campaign;
-use rayon::prelude::*;
-use std::collections::{BTreeMap, BTreeSet};
 use std::io::Write;
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
+
+/// `--jobs` is at most this many threads per available core: a run is CPU-bound, so
+/// more threads only cost memory (and thousands of them hang or fail to start).
+const MAX_JOBS_PER_CORE: usize = 4;
 
 /// Runs `asgism sweep CAMPAIGN.toml`.
 pub(super) fn sweep_main(args: SweepArgs) -> Result<()> {
@@ -34,12 +39,18 @@ pub(super) fn sweep_main(args: SweepArgs) -> Result<()> {
     }
     let env = |k: &str| std::env::var(k).ok().filter(|v| !v.trim().is_empty());
     let (k, n) = crate::shard::resolve(args.shard.as_deref(), args.shards, &env).map_err(user)?;
+    let cores = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
     let jobs = match args.jobs {
-        Some(0) => return Err(user("--jobs 0: expected N ≥ 1")),
+        Some(j) if j == 0 || j > MAX_JOBS_PER_CORE * cores => {
+            return Err(user(format!(
+                "--jobs {j}: expected 1 to {} ({MAX_JOBS_PER_CORE} × the {cores} available cores; more threads only slow a sweep down)",
+                MAX_JOBS_PER_CORE * cores
+            )))
+        }
         Some(j) => j,
-        None => std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1),
+        None => cores,
     };
     let dir = args.out.clone().unwrap_or_else(|| {
         let d = PathBuf::from("out").join(&c.name);
@@ -49,12 +60,13 @@ pub(super) fn sweep_main(args: SweepArgs) -> Result<()> {
             d
         }
     });
-    if dir.exists() && !dir.is_dir() {
-        return Err(user(format!(
-            "--out {}: exists and is not a directory",
-            dir.display()
-        )));
+    // The directory: usable, not another kind of result, and ours alone (the lock is
+    // held to the end of the process).
+    crate::outdir::prepare(&dir, &output_names(&c))?;
+    if !matches!(crate::outdir::holds(&dir), Holds::Sweep(_)) {
+        crate::outdir::check_kind(&dir, &Holds::Sweep(None), args.force)?;
     }
+    let _lock = crate::lock::lock_dir(&dir, "sweep")?;
     let header = table::header(&c);
     let samples_path = dir.join(SAMPLES_FILE);
     let manifest = manifest_of(&c, k, n);
@@ -96,25 +108,31 @@ pub(super) fn sweep_main(args: SweepArgs) -> Result<()> {
         }
         let text = read_text(&samples_path)?;
         let label = samples_path.display().to_string();
-        let (t, _partial) =
-            table::parse(&text, &label, &header).map_err(|e| user(e.to_string()))?;
-        let mut per_sample: BTreeMap<u64, Vec<Row>> = BTreeMap::new();
-        for r in t.rows {
-            check_row(&c, &r, k, n).map_err(|m| user(format!("{label}: {m}")))?;
-            per_sample.entry(r.index).or_default().push(r);
-        }
-        for (_, rows) in per_sample {
-            let names: BTreeSet<&str> = rows.iter().map(|r| r.controller.as_str()).collect();
-            // A sample cut short (some controller's row missing) is run again.
-            if names.len() == c.controllers.len() && rows.len() == names.len() {
-                kept.extend(rows);
+        // Every row is checked cell by cell (table::RowCheck); a sample with a bad,
+        // missing or repeated row is run again, and each bad line is named.
+        let r = table::resume(&text, &label, &c, |i| {
+            if in_shard(i, k, n) {
+                Ok(())
+            } else {
+                Err(format!("sample {i} does not belong to shard {k}/{n}"))
             }
+        })
+        .map_err(|e| user(e.to_string()))?;
+        drop(text);
+        for m in &r.dropped {
+            eprintln!("warning: {m}: the line is dropped and its sample runs again");
         }
+        kept = r.rows;
     }
-    let done: BTreeSet<u64> = kept.iter().map(|r| r.index).collect();
-    let todo: Vec<u64> = (0..c.samples)
-        .filter(|i| in_shard(*i, k, n) && !done.contains(i))
-        .collect();
+    // One bit per sample: memory before the first sample does not grow with the
+    // sample count (8 bytes a sample with a list, 790 MB at 10⁸).
+    let mut done = Bits::new(c.samples);
+    for r in &kept {
+        done.set(r.index);
+    }
+    let done_count = done.count();
+    let total = (0..c.samples).filter(|i| in_shard(*i, k, n)).count();
+    let todo_count = total - done_count;
 
     // Everything is valid: warn once about the base scenario (as `asgism run` does),
     // then write.
@@ -123,54 +141,55 @@ pub(super) fn sweep_main(args: SweepArgs) -> Result<()> {
             eprintln!("warning: {}: {} on the base scenario: {w}", c.file, e.name);
         }
     }
-    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     write_string(&dir.join(CAMPAIGN_FILE), &c.text)?;
     write_string(&dir.join(BASE_FILE), &c.base_text)?;
     write_string(
         &dir.join(MANIFEST_FILE),
         &(serde_json::to_string_pretty(&manifest)? + "\n"),
     )?;
-    let start_table = Table {
-        header: header.clone(),
-        rows: kept,
-    };
-    write_string(&samples_path, &start_table.to_text())?;
+    write_rows(&samples_path, &header, &kept)?;
+    drop(kept);
 
     let shard_note = if n > 1 {
         format!(", shard {k}/{n}")
     } else {
         String::new()
     };
-    let total = (0..c.samples).filter(|i| in_shard(*i, k, n)).count();
     eprintln!(
-        "{}: {} of {total} samples to run{shard_note} × {} controllers, {jobs} jobs{}",
+        "{}: {todo_count} of {total} samples to run{shard_note} × {} controllers, {jobs} jobs{}",
         c.name,
-        todo.len(),
         c.controllers.len(),
-        if done.is_empty() {
+        if done_count == 0 {
             String::new()
         } else {
-            format!(" ({} already done)", done.len())
+            format!(" ({done_count} already done)")
         }
     );
     let t0 = Instant::now();
-    if !todo.is_empty() {
+    if todo_count > 0 {
         let file = std::fs::OpenOptions::new()
             .append(true)
             .open(&samples_path)
             .with_context(|| format!("cannot open {}", samples_path.display()))?;
         let file = Mutex::new(file);
         let failed: Mutex<Option<std::io::Error>> = Mutex::new(None);
-        let pb = progress_bar(todo.len() as u64, "sampling");
+        let pb = progress_bar(todo_count as u64, "sampling");
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(jobs)
             .build()
             .context("cannot start the worker threads")?;
-        pool.install(|| {
-            todo.par_iter().with_max_len(1).for_each(|&i| {
-                if failed.lock().map(|f| f.is_some()).unwrap_or(true) {
-                    return;
-                }
+        // Each worker takes the next sample not done, in index order: no list of the
+        // samples to run is built.
+        let next = AtomicU64::new(0);
+        pool.broadcast(|_| loop {
+            let i = next.fetch_add(1, Ordering::Relaxed);
+            if i >= c.samples || failed.lock().map(|f| f.is_some()).unwrap_or(true) {
+                return;
+            }
+            if !in_shard(i, k, n) || done.get(i) {
+                continue;
+            }
+            {
                 let sample = c.sample(i);
                 let mut lines = String::new();
                 for ctrl in 0..c.controllers.len() {
@@ -192,7 +211,7 @@ pub(super) fn sweep_main(args: SweepArgs) -> Result<()> {
                     }
                 }
                 pb.inc(1);
-            })
+            }
         });
         pb.finish_and_clear();
         if let Some(e) = failed.into_inner().ok().flatten() {
@@ -207,20 +226,21 @@ pub(super) fn sweep_main(args: SweepArgs) -> Result<()> {
     let label = samples_path.display().to_string();
     let (mut t, partial) =
         table::parse(&text, &label, &header).map_err(|e| anyhow::anyhow!("{e}"))?;
+    drop(text);
     if partial {
         anyhow::bail!("{label}: ends in a partial line after the sweep finished");
     }
-    check_complete(&c, &t, k, n, &label).map_err(|m| anyhow::anyhow!(m))?;
     t.sort(&c);
-    write_string(&samples_path, &t.to_text())?;
+    check_complete(&c, &t, k, n, &label).map_err(|m| anyhow::anyhow!(m))?;
+    write_rows(&samples_path, &header, &t.rows)?;
     let rep = finish(&c, &t, k, n, &dir, args.no_figures)?;
-    println!(
-        "{}: ran {} samples × {} controllers in {wall:.2} s ({jobs} jobs){shard_note} — {}",
+    drop(t);
+    outln!(
+        "{}: ran {todo_count} samples × {} controllers in {wall:.2} s ({jobs} jobs){shard_note} — {}",
         c.name,
-        todo.len(),
         c.controllers.len(),
         rep
-    );
-    println!("wrote {}", dir.display());
+    )?;
+    outln!("wrote {}", dir.display())?;
     Ok(())
 }
