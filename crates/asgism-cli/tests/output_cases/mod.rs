@@ -6,6 +6,9 @@
 //! test (named after the case); `tests/reliability.rs` writes the rows into the table
 //! (both include this module with `#[path]`).
 
+// Each including test crate uses a part: the rows (reliability.rs) or the assertions.
+#![allow(dead_code)]
+
 use crate::common::{self, Run};
 use std::path::{Path, PathBuf};
 use std::process::Stdio;
@@ -66,8 +69,20 @@ pub fn section() -> String {
             r.message.replace('|', "\\|")
         ));
     }
+    md.push_str(MEMORY);
     md
 }
+
+/// Item 16: the measured memory of a sweep (numbers from `bash bench/sweep_memory.sh`,
+/// which no test runs: it takes minutes and gigabytes).
+const MEMORY: &str = "\n### Measured memory of a sweep (item 16)\n\n\
+Peak resident memory (`/usr/bin/time`, max RSS) from `bash bench/sweep_memory.sh` on the 2-core development machine (24 GB), release build:\n\n\
+| what | before round 2 | now |\n|---|---:|---:|\n\
+| first 30 s of `asgism sweep` with `--samples 100000000` (one-step runs) | 790 MB | 9.9 MB |\n\
+| first 60 s of `campaigns/paper-robustness.toml` with `--samples 1000000`, `--jobs 2` | 56 MB | 51 MB |\n\
+| end of a sweep of 10⁶ samples × 1 controller (`--resume` with nothing left to run: check, sort, summary; `samples.csv` 253 MB) | 1.55 GB | 0.94 GB |\n\
+| the same, 10⁶ samples × 5 controllers (`samples.csv` 1.2 GB) | – | 3.41 GB |\n\n\
+While sampling, memory no longer grows with the sample count: the samples done are one bit each, and the workers take the next index from a shared counter instead of a list of the samples to run (8 bytes a sample before, 790 MB at 10⁸). The end of a sweep still holds every row (the resume check, the sort of `samples.csv` and the exact quantiles of `summary.json` need them all), 2.8 to 3.7 times the size of `samples.csv` (it was 6); a `--samples 100000000` sweep of the paper campaign would write about 140 GB of rows (issue 15's projection), which could not be summarised. So the largest `samples` (and `--samples`) is now 10⁶, the size measured to work above. The rows of a sample are written as it finishes, and a killed sweep resumes without repeating a finished sample, as before.\n";
 
 /// A short campaign (`samples` samples, 0.2 s each) named `name`.
 pub fn campaign(name: &str, samples: u64, seed: u64) -> String {

@@ -13,8 +13,12 @@ use std::path::Path;
 /// The name of the built-in base scenario in a campaign's `scenario` field.
 pub const BUILTIN_PAPER: &str = "builtin:paper";
 
-/// Largest number of samples of a campaign.
-pub const MAX_SAMPLES: u64 = 100_000_000;
+/// Largest number of samples of a campaign (and of `--samples`): 10⁶. The end of a
+/// sweep (the resume check, the sort of `samples.csv` and the summary's quantiles) holds
+/// every row in memory, 2.8 to 3.7 times the size of `samples.csv`; 10⁶ samples of five
+/// controllers were measured to end at 3.4 GB (`bench/sweep_memory.sh`,
+/// `docs/reliability.md`). Memory while sampling does not grow with the count.
+pub const MAX_SAMPLES: u64 = 1_000_000;
 
 /// Largest number of random circles per sample.
 pub const MAX_CIRCLES: usize = 64;

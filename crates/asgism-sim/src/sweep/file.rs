@@ -58,7 +58,7 @@ pub struct CampaignFile {
     /// Default `["base"]`.
     #[serde(default = "default_controllers")]
     pub controllers: Vec<String>,
-    /// Number of samples (1 to 10⁸). Default 100.
+    /// Number of samples (1 to 10⁶, [`super::campaign::MAX_SAMPLES`]). Default 100.
     #[serde(default = "default_samples")]
     pub samples: u64,
     /// Campaign seed (0 to 2⁶³ − 1). Sample `i` has the seed `hash(seed, i)`. Default 0.
