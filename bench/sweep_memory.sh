@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Peak memory (max RSS, /usr/bin/time) of `asgism sweep`, the numbers in
 # docs/reliability.md ("Measured memory of a sweep"):
-#   1. the first 30 s of `--samples 100000000` (a one-step campaign): memory before and
-#      while sampling must not grow with the sample count;
+#   1. the first 30 s of `--samples 1000000` (a one-step campaign, the largest count):
+#      memory before and while sampling must not grow with the sample count (at commit
+#      8e7cd65, before the cap was lowered, `--samples 100000000` was measured too);
 #   2. the first 60 s of campaigns/paper-robustness.toml with --samples 1000000;
 #   3. the final phase (resume check, sort, summary) of 10^6 samples x 5 controllers:
 #      a samples.csv of 5 x 10^6 valid rows is built from a real 2-sample sweep (the
@@ -22,7 +23,7 @@ samples = 2
 seed = 1
 T
 rss() { /usr/bin/time -f "$1: %e s wall, max RSS %M kB" "${@:2}" > /dev/null 2>> "$w/log" || true; tail -1 "$w/log"; }
-rss "1. --samples 100000000, first 30 s" timeout 30 "$bin" sweep "$w/one-step.toml" --samples 100000000 --jobs 1 --no-figures --out "$w/big"
+rss "1. --samples 1000000, first 30 s" timeout 30 "$bin" sweep "$w/one-step.toml" --samples 1000000 --jobs 1 --no-figures --out "$w/big"
 rss "2. paper-robustness --samples 1000000, first 60 s" timeout 60 "$bin" sweep "$repo/campaigns/paper-robustness.toml" --samples 1000000 --jobs 2 --no-figures --out "$w/paper"
 "$bin" sweep "$w/one-step.toml" --no-figures --out "$w/two" > /dev/null 2>&1
 mkdir "$w/synth"

@@ -56,7 +56,7 @@ pub fn all() -> Vec<Row> {
 pub fn section() -> String {
     let mut md = String::from(
         "\n## Round 2: output directories, pipes, the sweep lock, resumed rows\n\n\
-         Produced by the same test from `crates/asgism-cli/tests/output_cases/mod.rs` (each case also runs alone in `tests/reliability_output.rs`). Campaigns here are `small.toml`: two samples of the paper scene, 0.2 s, the literal look-ahead law. `N` stands for the process id of the first sweep.\n\n\
+         Produced by the same test from `crates/asgism-cli/tests/output_cases/mod.rs` (each case also runs alone in `tests/reliability_output.rs`). Campaigns here run the literal look-ahead law on the paper scene: `small.toml` two samples of 0.2 s (four for item 15), `slow.toml` 200 samples of 30 s on one job (a few seconds). `N` stands for the process id of the first sweep, `P` for the number of cores.\n\n\
          | case | input | exit | files | message (first `error:` line of stderr) |\n|---|---|---|---|---|\n",
     );
     for r in all() {
@@ -78,7 +78,8 @@ pub fn section() -> String {
 const MEMORY: &str = "\n### Measured memory of a sweep (item 16)\n\n\
 Peak resident memory (`/usr/bin/time`, max RSS) from `bash bench/sweep_memory.sh` on the 2-core development machine (24 GB), release build:\n\n\
 | what | before round 2 | now |\n|---|---:|---:|\n\
-| first 30 s of `asgism sweep` with `--samples 100000000` (one-step runs) | 790 MB | 9.9 MB |\n\
+| first 30 s of `asgism sweep` with `--samples 100000000` (one-step runs; measured at commit 8e7cd65, before the cap below, now refused) | 790 MB | 9.9 MB |\n\
+| first 30 s with `--samples 1000000` (five controllers of one-step runs) | – | 10.0 MB |\n\
 | first 60 s of `campaigns/paper-robustness.toml` with `--samples 1000000`, `--jobs 2` | 56 MB | 51 MB |\n\
 | end of a sweep of 10⁶ samples × 1 controller (`--resume` with nothing left to run: check, sort, summary; `samples.csv` 253 MB) | 1.55 GB | 0.94 GB |\n\
 | the same, 10⁶ samples × 5 controllers (`samples.csv` 1.2 GB) | – | 3.41 GB |\n\n\
