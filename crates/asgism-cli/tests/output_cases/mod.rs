@@ -146,16 +146,16 @@ fn command_args(cmd: &str, cwd: &Path) -> Vec<&'static str> {
 pub fn closed_pipe(cmd: &str) -> Row {
     let (_t, d) = sandbox();
     let args = command_args(cmd, &d);
-    let mut child = common::command()
+    // A pipe whose reading end is closed before the child starts: its first write
+    // to stdout fails with EPIPE, whatever the timing.
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let out = common::command()
         .args(&args)
         .current_dir(&d)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
+        .stdout(writer)
+        .output()
         .unwrap();
-    // Close the reading end before the child writes anything.
-    drop(child.stdout.take());
-    let out = child.wait_with_output().unwrap();
     let r = Run::from_output(&out);
     assert_eq!(r.code, Some(0), "{cmd} | true: {}", r.describe());
     // Warnings and the sweep's progress line may come; no error, no panic.
