@@ -246,12 +246,17 @@ impl FileSet {
         Ok(())
     }
 
-    /// Renames every staged file into place.
+    /// Renames every staged file into place, in the order staged. Should a rename fail
+    /// (only if something replaced an output name by a directory after
+    /// [`prepare`]), the temporaries not renamed are removed.
     pub fn commit(mut self) -> anyhow::Result<()> {
         use anyhow::Context;
-        for (tmp, path) in std::mem::take(&mut self.staged) {
-            std::fs::rename(&tmp, &path)
-                .with_context(|| format!("cannot write {}", path.display()))?;
+        self.staged.reverse();
+        while let Some((tmp, path)) = self.staged.pop() {
+            if let Err(e) = std::fs::rename(&tmp, &path) {
+                let _ = std::fs::remove_file(&tmp);
+                return Err(e).with_context(|| format!("cannot write {}", path.display()));
+            }
         }
         Ok(())
     }
@@ -262,5 +267,77 @@ impl Drop for FileSet {
         for (tmp, _) in &self.staged {
             let _ = std::fs::remove_file(tmp);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Write;
+
+    fn listing(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    /// A set whose third file fails to write replaces none of the previous files and
+    /// leaves no temporary; a set written in full replaces them all.
+    #[test]
+    fn a_file_set_is_replaced_whole_or_not_at_all() {
+        let t = tempfile::tempdir().unwrap();
+        let d = t.path();
+        for n in ["a", "b", "c"] {
+            std::fs::write(d.join(n), "old").unwrap();
+        }
+        let mut set = FileSet::new();
+        set.stage(&d.join("a"), |w| w.write_all(b"new")).unwrap();
+        set.stage(&d.join("b"), |w| w.write_all(b"new")).unwrap();
+        let e = set.stage(&d.join("c"), |w| {
+            w.write_all(b"half")?;
+            Err(std::io::Error::other("disk full"))
+        });
+        assert!(e.is_err());
+        drop(set);
+        for n in ["a", "b", "c"] {
+            assert_eq!(std::fs::read_to_string(d.join(n)).unwrap(), "old", "{n}");
+        }
+        assert_eq!(listing(d), ["a", "b", "c"]);
+
+        let mut set = FileSet::new();
+        for n in ["a", "b", "c"] {
+            set.stage(&d.join(n), |w| w.write_all(b"new")).unwrap();
+        }
+        set.commit().unwrap();
+        for n in ["a", "b", "c"] {
+            assert_eq!(std::fs::read_to_string(d.join(n)).unwrap(), "new", "{n}");
+        }
+        assert_eq!(listing(d), ["a", "b", "c"]);
+    }
+
+    /// The checks of `prepare`, each on its own: a directory in place of an output
+    /// name, `--out` below a file, a dangling link; a missing directory is created.
+    #[test]
+    fn prepare_refuses_each_unusable_directory_and_creates_a_missing_one() {
+        let t = tempfile::tempdir().unwrap();
+        let d = t.path();
+        std::fs::create_dir_all(d.join("r/summary.json")).unwrap();
+        let e = prepare(&d.join("r"), &["summary.json"]).unwrap_err();
+        assert!(e.0.contains("in the way"), "{}", e.0);
+        std::fs::write(d.join("f"), "").unwrap();
+        let e = prepare(&d.join("f/sub"), &["x"]).unwrap_err();
+        assert!(e.0.contains("is not a directory"), "{}", e.0);
+        std::os::unix::fs::symlink(d.join("nowhere"), d.join("link")).unwrap();
+        let e = prepare(&d.join("link"), &["x"]).unwrap_err();
+        assert!(e.0.contains("does not exist"), "{}", e.0);
+        prepare(&d.join("new/deeper"), &["x"]).unwrap();
+        assert!(d.join("new/deeper").is_dir());
+        assert!(
+            listing(&d.join("new/deeper")).is_empty(),
+            "the probe stayed"
+        );
     }
 }
