@@ -273,7 +273,6 @@ impl Drop for FileSet {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::io::Write;
 
     fn listing(dir: &Path) -> Vec<String> {
         let mut v: Vec<String> = std::fs::read_dir(dir)
