@@ -496,8 +496,10 @@ async fn try_post(addr: SocketAddr, path: &str, body: &[u8]) -> Option<(u16, Str
 
 /// A thousand clients at once, each asking for a run of the paper scene: every answer
 /// is 200 or 503 with the busy message (never another status), the server answers
-/// afterwards, and the process's resident memory grows by less than 64 MiB (printed
-/// with `--nocapture`; measured in the README).
+/// afterwards, and the process's resident memory grows by less than 256 MiB (printed
+/// with `--nocapture`; measured in the README). The bound is loose because the other
+/// tests of this file run in the same process at the same time; a server that kept
+/// every request's body, answer or runs would still exceed it.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_thousand_concurrent_requests() {
     let a = start(Limits::default()).await;
@@ -534,7 +536,7 @@ async fn a_thousand_concurrent_requests() {
     assert!(counts.get(&200).copied().unwrap_or(0) > 0, "{counts:?}");
     assert!(counts.get(&503).copied().unwrap_or(0) > 0, "{counts:?}");
     assert!(refused < 500, "{refused} of 1000 refused at the socket");
-    assert!(after < before + 64 * 1024, "RSS {before} → {after} KiB");
+    assert!(after < before + 256 * 1024, "RSS {before} → {after} KiB");
     assert_eq!(try_post(a, "/api/run", &body).await.unwrap().0, 200);
 }
 
