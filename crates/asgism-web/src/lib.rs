@@ -32,7 +32,7 @@
 //!
 //! * `{"event": "start", "name", "controllers", "steps": [steps per run]}`;
 //! * `{"event": "progress", "done": [steps done per run], "steps", "elapsed_ms"}`
-//!   every [`stream::PROGRESS_PERIOD`];
+//!   every 100 ms;
 //! * `{"event": "run", "index", "controller", "summary"}` as each run finishes;
 //! * last, `{"event": "done", ...}` with the body `/api/compare` would give, or
 //!   `{"event": "error", "status": 408 | 500, "error": "..."}`.
