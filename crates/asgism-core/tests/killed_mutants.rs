@@ -1,7 +1,8 @@
 //! Tests written for mutants that `cargo mutants` (issue 18) left alive in
-//! `control/asg_ism.rs`, `output.rs` and `cost.rs`: each test names the mutants it
-//! kills. The run, its command and the full list of survivors are in ARCHITECTURE.md,
-//! "How we know the tests can fail".
+//! `control/asg_ism.rs`, and for hand-applied mutants of `output.rs` and `cost.rs` that
+//! the finite-difference tests cannot see: each test names the mutants it kills (each
+//! was applied by hand once and made the test fail). The run, its command and the list
+//! of survivors are in ARCHITECTURE.md, "How we know the tests can fail".
 
 use asgism_core::{
     AsgIsm, AsgIsmParams, ControlError, Controller, Cost, DiffDriveParams, FullState, LookAhead,
