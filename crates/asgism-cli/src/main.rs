@@ -82,17 +82,20 @@ fn main() -> ExitCode {
             Ok(())
         }
     };
+    // Every message is one line: user text in it (a path, a key, a value) is shown with
+    // its control characters escaped and long numerals short.
+    let show = asgism_sim::input::printable;
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             if let Some(u) = e.downcast_ref::<UserError>() {
-                eprintln!("error: {u}");
+                eprintln!("error: {}", show(&u.0));
                 ExitCode::from(2)
             } else if let Some(n) = e.downcast_ref::<NumericalFailure>() {
-                eprintln!("error: {n}");
+                eprintln!("error: {}", show(&n.0));
                 ExitCode::from(3)
             } else {
-                eprintln!("error: {e:#}");
+                eprintln!("error: {}", show(&format!("{e:#}")));
                 ExitCode::from(1)
             }
         }

@@ -29,8 +29,8 @@ pub fn parse_validate_run(data: &[u8]) {
         Err(e) => {
             let msg = e.to_string();
             assert!(
-                !msg.contains('\n'),
-                "error message is not one line: {msg:?}"
+                !msg.chars().any(char::is_control),
+                "error message is not one line of printable text: {msg:?}"
             );
             return;
         }
@@ -51,11 +51,32 @@ pub fn parse_validate_run(data: &[u8]) {
     }
     let r = run(&short, RunOptions::default());
     let s = &r.summary;
-    assert!(!s.status.is_empty());
-    if s.status == "completed" {
+    if !s.status.is_failure() {
+        // Never `completed` (or `stopped`) with a non-finite metric.
+        let no_obstacle = short.scene.penalties.is_empty() && s.min_clearance == f64::INFINITY;
+        for (name, v) in [
+            ("final_distance", s.final_distance),
+            ("time_in_obstacles", s.time_in_obstacles),
+            ("max_abs_torque", s.max_abs_torque),
+            ("control_effort", s.control_effort),
+            ("chattering", s.chattering),
+            ("final_cost", s.final_cost),
+            ("max_norm_s", s.max_norm_s),
+            ("final_norm_s", s.final_norm_s),
+        ] {
+            assert!(v.is_finite(), "{} run with {name} = {v}", s.status);
+        }
         assert!(
-            s.final_distance.is_finite(),
-            "completed run with non-finite distance"
+            s.min_clearance.is_finite() || no_obstacle,
+            "{} run with min_clearance = {}",
+            s.status,
+            s.min_clearance
+        );
+    } else {
+        assert!(
+            s.failure_time.is_some(),
+            "{} without a failure time",
+            s.status
         );
     }
 }

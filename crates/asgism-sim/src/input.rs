@@ -1,18 +1,21 @@
 //! Input files (scenarios and campaigns): one error type ([`InputError`]), one locator
 //! of `line:column` ([`locate`]), one description of TOML errors, one set of range
-//! checks ([`Check`]) and one `KEY=VALUE` splitter ([`split_key_value`]).
+//! checks ([`Check`]), one `KEY=VALUE` splitter ([`split_key_value`]), one reader that
+//! refuses what is not a regular file ([`read`]) and one way to show user text in a
+//! one-line message ([`printable`]: control characters escaped, long numerals short).
 
 use serde::de::DeserializeOwned;
 use std::fmt::Display;
 use std::path::Path;
 
 /// A scenario or campaign file that could not be loaded. Every message is one line
-/// naming the file (with `line:column` where known), the field and the value.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+/// naming the file (with `line:column` where known), the field and the value; every
+/// part is shown through [`printable`], so a newline or an escape sequence in a file
+/// name, a key or a value cannot break the line or reach the terminal.
+#[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub enum InputError {
     /// The file could not be read.
-    #[error("{file}: cannot read the file: {reason}")]
     Read {
         /// File name.
         file: String,
@@ -20,7 +23,6 @@ pub enum InputError {
         reason: String,
     },
     /// TOML syntax, an unknown field or a wrong type.
-    #[error("{file}:{line}:{column}: {field}: {message}")]
     Parse {
         /// File name.
         file: String,
@@ -34,7 +36,6 @@ pub enum InputError {
         message: String,
     },
     /// A field has a value outside its valid range.
-    #[error("{file}: {field} = {value}: {message}")]
     Invalid {
         /// File name (or `--set` when the value came from an override).
         file: String,
@@ -46,7 +47,6 @@ pub enum InputError {
         message: String,
     },
     /// A `--set KEY=VALUE` that does not apply.
-    #[error("--set {key}={value}: {message}")]
     Override {
         /// The dotted path given.
         key: String,
@@ -57,9 +57,134 @@ pub enum InputError {
     },
 }
 
+impl std::fmt::Display for InputError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        // Names (file, field, key) are escaped; values and messages are also shortened.
+        let (e, p) = (escape_control, printable);
+        match self {
+            InputError::Read { file, reason } => {
+                write!(f, "{}: cannot read the file: {}", e(file), p(reason))
+            }
+            InputError::Parse {
+                file,
+                line,
+                column,
+                field,
+                message,
+            } => write!(
+                f,
+                "{}:{line}:{column}: {}: {}",
+                e(file),
+                e(field),
+                p(message)
+            ),
+            InputError::Invalid {
+                file,
+                field,
+                value,
+                message,
+            } => write!(
+                f,
+                "{}: {} = {}: {}",
+                e(file),
+                e(field),
+                p(value),
+                p(message)
+            ),
+            InputError::Override {
+                key,
+                value,
+                message,
+            } => write!(f, "--set {}={}: {}", e(key), p(value), p(message)),
+        }
+    }
+}
+
+impl std::error::Error for InputError {}
+
 /// Folds white space so a message is one line.
 pub fn one_line(s: &str) -> String {
     s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// `s` with every control character escaped as Rust's `char::escape_debug` writes it
+/// (`\n`, `\r`, `\t`, `\0`, others as `\u{1b}`), and the bidirectional-text
+/// controls (U+200E, U+200F, U+202A–U+202E, U+2066–U+2069) as `\u{…}`; every other
+/// character, the backslash included, is kept. The one escaping of user text in
+/// messages: a file name, key or value cannot split a message into lines, reorder it
+/// or send an escape sequence to the terminal.
+pub fn escape_control(s: &str) -> String {
+    let bidi = |c: char| matches!(c, '\u{200e}' | '\u{200f}' | '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}');
+    let mut out = String::with_capacity(s.len());
+    for ch in s.chars() {
+        if ch.is_control() {
+            out.extend(ch.escape_debug());
+        } else if bidi(ch) {
+            out.push_str(&format!("\\u{{{:x}}}", ch as u32));
+        } else {
+            out.push(ch);
+        }
+    }
+    out
+}
+
+/// An `f64` as a message shows it: `Display`'s digits (`0.001`, `60`) when the
+/// magnitude is in [1e-5, 1e16) (or zero, or not finite), else the shortest exponent
+/// form (`1e300`, `1e-200`), never hundreds of digits.
+pub fn short_num(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 || !a.is_finite() || (1e-5..1e16).contains(&a) {
+        v.to_string()
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// Rewrites each plain decimal numeral of more than 24 characters in `s` in the short
+/// form of [`short_num`] (`Display` of an `f64` writes 1e300 with 301 digits, and that
+/// text reaches messages through field values and message templates). A numeral
+/// counts only as a word of its own (not inside a name such as `run_000…1` or a path)
+/// and outside `"…"` and `` `…` `` quotes, so a string value is shown as given.
+pub fn short_numbers(s: &str) -> String {
+    const LONG: usize = 24;
+    let chars: Vec<char> = s.chars().collect();
+    let word = |c: char| c.is_alphanumeric() || matches!(c, '_' | '/' | '\\' | '.');
+    let mut out = String::with_capacity(s.len());
+    let mut quote: Option<char> = None;
+    let mut i = 0;
+    while i < chars.len() {
+        let ch = chars[i];
+        if quote.is_none() && ch.is_ascii_digit() && (i == 0 || !word(chars[i - 1])) {
+            let mut j = i;
+            while j < chars.len() && (chars[j].is_ascii_digit() || chars[j] == '.') {
+                j += 1;
+            }
+            while chars[j - 1] == '.' {
+                j -= 1;
+            }
+            let run: String = chars[i..j].iter().collect();
+            let alone = j == chars.len() || !word(chars[j]);
+            match run.parse::<f64>() {
+                Ok(v) if alone && run.len() > LONG => out.push_str(&short_num(v)),
+                _ => out.push_str(&run),
+            }
+            i = j;
+            continue;
+        }
+        match quote {
+            Some(q) if ch == q => quote = None,
+            None if ch == '"' || ch == '`' => quote = Some(ch),
+            _ => {}
+        }
+        out.push(ch);
+        i += 1;
+    }
+    out
+}
+
+/// User text as every message shows it: [`escape_control`] and [`short_numbers`].
+pub fn printable(s: &str) -> String {
+    short_numbers(&escape_control(s))
 }
 
 fn line_col(src: &str, offset: usize) -> (usize, usize) {
@@ -103,12 +228,78 @@ impl InputError {
     }
 }
 
-/// Reads a file; a failure is [`InputError::Read`] naming it.
+/// Largest input file [`read`] accepts (bytes): 16 MiB, far above any scenario or
+/// campaign (the shipped ones are under 20 kB), far below what could exhaust memory.
+pub const MAX_INPUT_BYTES: u64 = 16 << 20;
+
+/// Why a path that is not a regular file is refused, for messages.
+fn not_regular(t: std::fs::FileType) -> String {
+    format!("it is {}, not a regular file", kind_of(t))
+}
+
+/// What a path is when it is not a regular file.
+fn kind_of(t: std::fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_fifo() {
+            return "a FIFO (named pipe)";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+        if t.is_char_device() {
+            return "a character device";
+        }
+        if t.is_block_device() {
+            return "a block device";
+        }
+    }
+    if t.is_dir() {
+        "a directory"
+    } else {
+        "another kind of file"
+    }
+}
+
+/// Reads a scenario or campaign file. It must be a regular file (after symbolic links)
+/// of at most [`MAX_INPUT_BYTES`]: a FIFO, a device or a directory is refused before it
+/// is opened (a FIFO would block the read forever, `/dev/zero` would never end). A
+/// failure is [`InputError::Read`] naming the file: `FILE: cannot read the file: REASON`.
 pub fn read(path: &Path) -> Result<String, InputError> {
-    std::fs::read_to_string(path).map_err(|e| InputError::Read {
+    let fail = |reason: String| InputError::Read {
         file: path.display().to_string(),
-        reason: e.to_string(),
-    })
+        reason,
+    };
+    let meta = std::fs::metadata(path).map_err(|e| fail(e.to_string()))?;
+    if !meta.is_file() {
+        return Err(fail(not_regular(meta.file_type())));
+    }
+    if meta.len() > MAX_INPUT_BYTES {
+        return Err(fail(format!(
+            "it has {} bytes, more than the {MAX_INPUT_BYTES} bytes (16 MiB) an input may have",
+            meta.len()
+        )));
+    }
+    let mut file = std::fs::File::open(path).map_err(|e| fail(e.to_string()))?;
+    // The path may have been replaced between the check and the open: check the file
+    // that was opened, and never read more than the cap.
+    let meta = file.metadata().map_err(|e| fail(e.to_string()))?;
+    if !meta.is_file() {
+        return Err(fail(not_regular(meta.file_type())));
+    }
+    use std::io::Read as _;
+    let mut bytes = Vec::new();
+    (&mut file)
+        .take(MAX_INPUT_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| fail(e.to_string()))?;
+    if bytes.len() as u64 > MAX_INPUT_BYTES {
+        return Err(fail(format!(
+            "it has more than the {MAX_INPUT_BYTES} bytes (16 MiB) an input may have"
+        )));
+    }
+    String::from_utf8(bytes).map_err(|_| fail("stream did not contain valid UTF-8".into()))
 }
 
 /// Parses TOML text into `T`; a syntax error, an unknown field or a wrong type is an
@@ -291,6 +482,32 @@ impl Check<'_> {
             Err(self.fail(field, v, &format!("must be a whole number from 1 to {max}")))
         }
     }
+    /// A name that is used as one directory name (`out/<name>`): one safe path
+    /// component of at most 255 bytes, not empty, not `.` or `..`, without `/`, `\\`,
+    /// `:` or a control character (so it cannot be absolute, climb out of `out/`, name
+    /// a drive, or break a message). [`valid_name`] says why not.
+    pub fn name<'s>(&self, field: &str, v: &'s str) -> Result<&'s str, InputError> {
+        match valid_name(v) {
+            Ok(()) => Ok(v),
+            Err(why) => Err(self.fail(field, format!("\"{v}\""), &format!("must be one safe path component (it names the output directory out/<name>): {why}"))),
+        }
+    }
+    /// At most `duration` (a period or step of the simulation: a longer one would give
+    /// a run without a step, a control update or a recorded row).
+    pub fn at_most_duration(&self, field: &str, v: f64, duration: f64) -> Result<f64, InputError> {
+        if v <= duration * (1.0 + 1e-9) {
+            Ok(v)
+        } else {
+            Err(self.fail(
+                field,
+                short_num(v),
+                &format!(
+                    "must be at most simulation.duration = {}",
+                    short_num(duration)
+                ),
+            ))
+        }
+    }
     /// A whole multiple of `dt` (≥ `dt`), as the number of steps.
     pub fn multiple_of(&self, field: &str, v: f64, dt: f64) -> Result<usize, InputError> {
         let r = v / dt;
@@ -303,6 +520,25 @@ impl Check<'_> {
                 &format!("must be a whole multiple of simulation.dt = {dt}"),
             ))
         }
+    }
+}
+
+/// Whether `name` is one safe path component (see [`Check::name`]); `Err` says why not.
+pub fn valid_name(name: &str) -> Result<(), &'static str> {
+    if name.is_empty() {
+        Err("it is empty")
+    } else if name == "." || name == ".." {
+        Err("`.` and `..` are not names")
+    } else if name.contains('/') || name.contains('\\') {
+        Err("it contains a path separator")
+    } else if name.contains(':') {
+        Err("it contains `:`")
+    } else if name.chars().any(char::is_control) {
+        Err("it contains a control character")
+    } else if name.len() > 255 {
+        Err("it is longer than 255 bytes")
+    } else {
+        Ok(())
     }
 }
 

@@ -20,7 +20,7 @@ pub mod scene;
 pub mod simulation;
 pub mod sweep;
 
-pub use metrics::Summary;
+pub use metrics::{Status, Summary};
 pub use record::{Recording, Sample};
 pub use run::{run, RunOptions, RunResult};
 pub use scenario::{Scenario, ScenarioError};

@@ -56,6 +56,8 @@ pub struct Metrics<'a> {
     updates: u64,
     update_ns: u64,
     steps: u64,
+    /// Time of the first step at which a metric was not finite.
+    first_non_finite: Option<f64>,
 }
 
 impl<'a> Metrics<'a> {
@@ -92,15 +94,22 @@ impl<'a> Metrics<'a> {
             updates: 0,
             update_ns: 0,
             steps: 0,
+            first_non_finite: None,
         }
     }
 
-    /// The summary of the run that ended with `status`.
+    /// The summary of the run that ended with `status`: a run that the simulator ended
+    /// as `completed` or `stopped` but with a metric that is not finite becomes
+    /// [`Status::NonFiniteMetric`], its failure time the first step where one was.
     pub fn summary(&self, status: &RunStatus) -> Summary {
+        let (status, failure_time) = match (Status::from(status), self.first_non_finite) {
+            (s, Some(t)) if !s.is_failure() => (Status::NonFiniteMetric, Some(t)),
+            (s, _) => (s, status.time().filter(|_| s.is_failure())),
+        };
         let reached = self.final_distance <= self.scene.goal_tolerance && !status.is_failure();
         Summary {
-            status: status.name().to_string(),
-            failure_time: status.time().filter(|_| status.is_failure()),
+            status,
+            failure_time,
             duration: self.last_t,
             final_distance: self.final_distance,
             reached,
@@ -143,6 +152,7 @@ impl Observer for Metrics<'_> {
             self.entered_goal = None;
         }
         let mut clearance = f64::INFINITY;
+        let mut finite = self.final_distance.is_finite();
         let fr = self.scene.footprint_radius;
         for (k, pen) in self.scene.penalties.iter().enumerate() {
             // The signed distance is 1-Lipschitz: from the last exact value d_a at p_a,
@@ -164,6 +174,7 @@ impl Observer for Metrics<'_> {
             };
             self.anchors[k] = Anchor { p, d };
             let c = d - fr;
+            finite &= c.is_finite();
             self.per_obstacle[k] = self.per_obstacle[k].min(c);
             clearance = clearance.min(c);
             if c < 0.0 && !self.inside[k] {
@@ -194,6 +205,14 @@ impl Observer for Metrics<'_> {
         if step.dt > 0.0 {
             self.steps += 1;
         }
+        finite &= self.max_abs_torque.is_finite()
+            && self.control_effort.is_finite()
+            && self.total_variation.is_finite()
+            && self.final_cost.is_finite()
+            && ns.is_finite();
+        if !finite && self.first_non_finite.is_none() {
+            self.first_non_finite = Some(step.t);
+        }
         if self.stop_at_goal && self.entered_goal.is_some() {
             ControlFlow::Break(())
         } else {
@@ -202,12 +221,131 @@ impl Observer for Metrics<'_> {
     }
 }
 
+/// How a run ended, as `summary.json`, `samples.csv` and `comparison.csv` name it
+/// (the serialised name is [`Status::as_str`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum Status {
+    /// Ran to the horizon with every metric finite.
+    Completed,
+    /// Stopped early by request (the goal was reached and the scenario stops there).
+    Stopped,
+    /// The plant state became non-finite.
+    NonFinite,
+    /// A state component exceeded `simulation.divergence_bound`.
+    Diverged,
+    /// The control law met a singular matrix.
+    Singular,
+    /// A CBF quadratic program without a solution.
+    Infeasible,
+    /// No collision-free path to the goal (`asg-ism-safe`, `plan-track`).
+    NoPath,
+    /// Any other failure of the control law (e.g. a non-finite torque).
+    ControlFailed,
+    /// The simulation ended (`completed` or `stopped`) but a metric of the summary is
+    /// not finite (e.g. a distance that overflows for coordinates near `f64::MAX`); its
+    /// [`Summary::failure_time`] is the first step at which one was.
+    NonFiniteMetric,
+}
+
+impl Status {
+    /// Every status, in the order above.
+    pub const ALL: [Status; 9] = [
+        Status::Completed,
+        Status::Stopped,
+        Status::NonFinite,
+        Status::Diverged,
+        Status::Singular,
+        Status::Infeasible,
+        Status::NoPath,
+        Status::ControlFailed,
+        Status::NonFiniteMetric,
+    ];
+
+    /// The name written in `summary.json` and `samples.csv`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Completed => "completed",
+            Status::Stopped => "stopped",
+            Status::NonFinite => "non_finite",
+            Status::Diverged => "diverged",
+            Status::Singular => "singular",
+            Status::Infeasible => "infeasible",
+            Status::NoPath => "no_path",
+            Status::ControlFailed => "control_failed",
+            Status::NonFiniteMetric => "non_finite_metric",
+        }
+    }
+
+    /// Whether the run counts as a failure (every status but `completed` and
+    /// `stopped`); the CLI exits 3 on one.
+    pub fn is_failure(self) -> bool {
+        !matches!(self, Status::Completed | Status::Stopped)
+    }
+}
+
+impl From<&RunStatus> for Status {
+    fn from(s: &RunStatus) -> Status {
+        use asgism_core::ControlError;
+        match s {
+            RunStatus::Completed => Status::Completed,
+            RunStatus::Stopped { .. } => Status::Stopped,
+            RunStatus::NonFinite { .. } => Status::NonFinite,
+            RunStatus::Diverged { .. } => Status::Diverged,
+            RunStatus::ControlFailed {
+                error: ControlError::Singular,
+                ..
+            } => Status::Singular,
+            RunStatus::ControlFailed {
+                error: ControlError::Infeasible,
+                ..
+            } => Status::Infeasible,
+            RunStatus::ControlFailed {
+                error: ControlError::NoPath,
+                ..
+            } => Status::NoPath,
+            RunStatus::ControlFailed { .. } => Status::ControlFailed,
+        }
+    }
+}
+
+impl std::fmt::Display for Status {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// Compares with a serialised name (`status == "completed"`), for code that reads the
+/// names of `summary.json`.
+impl PartialEq<&str> for Status {
+    fn eq(&self, other: &&str) -> bool {
+        self.as_str() == *other
+    }
+}
+
+/// A name that is not a [`Status`].
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown status {0:?}: must be one of completed, stopped, non_finite, diverged, singular, infeasible, no_path, control_failed, non_finite_metric")]
+pub struct UnknownStatus(pub String);
+
+impl std::str::FromStr for Status {
+    type Err = UnknownStatus;
+    fn from_str(s: &str) -> Result<Status, UnknownStatus> {
+        Status::ALL
+            .into_iter()
+            .find(|st| st.as_str() == s)
+            .ok_or_else(|| UnknownStatus(s.to_string()))
+    }
+}
+
 /// The contents of `summary.json` (SI units).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
-    /// How the run ended: `completed`, `stopped`, `non_finite`, `diverged`, `singular`,
-    /// `infeasible` (a CBF QP without a solution), `control_failed`.
-    pub status: String,
+    /// How the run ended (see [`Status`]): never `completed` or `stopped` with a
+    /// non-finite metric (except [`Summary::min_clearance`] = +∞ in a scene without
+    /// obstacles, `null` in JSON).
+    pub status: Status,
     /// Time of a numerical failure (s), if any.
     pub failure_time: Option<f64>,
     /// Simulated time (s).

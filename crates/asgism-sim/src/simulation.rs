@@ -67,27 +67,9 @@ pub enum RunStatus {
 }
 
 impl RunStatus {
-    /// Short name used in `summary.json`.
+    /// Short name used in `summary.json` (that of [`crate::metrics::Status`]).
     pub fn name(&self) -> &'static str {
-        match self {
-            RunStatus::Completed => "completed",
-            RunStatus::Stopped { .. } => "stopped",
-            RunStatus::NonFinite { .. } => "non_finite",
-            RunStatus::Diverged { .. } => "diverged",
-            RunStatus::ControlFailed {
-                error: ControlError::Singular,
-                ..
-            } => "singular",
-            RunStatus::ControlFailed {
-                error: ControlError::Infeasible,
-                ..
-            } => "infeasible",
-            RunStatus::ControlFailed {
-                error: ControlError::NoPath,
-                ..
-            } => "no_path",
-            RunStatus::ControlFailed { .. } => "control_failed",
-        }
+        crate::metrics::Status::from(self).as_str()
     }
     /// Whether the run ended by a numerical failure.
     pub fn is_failure(&self) -> bool {

@@ -58,7 +58,7 @@ fn baselines_avoid_the_obstacles_of_the_paper_scene() {
                     },
                 );
                 let m = &r.summary;
-                assert_eq!(m.status, "completed", "{name}");
+                assert_eq!(m.status, asgism_sim::Status::Completed, "{name}");
                 assert_eq!(m.min_clearance_per_obstacle.len(), 3, "{name}");
                 if name == "smc" {
                     assert!(m.collisions > 0 && m.min_clearance < 0.0, "{name}: {m:?}");
@@ -88,7 +88,7 @@ fn every_baseline_reaches_the_goal_on_an_obstacle_free_scene() {
             },
         );
         let m = &r.summary;
-        assert_eq!(m.status, "completed", "{name}");
+        assert_eq!(m.status, asgism_sim::Status::Completed, "{name}");
         assert!(m.reached, "{name}: final distance {} m", m.final_distance);
         assert!(m.time_to_goal.is_some_and(|t| t < 60.0), "{name}");
         assert_eq!(m.collisions, 0, "{name}");
@@ -181,7 +181,7 @@ fn infeasible_cbf_configuration_ends_with_the_status_infeasible() {
     .with_controller("cbf")
     .unwrap();
     let r = run(&sc, RunOptions::default());
-    assert_eq!(r.summary.status, "infeasible");
+    assert_eq!(r.summary.status, asgism_sim::Status::Infeasible);
     assert_eq!(r.summary.failure_time, Some(0.0));
     assert!(!r.summary.reached);
 }

@@ -392,7 +392,7 @@ fn eta_makes_s_zero_at_a_restart_at_t0_2s() {
 fn look_ahead_tracks_the_desired_dynamics() {
     let sc = lookahead_scenario(60.0);
     let r = run(&sc, RunOptions::default());
-    assert_eq!(r.summary.status, "completed");
+    assert_eq!(r.summary.status, asgism_sim::Status::Completed);
     assert!(
         r.summary.max_norm_s < 0.02,
         "sup ‖s‖ = {}",
@@ -471,7 +471,7 @@ fn default_gain_covers_the_disturbance_in_look_ahead() {
 #[test]
 fn literal_full_state_does_not_reach_the_goal() {
     let r = run(&scenario::paper(), RunOptions::default());
-    assert_eq!(r.summary.status, "completed");
+    assert_eq!(r.summary.status, asgism_sim::Status::Completed);
     assert!(!r.summary.reached);
     assert!(
         r.summary.final_distance > 20.0,
@@ -495,13 +495,19 @@ fn singular_pseudo_inverse_is_a_named_status() {
         &[("controller.rho".into(), "0".into())],
     )
     .unwrap();
-    assert_eq!(run(&sc, RunOptions::default()).summary.status, "singular");
+    assert_eq!(
+        run(&sc, RunOptions::default()).summary.status,
+        asgism_sim::Status::Singular
+    );
     let sets = [
         ("controller.output".into(), "look-ahead".into()),
         ("controller.lookahead".into(), "0".into()),
     ];
     let sc = scenario::from_str(scenario::PAPER_TOML, "p", &sets).unwrap();
-    assert_eq!(run(&sc, RunOptions::default()).summary.status, "singular");
+    assert_eq!(
+        run(&sc, RunOptions::default()).summary.status,
+        asgism_sim::Status::Singular
+    );
 }
 
 #[test]

@@ -218,7 +218,7 @@ fn without_the_paper_disturbance_it_reaches_the_goal_below_ellipse_1() {
     let sc = paper_with(&[("disturbance.kind", "none")]);
     let r = run(&sc, RunOptions::default());
     let m = &r.summary;
-    assert_eq!(m.status, "completed");
+    assert_eq!(m.status, asgism_sim::Status::Completed);
     assert!(m.reached, "final distance {}", m.final_distance);
     assert_eq!(m.collisions, 0);
     assert!(m.min_clearance > 1.0, "{}", m.min_clearance);
@@ -239,7 +239,7 @@ fn with_the_paper_disturbance_it_stalls_head_on_to_ellipse_1() {
     let sc = paper_with(&[]);
     let r = run(&sc, RunOptions::default());
     let m = &r.summary;
-    assert_eq!(m.status, "completed");
+    assert_eq!(m.status, asgism_sim::Status::Completed);
     assert_eq!(m.collisions, 0);
     assert!(!m.reached, "final distance {}", m.final_distance);
     // The disturbance turns it left of its command early on ...

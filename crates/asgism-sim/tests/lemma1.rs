@@ -49,7 +49,7 @@ fn lemma1_holds_along_the_ideal_desired_dynamics() {
 fn lemma1_holds_along_the_look_ahead_closed_loop() {
     let sc = no_obstacles("look-ahead");
     let r = run(&sc, RunOptions::default());
-    assert_eq!(r.summary.status, "completed");
+    assert_eq!(r.summary.status, asgism_sim::Status::Completed);
     let Some(&AsgIsmSpec { params, .. }) = sc.controller.get::<AsgIsmSpec>() else {
         unreachable!("the scenario is ASG-ISM")
     };

@@ -135,7 +135,7 @@ fn reaches_the_goal_on_four_scenes_without_collision() {
             .fold(f64::INFINITY, f64::min);
         let r = run(&sc, RunOptions::default());
         let m = &r.summary;
-        assert_eq!(m.status, "completed", "{name}");
+        assert_eq!(m.status, asgism_sim::Status::Completed, "{name}");
         assert!(m.reached, "{name}: final distance {}", m.final_distance);
         assert_eq!(m.collisions, 0, "{name}");
         assert!(m.min_clearance > 0.0, "{name}: {}", m.min_clearance);
@@ -170,7 +170,7 @@ fn a_margin_that_closes_every_path_ends_with_no_path() {
     assert!(!c.reach().unwrap().exists());
     assert!(c.path().is_empty());
     let r = run(&sc, RunOptions::default());
-    assert_eq!(r.summary.status, "no_path");
+    assert_eq!(r.summary.status, asgism_sim::Status::NoPath);
     assert_eq!(r.summary.collisions, 0);
     let start = sc.scene.start;
     let last = r.recording.samples.last().unwrap();

@@ -142,9 +142,8 @@ proptest! {
         let _ = sc.warnings();
         let r = run(&sc, RunOptions::default());
         let s = &r.summary;
-        let named = ["completed", "stopped", "non_finite", "diverged", "singular", "control_failed", "infeasible", "no_path"];
-        prop_assert!(named.contains(&s.status.as_str()), "status {}", s.status);
-        if s.status == "completed" {
+        // Never `completed` with a non-finite metric: `non_finite_metric` instead.
+        if s.status == asgism_sim::Status::Completed {
             // With no obstacle the clearance is +∞ (null in summary.json).
             prop_assert!(s.min_clearance.is_finite() || (sc.scene.penalties.is_empty() && s.min_clearance == f64::INFINITY));
             for (name, v) in [("final_distance", s.final_distance), ("max_abs_torque", s.max_abs_torque), ("control_effort", s.control_effort), ("chattering", s.chattering)] {
@@ -152,7 +151,7 @@ proptest! {
             }
             prop_assert!(r.recording.samples.iter().all(|x| x.q.iter().all(|v| v.is_finite())));
         } else {
-            prop_assert!(s.failure_time.is_some() || s.status == "stopped");
+            prop_assert!(s.failure_time.is_some() || s.status == asgism_sim::Status::Stopped);
         }
     }
 }

@@ -62,7 +62,7 @@ fn reaches_every_scene_safely() {
             w,
             kmin
         );
-        assert_eq!(m.status, "completed", "{name}");
+        assert_eq!(m.status, asgism_sim::Status::Completed, "{name}");
         assert!(m.reached, "{name}: final distance {}", m.final_distance);
         assert_eq!(m.collisions, 0, "{name}");
         assert!(m.min_clearance > 0.0, "{name}: {}", m.min_clearance);
@@ -115,7 +115,7 @@ fn random_starts_reach(n: usize) {
                 slowest = slowest.max(m.time_to_goal.unwrap());
                 reached += 1;
             } else {
-                assert_eq!(m.status, "no_path", "{name} from {st:?}");
+                assert_eq!(m.status, asgism_sim::Status::NoPath, "{name} from {st:?}");
                 enclosed += 1;
             }
         }
@@ -245,7 +245,7 @@ fn enclosed_goal_ends_no_path() {
             ..RunOptions::default()
         },
     );
-    assert_eq!(r.summary.status, "no_path");
+    assert_eq!(r.summary.status, asgism_sim::Status::NoPath);
     assert_eq!(r.summary.failure_time, Some(0.0));
     assert_eq!(r.summary.collisions, 0);
     assert!(r.summary.min_clearance > 0.0);

@@ -32,7 +32,7 @@ fn the_registry_builds_and_runs_it() {
         },
     );
     let m = &r.summary;
-    assert_eq!(m.status, "completed");
+    assert_eq!(m.status, asgism_sim::Status::Completed);
     assert!(
         m.reached && m.collisions == 0 && m.min_clearance > 0.0,
         "{m:?}"

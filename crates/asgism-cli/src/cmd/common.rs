@@ -30,7 +30,10 @@ pub fn load_scenario(path: Option<&Path>, sets: &[String]) -> Result<Scenario, U
         .map(|p| p.display().to_string())
         .unwrap_or_else(|| "built-in paper scenario".into());
     for w in sc.warnings() {
-        eprintln!("warning: {name}: {w}");
+        eprintln!(
+            "warning: {}",
+            asgism_sim::input::printable(&format!("{name}: {w}"))
+        );
     }
     Ok(sc)
 }

@@ -195,6 +195,13 @@ pub fn main(args: CompareArgs) -> Result<()> {
         .map(|n| sc.with_controller(n))
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| UserError(e.to_string()))?;
+    // Every controller's recording is held until the table is written.
+    let origin = args.scenario.as_ref().map_or_else(
+        || "built-in paper scenario".to_string(),
+        |p| p.display().to_string(),
+    );
+    sc.check_recorded_rows(names.len(), &origin)
+        .map_err(|e| UserError(e.to_string()))?;
     let dir = args
         .out
         .clone()

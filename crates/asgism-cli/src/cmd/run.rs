@@ -109,7 +109,8 @@ pub fn main(args: RunArgs) -> Result<()> {
         s.max_abs_torque
     );
     println!("wrote {}", dir.display());
-    if result.status.is_failure() {
+    // The summary's status: also a run whose metrics are not finite.
+    if s.status.is_failure() {
         return Err(NumericalFailure(format!(
             "{}: the run ended with status `{}` at t = {:.4} s (see {})",
             sc.name,

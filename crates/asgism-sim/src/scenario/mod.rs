@@ -12,7 +12,7 @@ pub use crate::input::{locate, Check};
 pub type ScenarioError = crate::input::InputError;
 
 use crate::controllers;
-use crate::input::{self, one_line, toml_error};
+use crate::input::{self, one_line, short_num, toml_error};
 use crate::scene::Scene;
 use crate::simulation::SimConfig;
 use asgism_core::obstacle::Polygon;
@@ -116,13 +116,66 @@ pub fn from_str(
         format!("{file} (with --set)")
     };
     validate(effective, &origin).map_err(|e| match e {
-        // Point at the value in the file, unless an override supplied it.
-        ScenarioError::Invalid { ref field, .. }
-            if overrides.iter().any(|(k, _)| same_prefix(k, field)) =>
-        {
-            e
-        }
-        e => e.located(src, file),
+        // Name the override that set the field (or a field the message names), the
+        // last one if several did; else point at the value in the file.
+        ScenarioError::Invalid {
+            field,
+            value,
+            message,
+            ..
+        } => match blamed_override(overrides, &field, &message) {
+            Some((k, v)) => ScenarioError::Invalid {
+                file: format!("{file}, --set {k}={v}"),
+                field,
+                value,
+                message,
+            },
+            None => ScenarioError::Invalid {
+                file: origin.clone(),
+                field,
+                value,
+                message,
+            }
+            .located(src, file),
+        },
+        e => e,
+    })
+}
+
+/// The top-level tables and keys of a scenario file.
+const TOP_LEVEL: [&str; 11] = [
+    "name",
+    "description",
+    "vehicle",
+    "plant",
+    "disturbance",
+    "start",
+    "goal",
+    "cost",
+    "obstacles",
+    "controller",
+    "simulation",
+];
+
+/// The override at fault for an error on `field`: the last one whose key is a prefix
+/// of `field` (segment by segment), else the last one whose key is a prefix of a field
+/// the message names (`simulation.dt` in "… of simulation.dt = 0.001 …").
+fn blamed_override<'o>(
+    overrides: &'o [(String, String)],
+    field: &str,
+    message: &str,
+) -> Option<&'o (String, String)> {
+    let last = |f: &str| overrides.iter().rev().find(|(k, _)| same_prefix(k, f));
+    last(field).or_else(|| {
+        message
+            .split(|ch: char| !(ch.is_alphanumeric() || matches!(ch, '.' | '_' | '[' | ']')))
+            .map(|t| t.trim_end_matches('.'))
+            .filter(|t| {
+                t.split_once('.')
+                    .is_some_and(|(top, _)| TOP_LEVEL.contains(&top))
+            })
+            .filter_map(last)
+            .max_by_key(|hit| overrides.iter().position(|o| std::ptr::eq(o, *hit)))
     })
 }
 
@@ -166,7 +219,8 @@ fn apply_overrides(
     let doc = toml::Value::Table(root);
     serde_path_to_error::deserialize::<_, ScenarioFile>(doc).map_err(|e| {
         let field = e.path().to_string();
-        let hit = overrides.iter().find(|(k, _)| same_prefix(k, &field));
+        // The last override that touched the field is the one that counts.
+        let hit = overrides.iter().rev().find(|(k, _)| same_prefix(k, &field));
         match hit {
             Some((k, v)) => ScenarioError::Override {
                 key: k.clone(),
@@ -243,6 +297,32 @@ fn set_in(node: &mut toml::Value, segs: &[&str], value: toml::Value) -> Result<(
     set_in(child, rest, value)
 }
 
+/// A coordinate (m): finite and within ±[`MAX_COORDINATE`].
+fn coordinate(c: &Check, field: &str, v: f64) -> Result<f64, ScenarioError> {
+    if v.is_finite() && v.abs() <= MAX_COORDINATE {
+        Ok(v)
+    } else {
+        Err(c.fail(
+            field,
+            short_num(v),
+            "must be a coordinate within ±1e6 m (a finite number, |v| ≤ 1e6)",
+        ))
+    }
+}
+
+/// Whether a symmetric 2×2 matrix is positive definite, tested on the matrix scaled by
+/// its largest entry (Sylvester's criterion: `a₀₀ > 0` and `det > 0`), so that the
+/// answer does not depend on the units: `1e-200·I` is positive definite, although its
+/// determinant 1e-400 underflows to 0.
+pub fn positive_definite(m: &Matrix2<f64>) -> bool {
+    let scale = m.abs().max();
+    if !(scale > 0.0 && scale.is_finite()) {
+        return false;
+    }
+    let n = m / scale;
+    n[(0, 0)] > 0.0 && n.determinant() > 0.0
+}
+
 fn vehicle_params(
     c: &Check,
     prefix: &str,
@@ -283,7 +363,7 @@ fn obstacle(
     let center = |cen: Option<[f64; 2]>| -> Result<Vector2<f64>, ScenarioError> {
         let cen = cen.ok_or_else(|| need("center"))?;
         for (k, v) in cen.iter().enumerate() {
-            c.finite(&format!("obstacles[{i}].center[{k}]"), *v)?;
+            coordinate(c, &format!("obstacles[{i}].center[{k}]"), *v)?;
         }
         Ok(Vector2::new(cen[0], cen[1]))
     };
@@ -298,11 +378,25 @@ fn obstacle(
             if !m.iter().all(|v| v.is_finite()) {
                 return Err(c.fail(&f("a"), shown, "must be finite"));
             }
-            if (m[(0, 1)] - m[(1, 0)]).abs() > 1e-12 * (1.0 + m.abs().max()) {
+            if (m[(0, 1)] - m[(1, 0)]).abs() > 1e-12 * m.abs().max() {
                 return Err(c.fail(&f("a"), shown, "must be symmetric"));
             }
-            if !(m[(0, 0)] > 0.0 && m.determinant() > 0.0) {
+            if !positive_definite(&m) {
                 return Err(c.fail(&f("a"), shown, "must be positive definite"));
+            }
+            // The semi-axes 1/√λ (m) of the eigenvalues λ: within the coordinate range.
+            let e = m.symmetric_eigenvalues();
+            let axes = [1.0 / e.max().sqrt(), 1.0 / e.min().sqrt()];
+            if !(axes[0] >= 1e-6 && axes[1] <= MAX_COORDINATE) {
+                return Err(c.fail(
+                    &f("a"),
+                    shown,
+                    &format!(
+                        "gives semi-axes {} m and {} m: each must be within [1e-6, 1e6] m (eigenvalues of a within [1e-12, 1e12] m⁻²)",
+                        short_num(axes[0]),
+                        short_num(axes[1])
+                    ),
+                ));
             }
             Obstacle::Ellipse {
                 center: cen,
@@ -327,6 +421,16 @@ fn obstacle(
             unused("radius", o.radius.is_some())?;
             let hp = o.half_planes.as_ref().ok_or_else(|| need("half_planes"))?;
             let shown = format!("{hp:?}");
+            for (k, h) in hp.iter().enumerate() {
+                let n = h[0].hypot(h[1]);
+                if n > 0.0 && (h[2] / n).abs() > MAX_COORDINATE {
+                    return Err(c.fail(
+                        &format!("obstacles[{i}].half_planes[{k}]"),
+                        format!("{h:?}"),
+                        "lies farther than 1e6 m from the origin (|b| / ‖n‖ must be ≤ 1e6 m)",
+                    ));
+                }
+            }
             let planes: Vec<(Vector2<f64>, f64)> = hp
                 .iter()
                 .map(|h| (Vector2::new(h[0], h[1]), h[2]))
@@ -343,9 +447,83 @@ fn obstacle(
     })
 }
 
+/// Most integration steps a scenario may ask for, `simulation.duration /
+/// simulation.dt` (memory does not grow with them: only recorded rows are kept).
+pub const MAX_STEPS: usize = 1_000_000_000;
+
+/// Most rows a run may record, `simulation.duration / simulation.record_period + 1`:
+/// each row is held in memory until the run ends (152 bytes, so 152 MB at the cap) and
+/// written to `trajectory.csv` (about 300 bytes a row). `asgism compare` holds one
+/// recording per controller and refuses more than this in total.
+pub const MAX_RECORDED_ROWS: usize = 1_000_000;
+
+/// Largest coordinate magnitude (m) of the start, the goal, an obstacle centre and a
+/// half-plane's distance from the origin: |x|, |y| ≤ 1e6 m, the default
+/// `simulation.divergence_bound`. Far beyond any scene, far from where squares of
+/// distances overflow (1e154).
+pub const MAX_COORDINATE: f64 = 1e6;
+
+/// Rows recorded over `steps` integration steps, one every `record_every` (the start,
+/// every `record_every`-th step, and no more).
+pub fn recorded_rows(steps: usize, record_every: usize) -> usize {
+    steps.div_ceil(record_every.max(1)) + 1
+}
+
+/// The row cap: `rows` recorded `runs` times at once must not exceed
+/// [`MAX_RECORDED_ROWS`] in all. The error names `simulation.record_period`, the
+/// duration and the cap.
+fn rows_within_cap(
+    c: &Check,
+    record_period: f64,
+    duration: f64,
+    rows: usize,
+    runs: usize,
+) -> Result<(), ScenarioError> {
+    let total = rows.saturating_mul(runs);
+    if total <= MAX_RECORDED_ROWS {
+        return Ok(());
+    }
+    let what = if runs == 1 {
+        format!("records {rows} rows")
+    } else {
+        format!("records {rows} rows for each of {runs} controllers, {total} in all,")
+    };
+    Err(c.fail(
+        "simulation.record_period",
+        short_num(record_period),
+        &format!(
+            "{what} over simulation.duration = {} (duration / record_period + 1 a run), more than the cap of {MAX_RECORDED_ROWS} rows ({} MB in memory)",
+            short_num(duration),
+            MAX_RECORDED_ROWS * std::mem::size_of::<crate::record::Sample>() / 1_000_000
+        ),
+    ))
+}
+
+impl Scenario {
+    /// Rows the run records (`trajectory.csv` has one more, its header).
+    pub fn recorded_rows(&self) -> usize {
+        recorded_rows(self.sim.n_steps(), self.record_every)
+    }
+
+    /// Whether `runs` recordings of this scenario held at once (`asgism compare` holds
+    /// one per controller) stay within [`MAX_RECORDED_ROWS`] in all; the error names
+    /// the scenario as `origin`.
+    pub fn check_recorded_rows(&self, runs: usize, origin: &str) -> Result<(), ScenarioError> {
+        let c = Check { file: origin };
+        rows_within_cap(
+            &c,
+            self.file.simulation.record_period,
+            self.sim.duration,
+            self.recorded_rows(),
+            runs,
+        )
+    }
+}
+
 /// Validates a parsed file; `file` names it in messages.
 pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> {
     let c = Check { file };
+    c.name("name", &f.name)?;
     let nominal = vehicle_params(&c, "vehicle", &f.vehicle)?;
     let p = &f.plant;
     let v = &f.vehicle;
@@ -396,11 +574,14 @@ pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> 
     };
 
     let start = Vector2::new(
-        c.finite("start.x", f.start.x)?,
-        c.finite("start.y", f.start.y)?,
+        coordinate(&c, "start.x", f.start.x)?,
+        coordinate(&c, "start.y", f.start.y)?,
     );
     let heading = c.finite("start.heading", f.start.heading)?;
-    let goal = Vector2::new(c.finite("goal.x", f.goal.x)?, c.finite("goal.y", f.goal.y)?);
+    let goal = Vector2::new(
+        coordinate(&c, "goal.x", f.goal.x)?,
+        coordinate(&c, "goal.y", f.goal.y)?,
+    );
     let goal_heading = c.finite("goal.heading", f.goal.heading)?;
     let tol = c.positive("goal.tolerance", f.goal.tolerance)?;
 
@@ -422,15 +603,31 @@ pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> 
     let s = &f.simulation;
     let duration = c.positive("simulation.duration", s.duration)?;
     let dt = c.positive("simulation.dt", s.dt)?;
-    if duration / dt > 1e9 {
+    c.at_most_duration("simulation.dt", dt, duration)?;
+    let steps = duration / dt;
+    if steps > MAX_STEPS as f64 {
         return Err(c.fail(
-            "simulation.dt",
-            dt,
-            &format!("gives more than 1e9 steps over simulation.duration = {duration}"),
+            "simulation.duration",
+            short_num(duration),
+            &format!(
+                "gives {} integration steps of simulation.dt = {}, more than the cap of {} (1e9)",
+                short_num(steps.round()),
+                short_num(dt),
+                MAX_STEPS
+            ),
         ));
     }
     let steps_per_control = c.multiple_of("simulation.control_period", s.control_period, dt)?;
+    c.at_most_duration("simulation.control_period", s.control_period, duration)?;
     let record_every = c.multiple_of("simulation.record_period", s.record_period, dt)?;
+    c.at_most_duration("simulation.record_period", s.record_period, duration)?;
+    rows_within_cap(
+        &c,
+        s.record_period,
+        duration,
+        recorded_rows(steps.round() as usize, record_every),
+        1,
+    )?;
     let divergence_bound = c.positive("simulation.divergence_bound", s.divergence_bound)?;
     let limit = c.non_negative("simulation.torque_limit", s.torque_limit)?;
     let footprint_radius = c.non_negative("simulation.footprint_radius", s.footprint_radius)?;
