@@ -483,7 +483,7 @@ impl Check<'_> {
         }
     }
     /// A name that is used as one directory name (`out/<name>`): one safe path
-    /// component of at most 255 bytes, not empty, not `.` or `..`, without `/`, `\\`,
+    /// component of at most 255 bytes, not empty or white space, not `.` or `..`, without `/`, `\\`,
     /// `:` or a control character (so it cannot be absolute, climb out of `out/`, name
     /// a drive, or break a message). [`valid_name`] says why not.
     pub fn name<'s>(&self, field: &str, v: &'s str) -> Result<&'s str, InputError> {
@@ -525,8 +525,8 @@ impl Check<'_> {
 
 /// Whether `name` is one safe path component (see [`Check::name`]); `Err` says why not.
 pub fn valid_name(name: &str) -> Result<(), &'static str> {
-    if name.is_empty() {
-        Err("it is empty")
+    if name.trim().is_empty() {
+        Err("it is empty or only white space")
     } else if name == "." || name == ".." {
         Err("`.` and `..` are not names")
     } else if name.contains('/') || name.contains('\\') {

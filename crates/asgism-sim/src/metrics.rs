@@ -316,14 +316,6 @@ impl std::fmt::Display for Status {
     }
 }
 
-/// Compares with a serialised name (`status == "completed"`), for code that reads the
-/// names of `summary.json`.
-impl PartialEq<&str> for Status {
-    fn eq(&self, other: &&str) -> bool {
-        self.as_str() == *other
-    }
-}
-
 /// A name that is not a [`Status`].
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 #[error("unknown status {0:?}: must be one of completed, stopped, non_finite, diverged, singular, infeasible, no_path, control_failed, non_finite_metric")]

@@ -497,3 +497,92 @@ fn every_validation_error_is_invalid_with_the_field() {
     let e = scenario::from_str("name = \"..\"\n", "s.toml", &[]).unwrap_err();
     assert!(matches!(e, ScenarioError::Invalid { ref field, .. } if field == "name"));
 }
+
+// ---- campaigns: items 3, 4, 10 ----
+
+mod campaigns {
+    use super::assert_one_printable_line;
+    use asgism_sim::sweep::{BaseSource, Campaign};
+    use std::path::Path;
+
+    fn campaign_err(text: &str) -> String {
+        let m = Campaign::from_text(text, "c.toml", "c", BaseSource::Resolve(Path::new(".")))
+            .expect_err("the campaign must be refused")
+            .to_string();
+        assert_one_printable_line(&m);
+        m
+    }
+
+    #[test]
+    fn item4_campaign_names_that_are_not_one_safe_path_component_are_refused() {
+        for bad in ["..", ".", "", "  ", "../x", "/tmp/x", "a\\\\b", "a\\nb"] {
+            let m = campaign_err(&format!("name = \"{bad}\"\nsamples = 2\n"));
+            assert!(
+                m.contains("must be one safe path component"),
+                "{bad:?}: {m}"
+            );
+        }
+        let m = campaign_err("name = \"..\"\nsamples = 2\n");
+        assert!(m.starts_with("c.toml:1:8: name = \"..\": "), "{m}");
+        // The default, the file stem, is checked too.
+        let e = Campaign::from_text(
+            "samples = 2\n",
+            "c.toml",
+            "..",
+            BaseSource::Resolve(Path::new(".")),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("name = \"..\""), "{e}");
+        let ok = Campaign::from_text(
+            "name = \"run 1\"\nsamples = 2\n",
+            "c.toml",
+            "c",
+            BaseSource::Resolve(Path::new(".")),
+        )
+        .unwrap();
+        assert_eq!(ok.name, "run 1");
+    }
+
+    #[test]
+    fn item3_control_characters_in_campaign_controllers_and_set_are_escaped() {
+        let m = campaign_err("controllers = [\"asg-ism-safe\\nx\"]\nsamples = 2\n");
+        assert!(
+            m.contains(r#"controllers[0] = "asg-ism-safe\nx": must be a controller name"#),
+            "{m}"
+        );
+        let m = campaign_err("set = [\"controller.switching=a\\u001b[2Jb\\tc\"]\nsamples = 2\n");
+        assert!(m.contains(r"a\u{1b}[2Jb\tc"), "{m}");
+        let m = campaign_err("set = [\"controller.sw\\nitching=1\"]\nsamples = 2\n");
+        assert!(m.contains(r"controller.sw\nitching"), "{m}");
+    }
+
+    #[test]
+    fn item10_a_fifo_as_the_campaign_or_its_base_scenario_is_refused() {
+        let d = super::scratch("campaign-fifo");
+        for name in ["c.toml", "base.toml"] {
+            let st = std::process::Command::new("mkfifo")
+                .arg(d.join(name))
+                .status()
+                .unwrap();
+            assert!(st.success());
+        }
+        let m = Campaign::load(&d.join("c.toml")).unwrap_err().to_string();
+        assert!(
+            m.ends_with(
+                "c.toml: cannot read the file: it is a FIFO (named pipe), not a regular file"
+            ),
+            "{m}"
+        );
+        std::fs::remove_file(d.join("c.toml")).unwrap();
+        std::fs::write(d.join("c.toml"), "scenario = \"base.toml\"\nsamples = 2\n").unwrap();
+        let m = Campaign::load(&d.join("c.toml")).unwrap_err().to_string();
+        assert!(
+            m.ends_with(
+                "base.toml: cannot read the file: it is a FIFO (named pipe), not a regular file"
+            ),
+            "{m}"
+        );
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+}

@@ -104,7 +104,8 @@ pub fn rerun(
         c.name, sample.seed, s.status, s.final_distance, s.reached, s.min_clearance, s.time_in_obstacles, s.max_abs_torque
     );
     println!("wrote {}", out.display());
-    if run.status.is_failure() {
+    // The summary's status: also a run whose metrics are not finite.
+    if s.status.is_failure() {
         return Err(NumericalFailure(format!(
             "sample {index}: the run ended with status `{}` at t = {:.4} s (see {})",
             s.status,

@@ -28,7 +28,8 @@ pub enum CampaignError {
     #[error(transparent)]
     Input(#[from] InputError),
     /// The base scenario (with the campaign's `set` and a controller) is invalid.
-    #[error("{file}: {field} = {value}: {source}")]
+    /// Shown like [`InputError`]: names escaped, the value also shortened.
+    #[error("{}: {} = {}: {source}", input::escape_control(.file), input::escape_control(.field), input::printable(.value))]
     Scenario {
         /// Campaign file name.
         file: String,
@@ -304,16 +305,8 @@ fn base_text(
             }
             let p = dir.join(&f.scenario);
             let label = p.display().to_string();
-            let t = std::fs::read_to_string(&p).map_err(|e| {
-                c.scenario_err(
-                    "scenario",
-                    &f.scenario,
-                    ScenarioError::Read {
-                        file: label.clone(),
-                        reason: e.to_string(),
-                    },
-                )
-            })?;
+            // A regular file only (a FIFO would block, a device never end).
+            let t = input::read(&p).map_err(|e| c.scenario_err("scenario", &f.scenario, e))?;
             (t, label)
         }
     })
@@ -351,12 +344,15 @@ fn controllers(
     let mut controllers: Vec<ControllerEntry> = Vec::new();
     for (i, name) in f.controllers.iter().enumerate() {
         let field = format!("controllers[{i}]");
-        if name.trim().is_empty() || name.contains(',') || name.contains('"') || name.contains('\n')
+        if name.trim().is_empty()
+            || name.contains(',')
+            || name.contains('"')
+            || name.chars().any(char::is_control)
         {
             return Err(c.fail(
                 &field,
                 format!("\"{name}\""),
-                "must be a controller name such as asg-ism/look-ahead (no commas or quotes)",
+                "must be a controller name such as asg-ism/look-ahead (no commas, quotes or control characters)",
             ));
         }
         if controllers.iter().any(|e| &e.name == name) {
@@ -628,15 +624,10 @@ fn obstacles(
     }))
 }
 
-/// `name`: the campaign's name (default: the file stem).
+/// `name`: the campaign's name (default: the file stem), one safe path component
+/// ([`input::Check::name`]): it names the output directory `out/<name>`.
 fn name(f: &CampaignFile, c: &Check, stem: &str) -> Result<String, CampaignError> {
     let name = f.name.clone().unwrap_or_else(|| stem.to_string());
-    if name.trim().is_empty() || name.contains(['/', '\\']) {
-        return Err(c.fail(
-            "name",
-            format!("\"{name}\""),
-            "must be a non-empty name without slashes (it names the output directory)",
-        ));
-    }
+    c.input.name("name", &name)?;
     Ok(name)
 }

@@ -198,7 +198,7 @@ pub fn section(dir: &Path, fast: bool) -> anyhow::Result<String> {
         let reached = results.iter().filter(|r| r.summary.reached).count();
         let no_path = results
             .iter()
-            .filter(|r| r.summary.status == "no_path")
+            .filter(|r| r.summary.status == asgism_sim::Status::NoPath)
             .count();
         let collided = results.iter().filter(|r| r.summary.collided).count();
         let least = results

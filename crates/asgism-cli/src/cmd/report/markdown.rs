@@ -292,7 +292,7 @@ fn ablations(w: &mut String, m: &Measured) -> std::fmt::Result {
     writeln!(w, "|---|---|---|---|---|---|---|---|---|---|---|")?;
     for (a, o) in &m.outcomes.ablation {
         let (out, key, v) = (&a.out, &a.key, &a.value);
-        let status = if o.summary.status == "completed" {
+        let status = if o.summary.status == asgism_sim::Status::Completed {
             String::new()
         } else {
             format!(" ({})", o.summary.status)
