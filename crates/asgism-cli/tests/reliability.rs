@@ -430,7 +430,7 @@ fn round2_input_section() -> String {
 
 /// Measured by hand with the commands it names (not re-measured by the test).
 const MEASURED_MEMORY: &str = "\n### Measured memory of the largest allowed run\n\n\
-The largest run the caps allow records 1,000,000 rows: `/usr/bin/time -v asgism run --no-figures --set simulation.duration=9999.99 --set simulation.record_period=0.01 --out run` (the paper scene, 9,999,990 steps) peaked at 155 MB resident (154,956 kB, \"Maximum resident set size\") and wrote a 363 MB `trajectory.csv` of 1,000,001 lines, in 28 s on the loaded 2-core machine. Memory grows with the recorded rows only (152 bytes each), not with the steps. (Measured by hand with that command, not by this test.)\n";
+The largest run the caps allow records 1,000,000 rows: `/usr/bin/time -v asgism run --no-figures --set simulation.duration=9999.99 --set simulation.record_period=0.01 --out run` (the paper scene, 9,999,990 steps) peaked at 155 MB resident (154,956 kB, \"Maximum resident set size\") and wrote a 363 MB `trajectory.csv` of 1,000,001 lines, in 28 s on the loaded 2-core machine; the same run with the figures and `replay.html` (without `--no-figures`) peaked at 182 MB (182,492 kB) in 31 s. Memory grows with the recorded rows only (152 bytes each), not with the steps. (Measured by hand with that command, not by this test.)\n";
 
 /// Item 17: what clap prints for a usage error, counted here.
 fn clap_usage_paragraph() -> String {

@@ -56,7 +56,10 @@ fn one_error_line(stderr: &str) -> &str {
         stderr.lines().all(|l| !l.chars().any(char::is_control)),
         "{stderr:?}"
     );
-    let errors: Vec<&str> = stderr.lines().filter(|l| l.starts_with("error: ")).collect();
+    let errors: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("error: "))
+        .collect();
     assert_eq!(errors.len(), 1, "expected one error line, got {stderr:?}");
     errors[0]
 }
