@@ -247,14 +247,14 @@ fn item7_an_extreme_ellipse_with_the_look_ahead_output_never_completes_with_a_no
     let s = run(&sc, RunOptions::default()).summary;
     eprintln!("extreme ellipse, look-ahead: {s:?}");
     if !s.status.is_failure() {
-        for v in [
+        for v in s.min_clearance_per_obstacle.iter().copied().chain([
             s.final_distance,
             s.min_clearance,
             s.control_effort,
             s.chattering,
             s.final_cost,
             s.max_norm_s,
-        ] {
+        ]) {
             assert!(v.is_finite(), "{} with {s:?}", s.status);
         }
     }
@@ -567,7 +567,18 @@ mod campaigns {
                 .unwrap();
             assert!(st.success());
         }
-        let m = Campaign::load(&d.join("c.toml")).unwrap_err().to_string();
+        // Loaded on a thread: a FIFO opened for reading would block it forever.
+        let load = |p: std::path::PathBuf| -> String {
+            let (tx, rx) = std::sync::mpsc::channel();
+            std::thread::spawn(move || {
+                let _ = tx.send(Campaign::load(&p).map(|_| ()));
+            });
+            rx.recv_timeout(std::time::Duration::from_secs(20))
+                .expect("loading a FIFO must not block")
+                .unwrap_err()
+                .to_string()
+        };
+        let m = load(d.join("c.toml"));
         assert!(
             m.ends_with(
                 "c.toml: cannot read the file: it is a FIFO (named pipe), not a regular file"
@@ -576,7 +587,7 @@ mod campaigns {
         );
         std::fs::remove_file(d.join("c.toml")).unwrap();
         std::fs::write(d.join("c.toml"), "scenario = \"base.toml\"\nsamples = 2\n").unwrap();
-        let m = Campaign::load(&d.join("c.toml")).unwrap_err().to_string();
+        let m = load(d.join("c.toml"));
         assert!(
             m.ends_with(
                 "base.toml: cannot read the file: it is a FIFO (named pipe), not a regular file"
