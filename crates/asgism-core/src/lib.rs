@@ -10,7 +10,8 @@
 //! * [`cost`] — the penalty cost (33)/(49) and its subgradient (50)–(51);
 //! * [`output`] — sliding outputs (full state, look-ahead point);
 //! * [`control`] — the ASG-ISM law (36), (43)–(45), and the baselines APF, SMC, DWA;
-//! * [`disturbance`], [`plant`] — what the plant knows and the controller does not.
+//! * [`disturbance`], [`plant`], [`effects`] — what the plant knows and the controller
+//!   does not (effects: Bouc–Wen hysteresis, dry friction, actuator lag).
 //!
 //! Units are SI and radians throughout.
 #![no_std]
@@ -20,6 +21,7 @@
 pub mod control;
 pub mod cost;
 pub mod disturbance;
+pub mod effects;
 pub mod obstacle;
 pub mod output;
 pub mod params;
@@ -35,6 +37,7 @@ pub use control::smc::{Smc, SmcParams};
 pub use control::{ControlError, Controller, Diagnostics};
 pub use cost::{Cost, Penalty, PenaltyCost, Subgradient};
 pub use disturbance::{Disturbance, DisturbanceModel};
+pub use effects::{Actuator, BoucWen, DryFriction, Effects, ExtStateVector};
 pub use obstacle::{Obstacle, Polygon};
 pub use output::{FullState, LookAhead, SlidingOutput};
 pub use params::{ParamError, Rule};

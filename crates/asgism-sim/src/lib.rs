@@ -9,6 +9,7 @@ pub mod checks;
 pub mod constrained;
 pub mod controllers;
 pub mod desired;
+pub mod encoder;
 pub mod fuzzing;
 pub mod input;
 pub mod integrate;

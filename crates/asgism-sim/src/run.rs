@@ -1,5 +1,7 @@
 //! Building the plant and controller of a [`Scenario`] and running it.
 
+use crate::encoder::EncoderSensor;
+use crate::integrate::PlantWithEffects;
 use crate::metrics::{Metrics, Summary};
 use crate::record::{Recorder, Recording};
 use crate::scenario::{ControllerSpec, Scenario};
@@ -17,6 +19,22 @@ impl Scenario {
             params: self.plant,
             disturbance: self.disturbance,
         }
+    }
+
+    /// The plant with its unmodelled effects (`None` when every effect is off: then the
+    /// plain [`Scenario::plant`] is integrated, as before the effects existed).
+    pub fn plant_with_effects(&self) -> Option<PlantWithEffects<Disturbance>> {
+        (!self.effects.is_none()).then(|| PlantWithEffects {
+            plant: self.plant(),
+            effects: self.effects,
+        })
+    }
+
+    /// The scenario's own sensor: the encoders of `[sensors.encoder]`, if any (`None` =
+    /// exact measurements).
+    pub fn sensor(&self) -> Option<EncoderSensor> {
+        self.encoder
+            .map(|e| EncoderSensor::new(e, &self.nominal, &self.initial_state()))
     }
 
     /// The initial state (at rest at the start pose).
@@ -58,7 +76,7 @@ pub struct RunOptions<'a> {
     pub timing: Timing,
     /// Called with the simulated time every ~1 % of the run.
     pub progress: Option<&'a mut dyn FnMut(f64)>,
-    /// Sensor (default: perfect).
+    /// Sensor (default: the scenario's own, [`Scenario::sensor`], else perfect).
     pub sensor: Option<&'a mut dyn Sensor>,
     /// Controller to use instead of the scenario's.
     pub controller: Option<BoxedController>,
@@ -129,20 +147,34 @@ pub fn run(sc: &Scenario, opts: RunOptions<'_>) -> RunResult {
         &mut metrics,
     );
     let mut perfect = PerfectSensor;
-    let sensor: &mut dyn Sensor = match opts.sensor {
-        Some(s) => s,
-        None => &mut perfect,
+    let mut own = sc.sensor();
+    let sensor: &mut dyn Sensor = match (opts.sensor, own.as_mut()) {
+        (Some(s), _) => s,
+        (None, Some(e)) => e,
+        (None, None) => &mut perfect,
     };
     let x0 = sc.initial_state();
-    let status = simulate(
-        &plant,
-        controller.as_mut(),
-        sensor,
-        &x0,
-        &sc.sim,
-        opts.timing,
-        &mut obs,
-    );
+    let with = sc.plant_with_effects();
+    let status = match &with {
+        None => simulate(
+            &plant,
+            controller.as_mut(),
+            sensor,
+            &x0,
+            &sc.sim,
+            opts.timing,
+            &mut obs,
+        ),
+        Some(p) => simulate(
+            p,
+            controller.as_mut(),
+            sensor,
+            &x0,
+            &sc.sim,
+            opts.timing,
+            &mut obs,
+        ),
+    };
     let ((MaybeRecorder(rec), _), _) = obs;
     let summary = metrics.summary(&status);
     RunResult {

@@ -2,11 +2,12 @@
 //!
 //! Time runs on an integer step counter `t_i = i·dt`. The controller is updated every
 //! `control_period / dt` steps and its torque held (zero-order hold) in between; the
-//! plant is integrated with [`rk4_step`]. Each step is shown to an [`Observer`].
+//! plant is integrated with [`rk4_step`](crate::integrate::rk4_step) (or, with
+//! unmodelled effects, over its extended state: [`Dynamics`]). Each step is shown to an
+//! [`Observer`].
 
-use crate::integrate::rk4_step;
-use asgism_core::disturbance::DisturbanceModel;
-use asgism_core::{ControlError, Controller, Diagnostics, Plant, State};
+use crate::integrate::Dynamics;
+use asgism_core::{ControlError, Controller, Diagnostics, State};
 use nalgebra::Vector2;
 use std::ops::ControlFlow;
 
@@ -117,7 +118,8 @@ pub struct Step {
     pub dt: f64,
     /// True plant state.
     pub state: State,
-    /// Torque applied over the step (after saturation).
+    /// Torque commanded over the step (after saturation); a plant with an actuator lag
+    /// applies its filtered version.
     pub tau: Vector2<f64>,
     /// Whether the controller was updated at this step.
     pub control_update: bool,
@@ -204,8 +206,8 @@ pub enum Timing {
 /// assert_eq!(status, RunStatus::Completed);
 /// assert_eq!(steps.0, 1001); // t = 0, 1 ms, …, 1 s
 /// ```
-pub fn simulate<D, C, S, O>(
-    plant: &Plant<D>,
+pub fn simulate<P, C, S, O>(
+    plant: &P,
     controller: &mut C,
     sensor: &mut S,
     x0: &State,
@@ -214,7 +216,7 @@ pub fn simulate<D, C, S, O>(
     observer: &mut O,
 ) -> RunStatus
 where
-    D: DisturbanceModel,
+    P: Dynamics + ?Sized,
     C: Controller + ?Sized,
     S: Sensor + ?Sized,
     O: Observer + ?Sized,
@@ -222,7 +224,7 @@ where
     let n = cfg.n_steps();
     let dt = cfg.dt;
     let every = cfg.steps_per_control.max(1);
-    let mut x = x0.to_vector();
+    let mut x = plant.initial(x0);
     controller.reset(0.0, &sensor.measure(0.0, x0));
     let mut tau = Vector2::zeros();
     let mut state = *x0;
@@ -278,13 +280,18 @@ where
         if observer.on_step(&step).is_break() {
             return RunStatus::Stopped { t };
         }
-        x = rk4_step(plant, t, &x, &tau, dt);
-        state = asgism_core::State::from_vector(&x);
+        x = plant.step(t, &x, &tau, dt);
+        state = plant.reduced(&x);
         let t_next = (i + 1) as f64 * dt;
         if !state.is_finite() {
             return RunStatus::NonFinite { t: t_next };
         }
-        if x.iter().any(|v| v.abs() > cfg.divergence_bound) {
+        if state
+            .q
+            .iter()
+            .chain(state.dphi.iter())
+            .any(|v| v.abs() > cfg.divergence_bound)
+        {
             let step = Step {
                 index: i + 1,
                 t: t_next,

@@ -48,6 +48,9 @@ pub struct ScenarioFile {
     /// Simulation timing.
     #[serde(default)]
     pub simulation: SimulationFile,
+    /// What the controller measures: absent = the exact state (assumption 1).
+    #[serde(default, skip_serializing_if = "SensorsFile::is_exact")]
+    pub sensors: SensorsFile,
 }
 
 fn default_name() -> String {
@@ -68,6 +71,7 @@ impl Default for ScenarioFile {
             obstacles: default_obstacles(),
             controller: ControllerFile::default(),
             simulation: SimulationFile::default(),
+            sensors: SensorsFile::default(),
         }
     }
 }
@@ -130,6 +134,140 @@ pub struct PlantFile {
     pub l: Option<f64>,
     /// True wheel radius (m). Default: nominal.
     pub r: Option<f64>,
+    /// `[plant.hysteresis]`: Bouc–Wen hysteretic torque at each wheel. Absent = none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hysteresis: Option<HysteresisFile>,
+    /// `[plant.friction]`: Coulomb + Stribeck + viscous friction at each wheel.
+    /// Absent = none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub friction: Option<FrictionFile>,
+    /// `[plant.actuator]`: first-order actuator lag and rate limit. Absent = none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub actuator: Option<ActuatorFile>,
+}
+
+/// `[plant.hysteresis]`: `τ_h = −(α k φ + (1 − α) k z)`,
+/// `ż = A φ̇ − β|φ̇||z|^{n−1}z − γ φ̇|z|^n` per wheel (Bouc 1967, Wen 1976; see
+/// [`asgism_core::effects`]). Valid: `k > 0`, `0 ≤ α < 1`, `A > 0`, `β + γ > 0`,
+/// `β ≥ γ`, `n ≥ 1` (bounded hysteresis, Ikhouane & Rodellar 2007).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HysteresisFile {
+    /// Stiffness `k` (N m/rad). Default 4.
+    pub k: f64,
+    /// Elastic ratio `α` (dimensionless, `0 ≤ α < 1`). Default 0 (pure hysteresis).
+    pub alpha: f64,
+    /// `A` (dimensionless, > 0). Default 1.
+    pub a: f64,
+    /// `β` (rad^−n). Default 15.
+    pub beta: f64,
+    /// `γ` (rad^−n). Default 5.
+    pub gamma: f64,
+    /// Exponent `n` (dimensionless, ≥ 1). Default 1.
+    pub n: f64,
+}
+
+impl Default for HysteresisFile {
+    fn default() -> Self {
+        let b = asgism_core::BoucWen::default();
+        HysteresisFile {
+            k: b.k,
+            alpha: b.alpha,
+            a: b.a,
+            beta: b.beta,
+            gamma: b.gamma,
+            n: b.n,
+        }
+    }
+}
+
+/// `[plant.friction]`: `τ_f = −[τ_C + (τ_S − τ_C) exp(−(φ̇/ω_S)²)] tanh(φ̇/ω_ε) − b φ̇`
+/// per wheel (Armstrong-Hélouvry et al. 1994), regularised by `tanh` of width `ω_ε`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FrictionFile {
+    /// Coulomb torque `τ_C` (N m, ≥ 0). Default 0.2.
+    pub coulomb: f64,
+    /// Breakaway torque `τ_S` (N m, ≥ `coulomb`). Default 0.3.
+    pub breakaway: f64,
+    /// Stribeck speed `ω_S` (rad/s, > 0). Default 0.5.
+    pub stribeck_speed: f64,
+    /// Viscous coefficient `b` (N m s/rad, ≥ 0). Default 0.01.
+    pub viscous: f64,
+    /// Regularisation width `ω_ε` (rad/s, > 0, large enough for a stable step:
+    /// `dt (τ_S/ω_ε + b) ≤ 2.5 λ_min(D)`). Default 0.01.
+    pub width: f64,
+}
+
+impl Default for FrictionFile {
+    fn default() -> Self {
+        let f = asgism_core::DryFriction::default();
+        FrictionFile {
+            coulomb: f.coulomb,
+            breakaway: f.breakaway,
+            stribeck_speed: f.stribeck_speed,
+            viscous: f.viscous,
+            width: f.width,
+        }
+    }
+}
+
+/// `[plant.actuator]`: `τ̇_a = sat_ρ((τ_c − τ_a)/T_a)` per wheel, `τ_a(0) = 0`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ActuatorFile {
+    /// Time constant `T_a` (s): 0 = none, else ≥ `simulation.dt / 2.5`. Default 0.005.
+    pub time_constant: f64,
+    /// Rate limit `ρ` of the applied torque (N m/s, ≥ 0; needs `time_constant > 0`);
+    /// 0 = none. Default 0.
+    pub rate_limit: f64,
+}
+
+impl Default for ActuatorFile {
+    fn default() -> Self {
+        ActuatorFile {
+            time_constant: 0.005,
+            rate_limit: 0.0,
+        }
+    }
+}
+
+/// `[sensors]`: what the controller measures.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensorsFile {
+    /// `[sensors.encoder]`: quantised wheel encoders. Absent = the exact state.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub encoder: Option<EncoderFile>,
+}
+
+impl SensorsFile {
+    /// Whether the controller measures the exact state (no sensor table).
+    pub fn is_exact(&self) -> bool {
+        self.encoder.is_none()
+    }
+}
+
+/// `[sensors.encoder]`: `φ̂ = ⌊φ/Δ⌋Δ`, `Δ = 2π/counts`; `φ̂̇` the backward difference
+/// over the control period; the pose by dead reckoning or exact (see
+/// [`crate::encoder`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EncoderFile {
+    /// Counts per wheel revolution (1 to 10⁹). Default 4096.
+    pub counts: i64,
+    /// `dead-reckoning` (odometry from the encoders with the nominal `R`, `L`) or
+    /// `exact` (the true pose). Default `dead-reckoning`.
+    pub pose: String,
+}
+
+impl Default for EncoderFile {
+    fn default() -> Self {
+        EncoderFile {
+            counts: 4096,
+            pose: "dead-reckoning".into(),
+        }
+    }
 }
 
 /// `[disturbance]`.

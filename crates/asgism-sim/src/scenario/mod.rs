@@ -2,6 +2,7 @@
 //!
 //! Errors are one line naming the file, the field and the value.
 
+pub mod effects;
 pub mod file;
 pub mod warnings;
 
@@ -12,11 +13,12 @@ pub use crate::input::{locate, Check};
 pub type ScenarioError = crate::input::InputError;
 
 use crate::controllers;
+use crate::encoder::EncoderSpec;
 use crate::input::{self, one_line, toml_error};
 use crate::scene::Scene;
 use crate::simulation::SimConfig;
 use asgism_core::obstacle::Polygon;
-use asgism_core::{DiffDriveParams, Disturbance, Obstacle, Penalty};
+use asgism_core::{DiffDriveParams, Disturbance, Effects, Obstacle, Penalty};
 use file::ScenarioFile;
 use nalgebra::{Matrix2, SMatrix, Vector2};
 
@@ -36,6 +38,11 @@ pub struct Scenario {
     pub plant: DiffDriveParams,
     /// Disturbance acting on the plant.
     pub disturbance: Disturbance,
+    /// Unmodelled plant effects (`[plant.hysteresis]`, `[plant.friction]`,
+    /// `[plant.actuator]`); all off by default.
+    pub effects: Effects,
+    /// Quantised encoders (`[sensors.encoder]`); `None` = exact measurements.
+    pub encoder: Option<EncoderSpec>,
     /// Start, goal and obstacles.
     pub scene: Scene,
     /// Cost weights `f_1..f_5`.
@@ -434,12 +441,16 @@ pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> 
     let divergence_bound = c.positive("simulation.divergence_bound", s.divergence_bound)?;
     let limit = c.non_negative("simulation.torque_limit", s.torque_limit)?;
     let footprint_radius = c.non_negative("simulation.footprint_radius", s.footprint_radius)?;
+    let plant_effects = effects::effects(&c, &f, &plant, dt)?;
+    let encoder = effects::encoder(&c, &f.sensors)?;
 
     let sc = Scenario {
         name: f.name.clone(),
         nominal,
         plant,
         disturbance,
+        effects: plant_effects,
+        encoder,
         scene: Scene {
             name: f.name.clone(),
             start,

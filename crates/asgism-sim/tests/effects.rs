@@ -1,0 +1,303 @@
+//! Issue 16 in the simulator: the quantised encoder sensor, the scenario tables of the
+//! unmodelled effects (and their one-line errors), and the identity of the paths with
+//! every effect off.
+
+use asgism_core::effects::Effects;
+use asgism_core::State;
+use asgism_sim::encoder::{EncoderSensor, EncoderSpec, PoseSource};
+use asgism_sim::integrate::PlantWithEffects;
+use asgism_sim::metrics::Metrics;
+use asgism_sim::record::Recorder;
+use asgism_sim::simulation::{simulate, PerfectSensor, Sensor, Timing};
+use asgism_sim::{run, scenario, RunOptions};
+use nalgebra::{Vector2, Vector5};
+
+fn state(phi_r: f64, phi_l: f64) -> State {
+    State {
+        q: Vector5::new(0.0, 0.0, 0.0, phi_r, phi_l),
+        dphi: Vector2::new(123.0, -45.0),
+    }
+}
+
+#[test]
+fn encoder_resolution_is_two_pi_over_counts() {
+    let nominal = asgism_core::DiffDriveParams::default();
+    for counts in [1u32, 500, 1024, 4096] {
+        let spec = EncoderSpec {
+            counts,
+            pose: PoseSource::Exact,
+        };
+        let delta = core::f64::consts::TAU / counts as f64;
+        assert_eq!(spec.resolution(), delta);
+        let mut s = EncoderSensor::new(spec, &nominal, &state(0.0, 0.0));
+        let tc = 0.002;
+        let w = 7.3; // rad/s, both wheels (the left one backwards)
+        let mut levels = Vec::new();
+        for i in 0..2000 {
+            let t = i as f64 * tc;
+            let phi = w * t;
+            let m = s.measure(t, &state(phi, -phi));
+            // The reading is a whole number of counts, at most one count below the angle.
+            for (meas, truth) in [(m.q[3], phi), (m.q[4], -phi)] {
+                let k = meas / delta;
+                assert!(
+                    (k - k.round()).abs() < 1e-9,
+                    "{counts}: {meas} is not a count"
+                );
+                assert!(meas <= truth + 1e-12 && truth - meas < delta * (1.0 + 1e-12));
+            }
+            // The rate is the backward difference: a whole number of counts per period,
+            // never the exact φ̇ of the state.
+            if i > 0 {
+                let k = m.dphi.x * tc / delta;
+                assert!((k - k.round()).abs() < 1e-6, "{counts}: rate {}", m.dphi.x);
+                assert!((m.dphi.x - w).abs() <= delta / tc * (1.0 + 1e-9));
+            } else {
+                assert_eq!(m.dphi, Vector2::zeros());
+            }
+            levels.push(m.q[3]);
+        }
+        // Consecutive distinct readings differ by exactly one resolution when the wheel
+        // moves less than one count per period.
+        if w * tc < delta {
+            levels.dedup();
+            for w2 in levels.windows(2) {
+                assert!((w2[1] - w2[0] - delta).abs() < 1e-9 * delta.max(1.0));
+            }
+        }
+    }
+}
+
+#[test]
+fn encoder_repeats_a_measurement_at_the_same_time_and_dead_reckons_the_pose() {
+    let nominal = asgism_core::DiffDriveParams::default();
+    let spec = EncoderSpec {
+        counts: 4096,
+        pose: PoseSource::DeadReckoning,
+    };
+    let start = State::at_rest(-8.0, -5.0, 0.3);
+    let mut s = EncoderSensor::new(spec, &nominal, &start);
+    let a = s.measure(0.0, &start);
+    assert_eq!(a.q, start.q);
+    let mut moved = start;
+    moved.q[3] = 1.0;
+    assert_eq!(s.measure(0.0, &moved), a, "same time, same measurement");
+    // A straight run: both wheels turn 10 rad in 1,000 steps; odometry follows the
+    // heading to within the quantisation.
+    for i in 1..=1000 {
+        let phi = 0.01 * i as f64;
+        let mut x = start;
+        x.q[3] = phi;
+        x.q[4] = phi;
+        let m = s.measure(i as f64 * 1e-3, &x);
+        let dist = m.q[0] - start.q[0];
+        let want = nominal.r * phi * 0.3f64.cos();
+        assert!(
+            (dist - want).abs() <= nominal.r * spec.resolution() + 1e-12,
+            "{dist} {want}"
+        );
+        assert!((m.q[2] - 0.3).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn effects_off_give_bit_identical_runs_through_either_path() {
+    // The scenario path with every effect off is the 7-state plant (`run`); the extended
+    // plant with `Effects::NONE` gives the same trajectory bit for bit.
+    let mut sc = scenario::paper();
+    sc.sim.duration = 5.0;
+    assert!(sc.effects.is_none() && sc.plant_with_effects().is_none() && sc.sensor().is_none());
+    let a = run(&sc, RunOptions::default());
+    let ext = PlantWithEffects {
+        plant: sc.plant(),
+        effects: Effects::NONE,
+    };
+    let mut metrics = Metrics::new(&sc.scene);
+    let n = sc.sim.n_steps();
+    let mut rec = (
+        Recorder::new(
+            sc.controller.sliding_dim(),
+            sc.controller.output_lookahead(),
+            sc.record_every,
+            n / sc.record_every + 2,
+        ),
+        &mut metrics,
+    );
+    let mut ctrl = sc.controller();
+    let status = simulate(
+        &ext,
+        ctrl.as_mut(),
+        &mut PerfectSensor,
+        &sc.initial_state(),
+        &sc.sim,
+        Timing::Off,
+        &mut rec,
+    );
+    assert_eq!(status, a.status);
+    let b = rec.0.recording;
+    assert_eq!(a.recording.samples.len(), b.samples.len());
+    for (x, y) in a.recording.samples.iter().zip(&b.samples) {
+        assert_eq!(format!("{x:?}"), format!("{y:?}"));
+    }
+    assert_eq!(
+        format!("{:?}", a.summary),
+        format!("{:?}", metrics.summary(&status))
+    );
+}
+
+fn paper_with(extra: &str) -> String {
+    format!("{}\n{extra}", scenario::PAPER_TOML)
+}
+
+#[test]
+fn effect_tables_reach_the_plant_and_not_the_controller() {
+    let src = paper_with(
+        "[plant.hysteresis]\n[plant.friction]\n[plant.actuator]\ntime_constant = 0.004\nrate_limit = 2000\n[sensors.encoder]\ncounts = 2048\n",
+    );
+    let sc = scenario::from_str(&src, "e.toml", &[]).unwrap();
+    assert_eq!(sc.effects.hysteresis, Some(asgism_core::BoucWen::default()));
+    assert_eq!(
+        sc.effects.friction,
+        Some(asgism_core::DryFriction::default())
+    );
+    assert_eq!(
+        sc.effects.actuator,
+        Some(asgism_core::Actuator {
+            time_constant: 0.004,
+            rate_limit: Some(2000.0)
+        })
+    );
+    assert_eq!(sc.encoder.unwrap().counts, 2048);
+    assert_eq!(sc.encoder.unwrap().pose, PoseSource::DeadReckoning);
+    // The nominal model, the controller table and the scene are those of the paper.
+    let base = scenario::paper();
+    assert_eq!(sc.nominal, base.nominal);
+    assert_eq!(sc.controller, base.controller);
+    assert_eq!(sc.scene, base.scene);
+    // The serialised scenario keeps the tables (so `run --from` reproduces it) ...
+    let text = toml::to_string(&sc.file).unwrap();
+    for t in [
+        "[plant.hysteresis]",
+        "[plant.friction]",
+        "[plant.actuator]",
+        "[sensors.encoder]",
+    ] {
+        assert!(text.contains(t), "{t} missing in\n{text}");
+    }
+    let again = scenario::from_str(&text, "again.toml", &[]).unwrap();
+    assert_eq!(again.effects, sc.effects);
+    // ... and a file without them has none of them.
+    let plain = toml::to_string(&base.file).unwrap();
+    assert!(
+        !plain.contains("hysteresis") && !plain.contains("sensors"),
+        "{plain}"
+    );
+    // And the run differs from the paper's.
+    let mut short = sc.clone();
+    short.sim.duration = 2.0;
+    let mut b = base.clone();
+    b.sim.duration = 2.0;
+    let r1 = run(&short, RunOptions::default());
+    let r2 = run(&b, RunOptions::default());
+    assert_ne!(
+        r1.recording.samples.last().unwrap().q,
+        r2.recording.samples.last().unwrap().q
+    );
+}
+
+#[test]
+fn bad_effect_parameters_are_one_line_errors_naming_field_value_and_range() {
+    let cases: &[(&str, &str)] = &[
+        (
+            "[plant.actuator]\ntime_constant = -0.01\n",
+            "plant.actuator.time_constant = -0.01: must be a finite number ≥ 0",
+        ),
+        (
+            "[plant.actuator]\ntime_constant = 0.0001\n",
+            "plant.actuator.time_constant = 0.0001: must be 0 (none) or ≥ 0.0004 s",
+        ),
+        (
+            "[plant.actuator]\ntime_constant = 0\nrate_limit = 5\n",
+            "plant.actuator.rate_limit = 5: needs plant.actuator.time_constant > 0",
+        ),
+        (
+            "[plant.actuator]\nrate_limit = -1\n",
+            "plant.actuator.rate_limit = -1: must be a finite number ≥ 0",
+        ),
+        (
+            "[sensors.encoder]\ncounts = 0\n",
+            "sensors.encoder.counts = 0: must be a whole number from 1 to 1000000000",
+        ),
+        (
+            "[sensors.encoder]\ncounts = -5\n",
+            "sensors.encoder.counts = -5: must be a whole number from 1 to",
+        ),
+        (
+            "[sensors.encoder]\npose = \"gps\"\n",
+            "sensors.encoder.pose = \"gps\": must be one of dead-reckoning, exact",
+        ),
+        (
+            "[plant.hysteresis]\nbeta = -5\ngamma = -5\n",
+            "plant.hysteresis.beta = -5: must satisfy β + γ > 0 with γ = -5",
+        ),
+        (
+            "[plant.hysteresis]\ngamma = 20\n",
+            "plant.hysteresis.gamma = 20: must satisfy γ ≤ β = 15",
+        ),
+        (
+            "[plant.hysteresis]\na = 0\n",
+            "plant.hysteresis.a = 0: must be a finite number > 0",
+        ),
+        (
+            "[plant.hysteresis]\nn = 0.5\n",
+            "plant.hysteresis.n = 0.5: must be a finite number ≥ 1",
+        ),
+        (
+            "[plant.hysteresis]\nalpha = 1\n",
+            "plant.hysteresis.alpha = 1: must be in [0, 1)",
+        ),
+        (
+            "[plant.friction]\nstribeck_speed = 0\n",
+            "plant.friction.stribeck_speed = 0: must be a finite number > 0",
+        ),
+        (
+            "[plant.friction]\nwidth = -0.1\n",
+            "plant.friction.width = -0.1: must be a finite number > 0",
+        ),
+        (
+            "[plant.friction]\nwidth = 0.0001\n",
+            "plant.friction.width = 0.0001: must be ≥ ",
+        ),
+        (
+            "[plant.friction]\nbreakaway = 0.1\n",
+            "plant.friction.breakaway = 0.1: must be a finite number ≥ plant.friction.coulomb = 0.2",
+        ),
+        (
+            "[plant.friction]\ncoulomb = -1\n",
+            "plant.friction.coulomb = -1: must be a finite number ≥ 0",
+        ),
+    ];
+    for (extra, want) in cases {
+        let src = paper_with(extra);
+        let e = scenario::from_str(&src, "bad.toml", &[])
+            .unwrap_err()
+            .to_string();
+        assert!(!e.contains('\n'), "{e}");
+        assert!(e.starts_with("bad.toml:"), "{e}");
+        assert!(e.contains(want), "{extra}: got {e}, want {want}");
+        // Located at the value's line.
+        let line: usize = e.split(':').nth(1).unwrap().parse().unwrap();
+        assert!(line > scenario::PAPER_TOML.lines().count(), "{e}");
+    }
+    // The edges of the stability checks: dt/T_a ≤ 2.5, dt·τ_S/ω_ε/λ_min(D) ≤ 2.5.
+    let ok = |extra: &str| scenario::from_str(&paper_with(extra), "edge.toml", &[]).is_ok();
+    assert!(ok("[plant.actuator]\ntime_constant = 0.00041\n"));
+    assert!(!ok("[plant.actuator]\ntime_constant = 0.00039\n"));
+    assert!(ok("[plant.friction]\nwidth = 0.00136\n"));
+    assert!(!ok("[plant.friction]\nwidth = 0.00133\n"));
+    // An unknown key is a parse error with line:column.
+    let e = scenario::from_str(&paper_with("[plant.actuator]\ntau = 1\n"), "u.toml", &[])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("u.toml:") && e.contains("tau"), "{e}");
+}
