@@ -18,7 +18,7 @@ fn report(dir: &Path, fast: bool) -> String {
 }
 
 /// The claims the report must name (headings and symbols of its sections).
-const NEEDLES: [&str; 10] = [
+const NEEDLES: [&str; 11] = [
     "Fig. 2",
     "Fig. 4",
     "Fig. 5",
@@ -29,6 +29,7 @@ const NEEDLES: [&str; 10] = [
     "(22) → (28)",
     "ρ₀",
     "F⁺",
+    "Robustness to unmodelled effects",
 ];
 
 #[test]

@@ -2,13 +2,14 @@
 
 use super::campaign::{Campaign, Dist, Field};
 use super::rng::{sample_seed, stream_seed, Rng};
+use crate::integrate::PlantWithEffects;
 use crate::metrics::{Metrics, Summary};
 use crate::record::{Recorder, Recording};
 use crate::scenario::file::ObstacleFile;
 use crate::scenario::Scenario;
 use crate::simulation::{simulate, Observer, PerfectSensor, RunStatus, Sensor, Step, Timing};
 use asgism_core::disturbance::DisturbanceModel;
-use asgism_core::{DiffDriveParams, Disturbance, Obstacle, Penalty, Plant, State};
+use asgism_core::{DiffDriveParams, Disturbance, Effects, Obstacle, Penalty, Plant, State};
 use asgism_nav::reach::{path_exists, Reach};
 use nalgebra::{Vector2, Vector5};
 use std::ops::ControlFlow;
@@ -446,12 +447,23 @@ impl Campaign {
         let mut ctrl = sc.controller();
         let mut noisy;
         let mut perfect = PerfectSensor;
-        let sensor: &mut dyn Sensor = match sample.noise {
+        let noise: &mut dyn Sensor = match sample.noise {
             Some(sigma) => {
                 noisy = NoisySensor::new(sample.noise_seed, sigma);
                 &mut noisy
             }
             None => &mut perfect,
+        };
+        // The scenario's encoders (if any) read first; the campaign's noise is added to
+        // their readings. Without encoders the sensor is the noise alone, as before.
+        let mut encoder = sc.sensor();
+        let mut chained;
+        let sensor: &mut dyn Sensor = match encoder.as_mut() {
+            Some(e) => {
+                chained = Then(e, noise);
+                &mut chained
+            }
+            None => noise,
         };
         let x0 = sc.initial_state();
         let mut metrics = Metrics::new(&sc.scene);
@@ -465,24 +477,24 @@ impl Campaign {
                 n / sc.record_every + 2,
             );
             let mut obs = (Keep(rec), &mut metrics);
-            let status = simulate(
+            let status = simulate_effects(
                 &plant,
+                &sc.effects,
                 ctrl.as_mut(),
                 sensor,
                 &x0,
                 &sc.sim,
-                Timing::Off,
                 &mut obs,
             );
             (status, Some(obs.0 .0.recording))
         } else {
-            let status = simulate(
+            let status = simulate_effects(
                 &plant,
+                &sc.effects,
                 ctrl.as_mut(),
                 sensor,
                 &x0,
                 &sc.sim,
-                Timing::Off,
                 &mut metrics,
             );
             (status, None)
@@ -492,6 +504,42 @@ impl Campaign {
             summary: metrics.summary(&status),
             recording,
         }
+    }
+}
+
+/// `simulate` over the plain plant when every effect is off (the path of every campaign
+/// without effect tables, unchanged), else over the plant with its effects.
+fn simulate_effects<D, O>(
+    plant: &Plant<D>,
+    effects: &Effects,
+    ctrl: &mut (dyn asgism_core::Controller + Send),
+    sensor: &mut dyn Sensor,
+    x0: &State,
+    cfg: &crate::simulation::SimConfig,
+    obs: &mut O,
+) -> RunStatus
+where
+    D: DisturbanceModel + Clone,
+    O: Observer + ?Sized,
+{
+    if effects.is_none() {
+        simulate(plant, ctrl, sensor, x0, cfg, Timing::Off, obs)
+    } else {
+        let p = PlantWithEffects {
+            plant: plant.clone(),
+            effects: *effects,
+        };
+        simulate(&p, ctrl, sensor, x0, cfg, Timing::Off, obs)
+    }
+}
+
+/// Two sensors in series: the second measures the first's reading.
+struct Then<'a>(&'a mut dyn Sensor, &'a mut dyn Sensor);
+
+impl Sensor for Then<'_> {
+    fn measure(&mut self, t: f64, state: &State) -> State {
+        let m = self.0.measure(t, state);
+        self.1.measure(t, &m)
     }
 }
 

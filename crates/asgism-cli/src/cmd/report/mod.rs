@@ -4,10 +4,12 @@
 //!
 //! The pieces: this file (arguments, the runs and checks the report needs), `cases.rs`
 //! (the closed-loop cases, by name), `figures.rs`, `markdown.rs` (sections 1–7) and
-//! `beyond.rs` (section 8, "Beyond the paper: asg-ism-safe").
+//! `beyond.rs` (section 8, "Beyond the paper: asg-ism-safe") and `effects.rs` (section
+//! 9, "Robustness to unmodelled effects").
 
 mod beyond;
 mod cases;
+mod effects;
 mod figures;
 mod markdown;
 
@@ -216,5 +218,6 @@ fn build(dir: &Path, fast: bool) -> Result<String> {
     figures::draw(&m, dir)?;
     let mut md = markdown::sections(&m)?;
     md.push_str(&beyond::section(dir, fast)?);
+    md.push_str(&effects::section(fast)?);
     Ok(md)
 }
