@@ -4,11 +4,13 @@
 //!
 //! The pieces: this file (arguments, the runs and checks the report needs), `cases.rs`
 //! (the closed-loop cases, by name), `figures.rs`, `markdown.rs` (sections 1–7) and
-//! `beyond.rs` (section 8, "Beyond the paper: asg-ism-safe"), `mujoco.rs` (section 9,
-//! the committed MuJoCo co-simulation fragment).
+//! `beyond.rs` (section 8, "Beyond the paper: asg-ism-safe"), `effects.rs` (section 9,
+//! "Robustness to unmodelled effects") and `mujoco.rs` (section 10, the committed MuJoCo
+//! co-simulation fragment).
 
 mod beyond;
 mod cases;
+mod effects;
 mod figures;
 mod markdown;
 mod mujoco;
@@ -218,6 +220,7 @@ fn build(dir: &Path, fast: bool) -> Result<String> {
     figures::draw(&m, dir)?;
     let mut md = markdown::sections(&m)?;
     md.push_str(&beyond::section(dir, fast)?);
+    md.push_str(&effects::section(fast)?);
     md.push_str(&mujoco::section());
     Ok(md)
 }

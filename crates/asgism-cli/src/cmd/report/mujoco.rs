@@ -22,7 +22,7 @@ pub const FRAGMENT: &str = include_str!("../../../../../docs/mujoco-table.md");
 
 /// The section: its heading, then [`FRAGMENT`] verbatim.
 pub fn section() -> String {
-    format!("## 9. On a contact-physics plant (MuJoCo, from Python)\n\n{FRAGMENT}")
+    format!("## 10. On a contact-physics plant (MuJoCo, from Python)\n\n{FRAGMENT}")
 }
 
 #[cfg(test)]
@@ -41,7 +41,7 @@ mod tests {
                 );
             }
         }
-        assert!(section().starts_with("## 9. "));
+        assert!(section().starts_with("## 10. "));
         assert!(FRAGMENT.ends_with('\n') && !FRAGMENT.ends_with("\n\n"));
     }
 }
