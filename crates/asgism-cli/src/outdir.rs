@@ -214,34 +214,16 @@ impl FileSet {
         Self::default()
     }
 
-    /// Writes `path`'s content through `f` to its temporary (`.NAME.tmpPID` beside it,
-    /// the name the stale-temporary cleanup knows).
+    /// Writes `path`'s content through `f` to its temporary
+    /// ([`asgism_plot::atomic::stage`], the name the stale-temporary cleanup knows).
     pub fn stage(
         &mut self,
         path: &Path,
         f: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>,
     ) -> anyhow::Result<()> {
         use anyhow::Context;
-        let dir = path
-            .parent()
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or(Path::new("."));
-        let name = path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-        let res = (|| -> std::io::Result<()> {
-            let file = std::fs::File::create(&tmp)?;
-            let mut w = std::io::BufWriter::with_capacity(1 << 16, file);
-            f(&mut w)?;
-            let file = w.into_inner().map_err(|e| e.into_error())?;
-            file.sync_data()
-        })();
-        if res.is_err() {
-            let _ = std::fs::remove_file(&tmp);
-        }
-        res.with_context(|| format!("cannot write {}", path.display()))?;
+        let tmp = asgism_plot::atomic::stage(path, f)
+            .with_context(|| format!("cannot write {}", path.display()))?;
         self.staged.push((tmp, path.to_path_buf()));
         Ok(())
     }
@@ -253,8 +235,7 @@ impl FileSet {
         use anyhow::Context;
         self.staged.reverse();
         while let Some((tmp, path)) = self.staged.pop() {
-            if let Err(e) = std::fs::rename(&tmp, &path) {
-                let _ = std::fs::remove_file(&tmp);
+            if let Err(e) = asgism_plot::atomic::commit(&tmp, &path) {
                 return Err(e).with_context(|| format!("cannot write {}", path.display()));
             }
         }

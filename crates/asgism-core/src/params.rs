@@ -88,7 +88,7 @@ pub fn check(field: &'static str, value: f64, rule: Rule) -> Result<(), ParamErr
         Rule::Positive => value.is_finite() && value > 0.0,
         Rule::NonNegative => value.is_finite() && value >= 0.0,
         Rule::NonZero => value.is_finite() && value != 0.0,
-        Rule::Count { max } => value >= 1.0 && value <= max as f64 && value.fract() == 0.0,
+        Rule::Count { max } => value >= 1.0 && value <= max as f64 && libm::trunc(value) == value,
         Rule::AtLeast { bound, .. } => value >= bound,
         Rule::TooFine { .. } => false,
     };

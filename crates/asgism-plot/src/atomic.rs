@@ -110,28 +110,32 @@ pub fn commit(tmp: &Path, dest: &Path) -> io::Result<()> {
     }
 }
 
-/// Writes `dest` atomically through `f` (given a buffered writer to the temporary).
-pub fn write_with(dest: &Path, f: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> io::Result<()> {
+/// Writes the content of `dest` through `f` (given a buffered writer) to a fresh
+/// temporary beside it ([`temp_path`]), flushed to disk, and returns the temporary's
+/// path for [`commit`]; removes the temporary on failure. Staging several files before
+/// committing any replaces them as a set.
+pub fn stage(dest: &Path, f: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> io::Result<PathBuf> {
     let tmp = temp_path(dest);
     let res = (|| {
         let file = File::create(&tmp)?;
         let mut w = BufWriter::with_capacity(1 << 16, file);
         f(&mut w)?;
         let file = w.into_inner().map_err(|e| e.into_error())?;
-        file.sync_data()?;
-        drop(file);
-        fs::rename(&tmp, dest)
+        file.sync_data()
     })();
     match res {
-        Ok(()) => {
-            sync_dir(parent(dest));
-            Ok(())
-        }
+        Ok(()) => Ok(tmp),
         Err(e) => {
             let _ = fs::remove_file(&tmp);
             Err(e)
         }
     }
+}
+
+/// Writes `dest` atomically through `f` (given a buffered writer to the temporary).
+pub fn write_with(dest: &Path, f: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> io::Result<()> {
+    let tmp = stage(dest, f)?;
+    commit(&tmp, dest)
 }
 
 /// Writes `bytes` to `dest` atomically.

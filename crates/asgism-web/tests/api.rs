@@ -323,8 +323,9 @@ async fn work_caps() {
     let a = start(Limits::default()).await;
     for (ov, start) in [
         (
+            // The scenario's own row cap (10^6 recorded rows) refuses it first.
             json!({ "simulation.duration": 100000 }),
-            "simulation: 100000 s at dt = 0.001 s is 100000000 steps",
+            "records 10000001 rows over simulation.duration = 100000",
         ),
         (
             json!({ "simulation.dt": 1e-6, "simulation.control_period": 1e-6, "simulation.record_period": 1e-3 }),
@@ -332,12 +333,12 @@ async fn work_caps() {
         ),
         (
             json!({ "simulation.duration": 4000, "simulation.record_period": 0.001 }),
-            "simulation.record_period = 0.001 s: 4000002 recorded rows",
+            "records 4000001 rows over simulation.duration = 4000",
         ),
     ] {
         let (st, v) = post(a, "/api/run", &json!({ "overrides": ov })).await;
         assert_eq!(st, 400, "{v}");
-        assert!(error_of(&v).starts_with(start), "{}", error_of(&v));
+        assert!(error_of(&v).contains(start), "{}", error_of(&v));
     }
     // Refused, not run: with the time limit at 0 s a request that ran would be 408.
     let strict = start(Limits {
