@@ -7,6 +7,7 @@ pub use super::dist::{Dist, Field, ObstacleField};
 use super::file::{CampaignFile, DistFile};
 use crate::controllers;
 use crate::input::{self, split_key_value, InputError};
+use crate::scenario::effects::MAX_COUNTS;
 use crate::scenario::{self, Scenario, ScenarioError, PAPER_TOML};
 use std::path::Path;
 
@@ -140,6 +141,10 @@ pub struct Campaign {
     pub sinusoidal: Option<[Field; 3]>,
     /// `noise.{position, heading, wheel_angle, wheel_rate}` (None = exact measurements).
     pub noise: [Option<Field>; 4],
+    /// `plant.actuator.time_constant`: the sampled actuator lag `T_a` (s).
+    pub actuator_lag: Option<Field>,
+    /// `sensors.encoder.counts`: the sampled encoder resolution (counts/rev).
+    pub encoder_counts: Option<Field>,
     /// `simulation.control_period`.
     pub control_period: Option<Field>,
     /// `simulation.torque_limit`.
@@ -233,6 +238,7 @@ impl Campaign {
         let (plant, uncertainty_bound) = plant(&f, &c, &base_sc)?;
         let (disturbance_scale, piecewise, sinusoidal) = disturbance(&f, &c)?;
         let noise = noise(&f, &c)?;
+        let (actuator_lag, encoder_counts) = effects(&f, &c, &base_sc)?;
         let (control_period, torque_limit) = simulation(&f, &c, &base_sc)?;
         let start = start(&f, &c, &base_sc)?;
         let obstacles = obstacles(&f, &c, &base_sc)?;
@@ -256,6 +262,8 @@ impl Campaign {
             piecewise,
             sinusoidal,
             noise,
+            actuator_lag,
+            encoder_counts,
             control_period,
             torque_limit,
             start,
@@ -506,6 +514,60 @@ fn noise(f: &CampaignFile, c: &Check) -> Result<[Option<Field>; 4], CampaignErro
         }
     }
     Ok(noise)
+}
+
+/// `[plant.actuator]` and `[sensors.encoder]` (issue 16): the sampled actuator lag
+/// `T_a` and encoder resolution.
+fn effects(
+    f: &CampaignFile,
+    c: &Check,
+    base_sc: &Scenario,
+) -> Result<(Option<Field>, Option<Field>), CampaignError> {
+    let lag = match f
+        .plant
+        .actuator
+        .as_ref()
+        .and_then(|a| a.time_constant.as_ref())
+    {
+        Some(d) => {
+            let base = base_sc.effects.actuator.map_or(0.0, |a| a.time_constant);
+            Some(c.field("plant.actuator.time_constant", d, base, Domain::NonNegative)?)
+        }
+        None => None,
+    };
+    let counts = match f.sensors.encoder.as_ref().and_then(|e| e.counts.as_ref()) {
+        Some(d) => {
+            let name = "sensors.encoder.counts";
+            let fld = match base_sc.encoder {
+                Some(e) => c.field(name, d, e.counts as f64, Domain::Finite)?,
+                None => c.absolute(name, d, Domain::Finite)?,
+            };
+            let max = MAX_COUNTS as f64;
+            for v in fld.dist.support(fld.base) {
+                if !(1.0..=max).contains(&v) {
+                    return Err(c.fail(
+                        name,
+                        shown(&fld.dist, fld.base),
+                        &format!("can give {v}; every sample must be in 1..={MAX_COUNTS}"),
+                    ));
+                }
+            }
+            Some(fld)
+        }
+        None => None,
+    };
+    Ok((lag, counts))
+}
+
+/// A distribution as the campaign file writes it (error messages).
+fn shown(d: &Dist, base: f64) -> String {
+    match d {
+        Dist::Rel(r) => format!("{{ rel = {r} }} around the base value {base}"),
+        Dist::Abs(a) => format!("{{ abs = {a} }} around the base value {base}"),
+        Dist::Uniform(lo, hi) => format!("{{ uniform = [{lo}, {hi}] }}"),
+        Dist::Choice(v) => format!("{{ choice = {v:?} }}"),
+        Dist::Value(v) => format!("{{ value = {v} }}"),
+    }
 }
 
 /// `[simulation]`: the control period and the torque limit.

@@ -82,6 +82,9 @@ pub struct CampaignFile {
     /// Measurement noise.
     #[serde(default)]
     pub noise: NoiseDist,
+    /// Sampled sensor properties (encoder resolution).
+    #[serde(default)]
+    pub sensors: SensorsDist,
     /// Sampled-data timing and actuator.
     #[serde(default)]
     pub simulation: SimulationDist,
@@ -131,6 +134,43 @@ pub struct PlantDist {
     pub l: Option<DistFile>,
     /// Wheel radius `R` (m), > 0.
     pub r: Option<DistFile>,
+    /// `[plant.actuator]`: the sampled actuator lag (issue 16).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub actuator: Option<ActuatorDist>,
+}
+
+/// `[plant.actuator]` of a campaign: the time constant `T_a` of the first-order lag
+/// `τ̇_a = (τ_c − τ_a)/T_a` between commanded and applied torque (the scenario's
+/// `[plant.actuator]`, see `docs/effects.md`). `rel`/`abs` are around the base
+/// scenario's `T_a` (0 when it has no lag). Absent = the base scenario's actuator.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActuatorDist {
+    /// Time constant `T_a` (s), ≥ 0; 0 = no lag. A draw below `simulation.dt / 2.5`
+    /// (the fixed-step RK4 stability limit of the lag) is taken as 0, i.e. no lag;
+    /// `samples.csv` holds the value used. The base scenario's rate limit, if any, is
+    /// kept whenever the draw is a lag.
+    pub time_constant: Option<DistFile>,
+}
+
+/// `[sensors]` of a campaign: sampled sensor properties. Absent = the base scenario's.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorsDist {
+    /// `[sensors.encoder]`: the sampled encoder resolution.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub encoder: Option<EncoderDist>,
+}
+
+/// `[sensors.encoder]` of a campaign: quantised wheel encoders (the scenario's
+/// `[sensors.encoder]`, see `docs/effects.md`) with a sampled resolution. The pose
+/// source is the base scenario's, or dead reckoning when the base has no encoder.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EncoderDist {
+    /// Counts per wheel revolution, 1 to 10⁹, each draw rounded to the nearest integer.
+    /// `rel`/`abs` need a base scenario with `[sensors.encoder]`.
+    pub counts: Option<DistFile>,
 }
 
 /// `[disturbance]`: the sample's `F̄` is the base scenario's disturbance times `scale`,

@@ -2,14 +2,18 @@
 
 use super::campaign::{Campaign, Dist, Field};
 use super::rng::{sample_seed, stream_seed, Rng};
+use crate::encoder::{EncoderSpec, PoseSource};
 use crate::integrate::PlantWithEffects;
 use crate::metrics::{Metrics, Summary};
 use crate::record::{Recorder, Recording};
-use crate::scenario::file::ObstacleFile;
+use crate::scenario::effects::{MAX_COUNTS, RK4_STABLE};
+use crate::scenario::file::{ActuatorFile, EncoderFile, ObstacleFile};
 use crate::scenario::Scenario;
 use crate::simulation::{simulate, Observer, PerfectSensor, RunStatus, Sensor, Step, Timing};
 use asgism_core::disturbance::DisturbanceModel;
-use asgism_core::{DiffDriveParams, Disturbance, Effects, Obstacle, Penalty, Plant, State};
+use asgism_core::{
+    Actuator, DiffDriveParams, Disturbance, Effects, Obstacle, Penalty, Plant, State,
+};
 use asgism_nav::reach::{path_exists, Reach};
 use nalgebra::{Vector2, Vector5};
 use std::ops::ControlFlow;
@@ -42,6 +46,11 @@ pub struct Sample {
     pub noise: Option<[f64; 4]>,
     /// Seed of the measurement noise.
     pub noise_seed: u64,
+    /// Actuator lag `T_a` (s) used, if sampled (0 = no lag: the draw was below
+    /// `simulation.dt / 2.5`, see [`super::file::ActuatorDist`]).
+    pub actuator_lag: Option<f64>,
+    /// Encoder counts per wheel revolution, if sampled.
+    pub encoder_counts: Option<u32>,
     /// Integration steps per control period.
     pub steps_per_control: Option<usize>,
     /// Actuator saturation (N m), if sampled (`Some(None)` = sampled as none).
@@ -280,6 +289,19 @@ impl Campaign {
         };
 
         let dt = self.base.sim.dt;
+        // Each from its own stream (named after its column), so campaigns without
+        // these fields draw every other value exactly as before.
+        let actuator_lag = self.actuator_lag.as_ref().map(|f| {
+            let v = draw(f, seed);
+            let v = if v < dt / RK4_STABLE { 0.0 } else { v };
+            put(&f.name, v);
+            v
+        });
+        let encoder_counts = self.encoder_counts.as_ref().map(|f| {
+            let v = draw(f, seed).round().clamp(1.0, MAX_COUNTS as f64);
+            put(&f.name, v);
+            v as u32
+        });
         let steps_per_control = self.control_period.as_ref().map(|f| {
             let v = draw(f, seed);
             let steps = ((v / dt).round() as usize).max(1);
@@ -364,6 +386,8 @@ impl Campaign {
             disturbance,
             noise,
             noise_seed: stream_seed(seed, "noise"),
+            actuator_lag,
+            encoder_counts,
             steps_per_control,
             torque_limit,
             start,
@@ -390,6 +414,27 @@ impl Campaign {
             sc.sim.torque_limit = l;
         }
         sc.scene.penalties.extend(sample.circles.iter().copied());
+        if let Some(t) = sample.actuator_lag {
+            let rate_limit = sc.effects.actuator.and_then(|a| a.rate_limit);
+            sc.effects.actuator = (t > 0.0).then_some(Actuator {
+                time_constant: t,
+                rate_limit,
+            });
+            sc.file.plant.actuator = sc.effects.actuator.map(|a| ActuatorFile {
+                time_constant: a.time_constant,
+                rate_limit: a.rate_limit.unwrap_or(0.0),
+            });
+        }
+        if let Some(n) = sample.encoder_counts {
+            let pose = sc.encoder.map_or(PoseSource::DeadReckoning, |e| e.pose);
+            sc.encoder = Some(EncoderSpec { counts: n, pose });
+            let e = sc
+                .file
+                .sensors
+                .encoder
+                .get_or_insert_with(EncoderFile::default);
+            e.counts = n as i64;
+        }
 
         let f = &mut sc.file;
         let p = sample.plant;

@@ -1,0 +1,331 @@
+//! Sampled unmodelled effects in campaign files (issue 16): the actuator lag
+//! `plant.actuator.time_constant` and the encoder resolution `sensors.encoder.counts`.
+//!
+//! Premises tested one by one: a campaign without the new fields draws exactly what it
+//! drew before they existed (golden values from the binary before this change); each
+//! new field has its own random stream, so adding it leaves every other column as it
+//! was; the draws stay in their ranges with the stated rounding; the drawn values reach
+//! the plant and the sensor of the run (and its effective scenario file); bad input is
+//! a one-line error naming the file, the field and the value.
+
+use asgism_sim::encoder::PoseSource;
+use asgism_sim::scenario::PAPER_TOML;
+use asgism_sim::sweep::{BaseSource, Campaign, Sample};
+
+fn campaign_on(base: &str, text: &str) -> Result<Campaign, String> {
+    Campaign::from_text(text, "test.toml", "test", BaseSource::Text(base, "paper"))
+        .map_err(|e| e.to_string())
+}
+
+fn campaign(text: &str) -> Campaign {
+    campaign_on(PAPER_TOML, text).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn value(s: &Sample, name: &str) -> f64 {
+    s.values
+        .iter()
+        .find(|(n, _)| n == name)
+        .unwrap_or_else(|| panic!("no column {name} in {:?}", s.values))
+        .1
+}
+
+/// The sampled sections of `campaigns/paper-robustness.toml` as of this change (copied,
+/// so that a later edit of that file does not move the golden values below).
+const ROBUSTNESS: &str = r#"
+set = ["simulation.footprint_radius=0.2"]
+samples = 4
+seed = 20240531
+[plant]
+m_c = { rel = 0.3 }
+m_w = { rel = 0.3 }
+i_c = { rel = 0.3 }
+i_w = { rel = 0.3 }
+i_m = { rel = 0.3 }
+[disturbance]
+scale = { uniform = [0.5, 2.0] }
+[disturbance.piecewise]
+amplitude = { uniform = [0.0, 2.0] }
+period = { choice = [0.25, 0.5, 1.0] }
+[disturbance.sinusoidal]
+amplitude = { uniform = [0.0, 1.0] }
+frequency = { uniform = [0.1, 2.0] }
+phase = { uniform = [0.0, 6.283185307179586] }
+[noise]
+position = { uniform = [0.0, 0.005] }
+heading = { uniform = [0.0, 0.005] }
+wheel_rate = { uniform = [0.0, 0.05] }
+[simulation]
+control_period = { choice = [0.001, 0.002, 0.005] }
+torque_limit = { choice = [0.0, 40.0, 25.0] }
+[start]
+x = { abs = 0.5 }
+y = { abs = 0.5 }
+heading = { abs = 0.3 }
+[obstacles]
+count = { choice = [0, 1, 2, 3] }
+radius = { uniform = [0.3, 1.0] }
+"#;
+
+/// The new sections, inserted before `[disturbance]`.
+const EFFECTS: &str = "[plant.actuator]\ntime_constant = { uniform = [0.0, 0.01] }\n\
+                       [sensors.encoder]\ncounts = { uniform = [500, 4096] }\n";
+
+fn with_effects(text: &str) -> String {
+    text.replacen("[disturbance]\n", &format!("{EFFECTS}[disturbance]\n"), 1)
+}
+
+/// Sample 0 of `ROBUSTNESS`, from `samples.csv` of `asgism sweep` built from the commit
+/// before this change (edb8175).
+const GOLDEN_0: [(&str, &str); 21] = [
+    ("plant.m_c", "16.86408183859382"),
+    ("plant.m_w", "1.3662716454478607"),
+    ("plant.i_c", "0.0963829781284852"),
+    ("plant.i_w", "0.04970874771349158"),
+    ("plant.i_m", "0.020770384442513556"),
+    ("disturbance.scale", "1.1890336549545806"),
+    ("disturbance.piecewise.amplitude", "1.932096937453937"),
+    ("disturbance.piecewise.period", "0.5"),
+    ("disturbance.sinusoidal.amplitude", "0.3965338529160932"),
+    ("disturbance.sinusoidal.frequency", "0.21144189611015796"),
+    ("disturbance.sinusoidal.phase_r", "0.6608604613585412"),
+    ("disturbance.sinusoidal.phase_l", "2.531517548345524"),
+    ("noise.position", "0.0027186988538681666"),
+    ("noise.heading", "0.001513322365089137"),
+    ("noise.wheel_rate", "0.028655387871876332"),
+    ("simulation.control_period", "0.001"),
+    ("simulation.torque_limit", "0"),
+    ("start.x", "-8.188654054539445"),
+    ("start.y", "-5.300361135266895"),
+    ("start.heading", "0.14086653841770647"),
+    ("obstacles.count", "2"),
+];
+
+/// Sample 3 of `ROBUSTNESS`, as [`GOLDEN_0`].
+const GOLDEN_3: [(&str, &str); 21] = [
+    ("plant.m_c", "11.48663620946342"),
+    ("plant.m_w", "1.0832863892451026"),
+    ("plant.i_c", "0.13497346584166253"),
+    ("plant.i_w", "0.045080849695461056"),
+    ("plant.i_m", "0.021496115764607995"),
+    ("disturbance.scale", "1.7460769381630168"),
+    ("disturbance.piecewise.amplitude", "1.4844090396983862"),
+    ("disturbance.piecewise.period", "0.25"),
+    ("disturbance.sinusoidal.amplitude", "0.48739201847219993"),
+    ("disturbance.sinusoidal.frequency", "1.4936360735029015"),
+    ("disturbance.sinusoidal.phase_r", "0.03957155889686361"),
+    ("disturbance.sinusoidal.phase_l", "2.5608571940716156"),
+    ("noise.position", "0.00348261322845278"),
+    ("noise.heading", "0.004374604604852817"),
+    ("noise.wheel_rate", "0.042050053030239655"),
+    ("simulation.control_period", "0.005"),
+    ("simulation.torque_limit", "40"),
+    ("start.x", "-7.653474830046628"),
+    ("start.y", "-5.07702955450836"),
+    ("start.heading", "-0.1994809870025916"),
+    ("obstacles.count", "1"),
+];
+
+fn assert_golden(s: &Sample, golden: &[(&str, &str)]) {
+    for (name, v) in golden {
+        let want: f64 = v.parse().unwrap();
+        assert_eq!(value(s, name).to_bits(), want.to_bits(), "{name}");
+    }
+}
+
+/// Without the new fields: exactly the columns and values drawn before they existed.
+#[test]
+fn a_campaign_without_the_new_fields_draws_as_before() {
+    let c = campaign(ROBUSTNESS);
+    let cols = c.value_columns();
+    assert_eq!(
+        cols,
+        GOLDEN_0
+            .iter()
+            .map(|(n, _)| n.to_string())
+            .collect::<Vec<_>>()
+    );
+    let s0 = c.sample(0);
+    assert_golden(&s0, &GOLDEN_0);
+    assert_golden(&c.sample(3), &GOLDEN_3);
+    assert_eq!(s0.actuator_lag, None);
+    assert_eq!(s0.encoder_counts, None);
+    let sc = c.scenario_for(&s0, 0);
+    assert!(sc.effects.is_none());
+    assert!(sc.encoder.is_none());
+}
+
+/// With them: every old column keeps its value (own streams), the new columns follow.
+#[test]
+fn the_new_fields_leave_every_other_draw_unchanged() {
+    let c = campaign(&with_effects(ROBUSTNESS));
+    let cols = c.value_columns();
+    for name in ["plant.actuator.time_constant", "sensors.encoder.counts"] {
+        assert!(cols.iter().any(|n| n == name), "{cols:?}");
+    }
+    assert_eq!(cols.len(), GOLDEN_0.len() + 2);
+    assert_golden(&c.sample(0), &GOLDEN_0);
+    assert_golden(&c.sample(3), &GOLDEN_3);
+    // Either new field alone draws the same value as with the other.
+    let lag_only = campaign(
+        "samples = 4\nseed = 20240531\n[plant.actuator]\ntime_constant = { uniform = [0.0, 0.01] }\n",
+    );
+    for i in 0..4 {
+        assert_eq!(
+            value(&lag_only.sample(i), "plant.actuator.time_constant"),
+            value(&c.sample(i), "plant.actuator.time_constant")
+        );
+    }
+}
+
+#[test]
+fn draws_stay_in_range_with_the_stated_rounding() {
+    let c = campaign(
+        "samples = 400\n[plant.actuator]\ntime_constant = { uniform = [0.0, 0.01] }\n\
+         [sensors.encoder]\ncounts = { uniform = [500, 4096] }\n",
+    );
+    let dt = c.base.sim.dt;
+    let (mut zeros, mut lags) = (0, 0);
+    for i in 0..c.samples {
+        let s = c.sample(i);
+        let t = value(&s, "plant.actuator.time_constant");
+        assert_eq!(s.actuator_lag, Some(t));
+        assert!((0.0..0.01).contains(&t), "{t}");
+        // Below the RK4 limit dt/2.5 a draw is no lag.
+        assert!(t == 0.0 || t >= dt / 2.5, "{t}");
+        if t == 0.0 {
+            zeros += 1;
+        } else {
+            lags += 1;
+        }
+        let n = value(&s, "sensors.encoder.counts");
+        assert_eq!(n.fract(), 0.0);
+        assert!((500.0..=4096.0).contains(&n), "{n}");
+        assert_eq!(s.encoder_counts, Some(n as u32));
+    }
+    // P(T_a < dt/2.5 = 0.4 ms) = 4 %: some zeros, mostly lags.
+    assert!(zeros > 0 && lags > 300, "{zeros} {lags}");
+}
+
+/// The drawn values reach the run's plant and sensor, and its effective scenario file.
+#[test]
+fn drawn_values_reach_the_plant_and_the_sensor() {
+    let c = campaign(
+        "samples = 3\n[plant.actuator]\ntime_constant = { choice = [0.002, 0.008] }\n\
+         [sensors.encoder]\ncounts = { choice = [512, 2048] }\n",
+    );
+    for i in 0..3 {
+        let s = c.sample(i);
+        let sc = c.scenario_for(&s, 0);
+        let a = sc.effects.actuator.expect("a lag");
+        assert_eq!(Some(a.time_constant), s.actuator_lag);
+        assert_eq!(a.rate_limit, None);
+        let e = sc.encoder.expect("an encoder");
+        assert_eq!(Some(e.counts), s.encoder_counts);
+        assert_eq!(e.pose, PoseSource::DeadReckoning);
+        let fa = sc
+            .file
+            .plant
+            .actuator
+            .expect("[plant.actuator] in the file");
+        assert_eq!(fa.time_constant, a.time_constant);
+        let fe = sc.file.sensors.encoder.as_ref().expect("[sensors.encoder]");
+        assert_eq!(fe.counts, e.counts as i64);
+    }
+    // A base with its own actuator and encoder keeps its rate limit and pose source.
+    let base = format!(
+        "{PAPER_TOML}\n[plant.actuator]\ntime_constant = 0.005\nrate_limit = 300.0\n\
+         [sensors.encoder]\ncounts = 1024\npose = \"exact\"\n"
+    );
+    let c = campaign_on(
+        &base,
+        "samples = 2\n[plant.actuator]\ntime_constant = { rel = 0.5 }\n\
+         [sensors.encoder]\ncounts = { abs = 100 }\n",
+    )
+    .unwrap();
+    let s = c.sample(1);
+    let sc = c.scenario_for(&s, 0);
+    let a = sc.effects.actuator.unwrap();
+    assert!((0.0025..=0.0075).contains(&a.time_constant));
+    assert_eq!(a.rate_limit, Some(300.0));
+    let e = sc.encoder.unwrap();
+    assert!((924..=1124).contains(&e.counts));
+    assert_eq!(e.pose, PoseSource::Exact);
+}
+
+/// A lag of `{ value = 0 }` runs exactly like the campaign without the field; a real
+/// lag changes the run.
+#[test]
+fn zero_lag_is_no_lag_and_a_lag_changes_the_run() {
+    let head =
+        "set = [\"simulation.duration=2\"]\ncontrollers = [\"asg-ism/look-ahead\"]\nsamples = 1\n";
+    let none = campaign(head);
+    let zero = campaign(&format!(
+        "{head}[plant.actuator]\ntime_constant = {{ value = 0.0 }}\n"
+    ));
+    let lag = campaign(&format!(
+        "{head}[plant.actuator]\ntime_constant = {{ value = 0.01 }}\n"
+    ));
+    let run = |c: &Campaign| c.run_sample(&c.sample(0), 0, false).summary;
+    let (a, b, l) = (run(&none), run(&zero), run(&lag));
+    assert_eq!(format!("{a:?}"), format!("{b:?}"));
+    assert_ne!(a.final_distance, l.final_distance);
+}
+
+/// Bad input: one line naming the file, the field and the value.
+#[test]
+fn bad_input_names_file_field_and_value() {
+    let cases = [
+        (
+            "[plant.actuator]\ntime_constant = { uniform = [-0.001, 0.01] }\n",
+            "plant.actuator.time_constant",
+            "-0.001",
+        ),
+        (
+            "[plant.actuator]\ntime_constant = { value = -1.0 }\n",
+            "plant.actuator.time_constant",
+            "-1",
+        ),
+        (
+            "[plant.actuator]\ntime_constant = { uniform = [0.01, 0.0] }\n",
+            "plant.actuator.time_constant.uniform",
+            "[0.01, 0]",
+        ),
+        (
+            "[sensors.encoder]\ncounts = { uniform = [0, 4096] }\n",
+            "sensors.encoder.counts",
+            "1..=1000000000",
+        ),
+        (
+            "[sensors.encoder]\ncounts = { choice = [512, 0.4] }\n",
+            "sensors.encoder.counts",
+            "0.4",
+        ),
+        (
+            "[sensors.encoder]\ncounts = { uniform = [4096, 500] }\n",
+            "sensors.encoder.counts.uniform",
+            "[4096, 500]",
+        ),
+        (
+            "[sensors.encoder]\ncounts = { value = 2e9 }\n",
+            "sensors.encoder.counts",
+            "2000000000",
+        ),
+        // No base encoder: a spread around a base value has nothing to spread around.
+        (
+            "[sensors.encoder]\ncounts = { rel = 0.1 }\n",
+            "sensors.encoder.counts",
+            "rel",
+        ),
+        ("[sensors.encoder]\ncount = { value = 512 }\n", "count", ""),
+    ];
+    for (text, field, value) in cases {
+        let e = match campaign_on(PAPER_TOML, text) {
+            Ok(_) => panic!("accepted: {text}"),
+            Err(e) => e,
+        };
+        assert!(!e.contains('\n'), "{e}");
+        assert!(e.contains("test.toml"), "{e}");
+        assert!(e.contains(field), "{field}: {e}");
+        assert!(e.contains(value), "{value}: {e}");
+    }
+}
