@@ -1,6 +1,6 @@
 //! Standard output, checked. `println!` panics when stdout cannot be written (exit
 //! 101 and a backtrace hint under `asgism run … | head -1`); every digest line of
-//! `run`, `sweep`, `sweep merge` and `scenario` goes through [`print`] instead:
+//! `run`, `sweep`, `sweep merge` and `scenario` goes through [`print()`] instead:
 //!
 //! * a closed pipe (`EPIPE`: the reader went away, as with `| head -1` or `| true`)
 //!   ends the process quietly with status 0, as ripgrep does: the reader has what it
@@ -35,7 +35,7 @@ pub fn print(text: &str) -> anyhow::Result<()> {
     }
 }
 
-/// `println!` through [`print`]: `outln!(…)?`.
+/// `println!` through [`print()`]: `outln!(…)?`.
 #[macro_export]
 macro_rules! outln {
     ($($arg:tt)*) => {
