@@ -97,3 +97,22 @@ fn item_11_a_directory_in_place_of_an_output_file_leaves_the_previous_set() {
 fn item_15_resume_drops_corrupted_rows_and_runs_their_samples_again() {
     case::resume_with_corrupted_rows();
 }
+
+/// Item 11 for `report`: `--out` below a regular file is refused with one line and exit
+/// 2 before any of the report's runs, and nothing is written.
+#[test]
+fn item_11_report_out_below_a_file_is_one_line_exit_2_before_running() {
+    let t = common::tmp();
+    std::fs::write(t.path().join("file"), "mine").unwrap();
+    let r = common::asgism(t.path(), &["report", "--fast", "--out", "file/sub"], &[]);
+    assert_eq!(r.code, Some(2), "{}", r.stderr);
+    assert_eq!(r.errors().len(), 1, "{}", r.stderr);
+    assert_eq!(r.stderr.lines().count(), 1, "{}", r.stderr);
+    assert!(r.errors()[0].contains("--out file/sub"), "{}", r.stderr);
+    assert_eq!(
+        std::fs::read_to_string(t.path().join("file")).unwrap(),
+        "mine"
+    );
+    let names: Vec<_> = std::fs::read_dir(t.path()).unwrap().collect();
+    assert_eq!(names.len(), 1, "wrote beside the file");
+}

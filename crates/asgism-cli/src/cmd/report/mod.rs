@@ -44,6 +44,9 @@ pub struct ReportArgs {
 /// Runs the subcommand.
 pub fn main(args: ReportArgs) -> Result<()> {
     let dir = args.out;
+    // An unusable --out (below a file, not writable, a directory where reproduction.md
+    // goes) is a one-line error before the report's runs, not after them.
+    crate::outdir::prepare(&dir, &["reproduction.md"])?;
     crate::output::prepare_dir(&dir)?;
     let md = build(&dir, args.fast)?;
     write_string(&dir.join("reproduction.md"), &md)?;
