@@ -141,7 +141,9 @@ pub fn prepare<S: AsRef<str>>(dir: &Path, names: &[S]) -> Result<(), UserError> 
             std::fs::create_dir_all(dir).map_err(|e| fail(format!("cannot be created: {e}")))?;
         }
     }
-    let probe = dir.join(format!(".asgism-probe.tmp{}", std::process::id()));
+    // A temporary of the one naming scheme, so a probe left by a killed process is
+    // removed by the stale-temporary cleanup like any other.
+    let probe = asgism_plot::atomic::temp_path(&dir.join("asgism-probe"));
     std::fs::write(&probe, b"")
         .map_err(|e| fail(format!("cannot write into the directory: {e}")))?;
     let _ = std::fs::remove_file(&probe);
