@@ -1,6 +1,6 @@
 //! Standard output, checked. `println!` panics when stdout cannot be written (exit
 //! 101 and a backtrace hint under `asgism run … | head -1`); every digest line of
-//! `run`, `sweep`, `sweep merge` and `scenario` goes through [`print()`] instead:
+//! `run`, `compare`, `report`, `sweep`, `sweep merge` and `scenario` goes through [`print()`] instead:
 //!
 //! * a closed pipe (`EPIPE`: the reader went away, as with `| head -1` or `| true`)
 //!   ends the process quietly with status 0, as ripgrep does: the reader has what it

@@ -6,7 +6,7 @@
 //! the file `DIR/.asgism.lock`, opened for writing. The kernel releases it when the
 //! process ends, however it ends (a SIGKILL, a lost node), so a lock file left by a
 //! dead process never blocks: the next process locks it and writes its own PID into
-//! it. The PID in the file is only for the message of a second process ("in use by
+//! it. The PID in the file (and the command, `PID COMMAND`) is only for the message of a second process ("in use by
 //! PID N"); the lock itself is the kernel's. The file is never removed (removing it
 //! would let a third process lock a new file while a second still holds the old one).
 //!
@@ -52,13 +52,22 @@ pub fn lock_dir(dir: &Path, what: &str) -> Result<DirLock, UserError> {
         Err(TryLockError::WouldBlock) => {
             let mut text = String::new();
             let _ = file.read_to_string(&mut text);
-            let holder = match text.trim().parse::<u32>() {
-                Ok(pid) => format!("PID {pid}"),
-                Err(_) => "another process".to_string(),
+            // The holder wrote "PID COMMAND" (older versions: "PID").
+            let mut words = text.split_whitespace();
+            let holder = match words.next().map(str::parse::<u32>) {
+                Some(Ok(pid)) => format!("PID {pid}"),
+                _ => "another process".to_string(),
+            };
+            let theirs = words.collect::<Vec<_>>().join(" ");
+            let theirs = if theirs.is_empty() {
+                "command"
+            } else {
+                theirs.as_str()
             };
             return Err(UserError(format!(
-                "{}: in use by {holder} (another asgism {what} writes there); wait for it to end or choose another --out",
-                dir.display()
+                "{}: in use by {holder} (another asgism {} writes there); wait for it to end or choose another --out",
+                dir.display(),
+                asgism_sim::input::printable(theirs)
             )));
         }
         Err(TryLockError::Error(e)) => return Err(io(e)),
@@ -68,7 +77,7 @@ pub fn lock_dir(dir: &Path, what: &str) -> Result<DirLock, UserError> {
     (|| -> std::io::Result<()> {
         file.set_len(0)?;
         file.seek(SeekFrom::Start(0))?;
-        writeln!(file, "{pid}")?;
+        writeln!(file, "{pid} {what}")?;
         file.flush()
     })()
     .map_err(io)?;

@@ -71,6 +71,7 @@ pub fn check_kind(dir: &Path, want: &Holds, force: bool) -> Result<(), UserError
     let clash = match (&has, want) {
         (Holds::Nothing, _) => None,
         (Holds::Run, Holds::Run) => None,
+        (Holds::Compare, Holds::Compare) => None,
         (Holds::Sweep(a), Holds::Sweep(b)) if a == b => None,
         (Holds::Sweep(_), Holds::Sweep(_)) => Some("a sweep of another campaign".to_string()),
         (h, _) => Some(h.describe().to_string()),
@@ -82,6 +83,7 @@ pub fn check_kind(dir: &Path, want: &Holds, force: bool) -> Result<(), UserError
             dir.display(),
             match want {
                 Holds::Run => "a run",
+                Holds::Compare => "a comparison",
                 _ => "this sweep",
             }
         ))),

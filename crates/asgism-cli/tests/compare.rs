@@ -166,3 +166,24 @@ fn a_failing_baseline_is_a_row_and_compare_exits_0() {
     let md = std::fs::read_to_string(tmp.path().join("cmp/comparison.md")).unwrap();
     assert!(md.contains("| cbf | infeasible |"), "{md}");
 }
+
+/// `asgism compare --help` names every controller that compare runs by default (the
+/// list comes from the registry, so a new controller cannot be missing from it), and
+/// the one-line summary of `asgism --help` names the newest kinds.
+#[test]
+fn help_lists_every_registered_controller() {
+    let out = common::command()
+        .args(["compare", "--help"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let help = String::from_utf8(out.stdout).unwrap();
+    for name in asgism_sim::controllers::compare_default() {
+        assert!(help.contains(name), "{name} missing from:\n{help}");
+    }
+    let out = common::command().arg("--help").output().unwrap();
+    let top = String::from_utf8(out.stdout).unwrap();
+    for name in ["asg-ism-safe", "plan-track"] {
+        assert!(top.contains(name), "{name} missing from:\n{top}");
+    }
+}

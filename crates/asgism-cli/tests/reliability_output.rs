@@ -49,6 +49,16 @@ fn item_02_scenario_with_stdout_on_a_full_disk_is_one_line_exit_2() {
 }
 
 #[test]
+fn item_02_compare_into_a_closed_pipe_ends_quietly_with_exit_0() {
+    case::closed_pipe("compare");
+}
+
+#[test]
+fn item_02_compare_with_stdout_on_a_full_disk_is_one_line_exit_2() {
+    case::full_disk("compare");
+}
+
+#[test]
 fn item_05_run_never_overwrites_its_input_scenario() {
     case::run_out_is_the_input_directory();
 }
@@ -115,4 +125,66 @@ fn item_11_report_out_below_a_file_is_one_line_exit_2_before_running() {
     );
     let names: Vec<_> = std::fs::read_dir(t.path()).unwrap().collect();
     assert_eq!(names.len(), 1, "wrote beside the file");
+}
+
+/// `run`, `compare` and `report` lock their directory as `sweep` does: with the lock
+/// held (here by this test, as another process would), each refuses in one line, exit
+/// 2, before anything runs, and writes nothing; once it is free the same command works.
+#[test]
+fn run_compare_and_report_refuse_a_directory_in_use() {
+    let t = common::tmp();
+    let d = t.path();
+    let cases: [(&str, &[&str], &str); 3] = [
+        (
+            "r",
+            &["run", "--no-figures", "--set", "simulation.duration=0.2"],
+            "trajectory.csv",
+        ),
+        (
+            "c",
+            &[
+                "compare",
+                "--no-figures",
+                "--controllers",
+                "apf",
+                "--set",
+                "simulation.duration=0.2",
+            ],
+            "comparison.csv",
+        ),
+        ("p", &["report", "--fast"], "reproduction.md"),
+    ];
+    for (out, args, result) in cases {
+        let dir = d.join(out);
+        std::fs::create_dir(&dir).unwrap();
+        let lock = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(true)
+            .open(dir.join(".asgism.lock"))
+            .unwrap();
+        lock.try_lock().unwrap();
+        std::fs::write(dir.join(".asgism.lock"), "4242 sweep\n").unwrap();
+        let mut a: Vec<&str> = args.to_vec();
+        a.extend(["--out", out]);
+        let r = common::asgism(d, &a, &[]);
+        assert_eq!(r.code, Some(2), "{}", r.describe());
+        assert_eq!(r.errors().len(), 1, "{}", r.describe());
+        assert!(
+            r.stderr
+                .contains("in use by PID 4242 (another asgism sweep"),
+            "{}",
+            r.describe()
+        );
+        assert!(!dir.join(result).exists(), "{out}: wrote {result}");
+        if out == "p" {
+            // The report's runs take a while; that it is refused is enough.
+            continue;
+        }
+        drop(lock);
+        let r = common::asgism(d, &a, &[]);
+        assert_eq!(r.code, Some(0), "{}", r.describe());
+        assert!(dir.join(result).is_file());
+    }
 }

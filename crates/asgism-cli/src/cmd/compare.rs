@@ -8,6 +8,7 @@
 //! the mean update time is the same whatever the number of threads.
 
 use super::common::{load_scenario, progress_bar};
+use crate::outln;
 use crate::output::write_string;
 use crate::UserError;
 use anyhow::{Context, Result};
@@ -28,9 +29,8 @@ pub const DEFAULT_FOOTPRINT: f64 = 0.2;
 pub struct CompareArgs {
     /// Scenario file (TOML). Without it, the built-in paper example (`asgism scenario`).
     pub scenario: Option<PathBuf>,
-    /// Comma-separated controllers, from asg-ism/full-state, asg-ism/look-ahead, apf,
-    /// cbf, smc, dwa [default: all, in that order].
-    #[arg(long, value_delimiter = ',', value_name = "A,B,...")]
+    // The help lists the registry's names, so that it cannot fall behind it.
+    #[arg(long, value_delimiter = ',', value_name = "A,B,...", help = controllers_help())]
     pub controllers: Option<Vec<String>>,
     /// Output directory [default: out/<scenario name>/compare].
     #[arg(long)]
@@ -45,6 +45,30 @@ pub struct CompareArgs {
     /// Do not draw the figures.
     #[arg(long)]
     pub no_figures: bool,
+    /// Write into --out even if it holds a sweep or another kind of result.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// The files `asgism compare` writes into its directory.
+const OUTPUT_NAMES: [&str; 8] = [
+    "comparison.csv",
+    "comparison.md",
+    "scenario.toml",
+    "compare_paths.png",
+    "compare_paths.svg",
+    "compare_torques.png",
+    "compare_torques.svg",
+    "compare.html",
+];
+
+/// The help of `--controllers`: every registered controller that compare runs by
+/// default, in order.
+fn controllers_help() -> String {
+    format!(
+        "Comma-separated controllers, from {} [default: all, in that order]",
+        controllers::compare_default().join(", ")
+    )
 }
 
 /// The controllers asked for, checked: known names, no duplicates.
@@ -206,13 +230,15 @@ pub fn main(args: CompareArgs) -> Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&sc.name).join("compare"));
-    if dir.exists() && !dir.is_dir() {
-        return Err(UserError(format!(
-            "--out {}: exists and is not a directory",
-            dir.display()
-        ))
-        .into());
+    // Checked before anything runs, as `asgism run` does (`crate::outdir`): never the
+    // input scenario's own file, not another kind of result (unless --force), creatable,
+    // writable, no directory in place of an output file; then ours alone to the end.
+    if let Some(input) = args.scenario.as_deref() {
+        crate::outdir::check_not_input(&dir, &["scenario.toml"], &[input])?;
     }
+    crate::outdir::check_kind(&dir, &crate::outdir::Holds::Compare, args.force)?;
+    crate::outdir::prepare(&dir, &OUTPUT_NAMES)?;
+    let _lock = crate::lock::lock_dir(&dir, "compare")?;
     let scenario_toml = toml::to_string(&sc.file).context("cannot serialise the scenario")?;
 
     let per_run = (sc.sim.duration * 1000.0).round() as u64;
@@ -288,7 +314,7 @@ pub fn main(args: CompareArgs) -> Result<()> {
         )
         .with_context(|| format!("cannot write the replay into {}", dir.display()))?;
     }
-    print!("{table}");
-    println!("wrote {}", dir.display());
+    crate::console::print(&table)?;
+    outln!("wrote {}", dir.display())?;
     Ok(())
 }

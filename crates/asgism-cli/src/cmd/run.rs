@@ -64,6 +64,7 @@ pub fn main(args: RunArgs) -> Result<()> {
     }
     outdir::check_kind(&dir, &Holds::Run, args.force)?;
     outdir::prepare(&dir, &outdir::run_names(&[]))?;
+    let _lock = crate::lock::lock_dir(&dir, "run")?;
     let scenario_toml = toml::to_string(&sc.file).context("cannot serialise the scenario")?;
 
     let pb = progress_bar((sc.sim.duration * 1000.0).round() as u64, "simulating");

@@ -49,6 +49,7 @@ pub fn rerun(
     // Checked before the simulation, as `asgism run` does (`crate::outdir`).
     crate::outdir::check_kind(&out, &crate::outdir::Holds::Run, force)?;
     crate::outdir::prepare(&out, &crate::outdir::run_names(&["sample.csv"]))?;
+    let _lock = crate::lock::lock_dir(&out, "run --from-sweep")?;
     let sample = c.sample(index);
     let sc = c.scenario_for(&sample, ctrl);
     let pb = progress_bar(1, "simulating");

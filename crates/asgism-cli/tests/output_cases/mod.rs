@@ -39,6 +39,8 @@ pub fn all() -> Vec<Row> {
         full_disk("sweep merge"),
         closed_pipe("scenario"),
         full_disk("scenario"),
+        closed_pipe("compare"),
+        full_disk("compare"),
         run_out_is_the_input_directory(),
         merge_into_another_campaigns_sweep(),
         run_into_a_sweep_directory(),
@@ -137,6 +139,16 @@ fn command_args(cmd: &str, cwd: &Path) -> Vec<&'static str> {
             .ok();
             vec!["sweep", "merge", "part", "--no-figures", "--out", "merged"]
         }
+        "compare" => vec![
+            "compare",
+            "--no-figures",
+            "--controllers",
+            "apf",
+            "--set",
+            "simulation.duration=0.2",
+            "--out",
+            "c",
+        ],
         _ => vec!["scenario"],
     }
 }
@@ -168,6 +180,7 @@ pub fn closed_pipe(cmd: &str) -> Row {
         "run" => d.join("r/summary.json").is_file(),
         "sweep" => d.join("sw/summary.json").is_file(),
         "sweep merge" => d.join("merged/summary.json").is_file(),
+        "compare" => d.join("c/comparison.csv").is_file(),
         _ => true,
     };
     assert!(files, "{cmd} | true: results missing");

@@ -16,6 +16,7 @@ mod markdown;
 mod mujoco;
 
 use crate::cmd::common::progress_bar;
+use crate::outln;
 use crate::output::write_string;
 use anyhow::Result;
 use asgism_core::{Penalty, PenaltyCost};
@@ -47,10 +48,11 @@ pub fn main(args: ReportArgs) -> Result<()> {
     // An unusable --out (below a file, not writable, a directory where reproduction.md
     // goes) is a one-line error before the report's runs, not after them.
     crate::outdir::prepare(&dir, &["reproduction.md"])?;
+    let _lock = crate::lock::lock_dir(&dir, "report")?;
     crate::output::prepare_dir(&dir)?;
     let md = build(&dir, args.fast)?;
     write_string(&dir.join("reproduction.md"), &md)?;
-    println!("wrote {}", dir.join("reproduction.md").display());
+    outln!("wrote {}", dir.join("reproduction.md").display())?;
     Ok(())
 }
 
