@@ -188,3 +188,63 @@ fn run_compare_and_report_refuse_a_directory_in_use() {
         assert!(dir.join(result).is_file());
     }
 }
+
+/// `compare` checks `--out` before it runs, as `run` does: never the input scenario's
+/// own file (compare writes the effective scenario.toml), and not a run's directory
+/// unless `--force`.
+#[test]
+fn compare_never_overwrites_its_input_nor_a_run_without_force() {
+    let t = common::tmp();
+    let d = t.path();
+    std::fs::create_dir(d.join("d")).unwrap();
+    let text = "# my notes\nname = \"mine\"\n[simulation]\nduration = 0.2\n";
+    std::fs::write(d.join("d/scenario.toml"), text).unwrap();
+    let args = [
+        "compare",
+        "d/scenario.toml",
+        "--controllers",
+        "apf",
+        "--no-figures",
+        "--out",
+        "d",
+    ];
+    let r = common::asgism(d, &args, &[]);
+    assert_eq!(r.code, Some(2), "{}", r.describe());
+    assert_eq!(r.errors().len(), 1, "{}", r.describe());
+    assert_eq!(
+        std::fs::read_to_string(d.join("d/scenario.toml")).unwrap(),
+        text
+    );
+    assert!(!d.join("d/comparison.csv").exists());
+    let run = [
+        "run",
+        "--no-figures",
+        "--set",
+        "simulation.duration=0.2",
+        "--out",
+        "r",
+    ];
+    assert_eq!(common::asgism(d, &run, &[]).code, Some(0));
+    let cmp = [
+        "compare",
+        "--controllers",
+        "apf",
+        "--no-figures",
+        "--set",
+        "simulation.duration=0.2",
+        "--out",
+        "r",
+    ];
+    let r = common::asgism(d, &cmp, &[]);
+    assert_eq!(r.code, Some(2), "{}", r.describe());
+    assert!(
+        r.stderr.contains("holds the result of a run"),
+        "{}",
+        r.describe()
+    );
+    assert!(!d.join("r/comparison.csv").exists());
+    let mut forced = cmp.to_vec();
+    forced.push("--force");
+    assert_eq!(common::asgism(d, &forced, &[]).code, Some(0));
+    assert!(d.join("r/comparison.csv").is_file());
+}
