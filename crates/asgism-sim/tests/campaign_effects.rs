@@ -1,5 +1,6 @@
 //! Sampled unmodelled effects in campaign files (issue 16): the actuator lag
-//! `plant.actuator.time_constant` and the encoder resolution `sensors.encoder.counts`.
+//! `plant.actuator.time_constant`, the encoder resolution `sensors.encoder.counts`, the
+//! Bouc–Wen hysteresis `[plant.hysteresis]` and the dry friction `[plant.friction]`.
 //!
 //! Premises tested one by one: a campaign without the new fields draws exactly what it
 //! drew before they existed (golden values from the binary before this change); each
@@ -9,7 +10,8 @@
 //! a one-line error naming the file, the field and the value.
 
 use asgism_sim::encoder::PoseSource;
-use asgism_sim::scenario::PAPER_TOML;
+use asgism_sim::scenario::{self, PAPER_TOML};
+use asgism_sim::sweep::table::{self, RowCheck};
 use asgism_sim::sweep::{BaseSource, Campaign, Sample};
 
 fn campaign_on(base: &str, text: &str) -> Result<Campaign, String> {
@@ -328,4 +330,295 @@ fn bad_input_names_file_field_and_value() {
         assert!(e.contains(field), "{field}: {e}");
         assert!(e.contains(value), "{value}: {e}");
     }
+}
+
+/// The hysteresis and friction sections of `campaigns/paper-robustness.toml`.
+const DRY: &str = "[plant.hysteresis]\nk = { uniform = [2.0, 6.0] }\n\
+                   beta = { uniform = [10.0, 20.0] }\ngamma = { uniform = [0.0, 10.0] }\n\
+                   [plant.friction]\ncoulomb = { uniform = [0.0, 0.3] }\n\
+                   breakaway = { uniform = [0.3, 0.45] }\n\
+                   stribeck_speed = { uniform = [0.1, 1.0] }\n\
+                   viscous = { uniform = [0.0, 0.02] }\n";
+
+fn with_dry(text: &str) -> String {
+    text.replacen("[disturbance]\n", &format!("{DRY}[disturbance]\n"), 1)
+}
+
+const DRY_COLUMNS: [&str; 7] = [
+    "plant.hysteresis.k",
+    "plant.hysteresis.beta",
+    "plant.hysteresis.gamma",
+    "plant.friction.coulomb",
+    "plant.friction.breakaway",
+    "plant.friction.stribeck_speed",
+    "plant.friction.viscous",
+];
+
+/// Without `[plant.hysteresis]` / `[plant.friction]` a sample has neither; with them
+/// every old column keeps its value (own streams) and the new ones follow the plant's.
+#[test]
+fn hysteresis_and_friction_leave_every_other_draw_unchanged() {
+    let old = campaign(&with_effects(ROBUSTNESS));
+    let s = old.sample(0);
+    assert_eq!((s.hysteresis, s.friction), (None, None));
+    let sc = old.scenario_for(&s, 0);
+    assert_eq!((sc.effects.hysteresis, sc.effects.friction), (None, None));
+    assert!(sc.file.plant.hysteresis.is_none() && sc.file.plant.friction.is_none());
+
+    let c = campaign(&with_dry(&with_effects(ROBUSTNESS)));
+    let cols = c.value_columns();
+    assert_eq!(cols.len(), old.value_columns().len() + DRY_COLUMNS.len());
+    // Order: with the other effects, before the actuator lag, in their key order.
+    let at = cols
+        .iter()
+        .position(|n| n == "plant.actuator.time_constant")
+        .unwrap();
+    assert_eq!(&cols[at - 7..at], &DRY_COLUMNS.map(String::from)[..]);
+    for i in [0, 3] {
+        let (a, b) = (old.sample(i), c.sample(i));
+        for (name, v) in &a.values {
+            assert_eq!(value(&b, name).to_bits(), v.to_bits(), "{name}");
+        }
+        assert_eq!(a.actuator_lag, b.actuator_lag);
+        assert_eq!(a.encoder_counts, b.encoder_counts);
+    }
+    assert_golden(&c.sample(0), &GOLDEN_0);
+    // The table alone draws the same values as with everything else.
+    let alone = campaign(&format!("samples = 4\nseed = 20240531\n{DRY}"));
+    for i in 0..4 {
+        for name in DRY_COLUMNS {
+            assert_eq!(
+                value(&alone.sample(i), name).to_bits(),
+                value(&c.sample(i), name).to_bits(),
+                "{name}"
+            );
+        }
+    }
+}
+
+/// The draws stay in their ranges and in the valid region, and reach the run's plant
+/// and its effective scenario file (which parses back to the same effects).
+#[test]
+fn hysteresis_and_friction_draws_reach_the_plant_and_the_file() {
+    let c = campaign(&format!("samples = 200\n{DRY}"));
+    let (mut k_lo, mut k_hi) = (f64::INFINITY, 0.0f64);
+    for i in 0..c.samples {
+        let s = c.sample(i);
+        let h = s.hysteresis.expect("hysteresis");
+        let f = s.friction.expect("friction");
+        assert_eq!(h.k, value(&s, "plant.hysteresis.k"));
+        assert_eq!(h.beta, value(&s, "plant.hysteresis.beta"));
+        assert_eq!(h.gamma, value(&s, "plant.hysteresis.gamma"));
+        assert_eq!(f.coulomb, value(&s, "plant.friction.coulomb"));
+        assert_eq!(f.breakaway, value(&s, "plant.friction.breakaway"));
+        assert_eq!(f.stribeck_speed, value(&s, "plant.friction.stribeck_speed"));
+        assert_eq!(f.viscous, value(&s, "plant.friction.viscous"));
+        // Unsampled keys: the scenario table's defaults (the base has no table).
+        assert_eq!((h.alpha, h.a, h.n), (0.0, 1.0, 1.0));
+        assert_eq!(f.width, 0.01);
+        assert!((2.0..6.0).contains(&h.k), "{}", h.k);
+        assert!(h.beta + h.gamma > 0.0 && h.gamma <= h.beta, "{h:?}");
+        assert!(
+            (0.0..0.3).contains(&f.coulomb) && f.breakaway >= f.coulomb,
+            "{f:?}"
+        );
+        (k_lo, k_hi) = (k_lo.min(h.k), k_hi.max(h.k));
+        if i < 3 {
+            let sc = c.scenario_for(&s, 0);
+            assert_eq!(sc.effects.hysteresis, Some(h));
+            assert_eq!(sc.effects.friction, Some(f));
+            let text = toml::to_string(&sc.file).unwrap();
+            let again = scenario::from_str(&text, "again.toml", &[]).unwrap();
+            assert_eq!(again.effects, sc.effects);
+        }
+    }
+    // The draws spread over the range.
+    assert!(k_lo < 2.2 && k_hi > 5.8, "{k_lo} {k_hi}");
+    // A base with its own tables: unsampled keys keep its values, rel is around them.
+    let base = format!(
+        "{PAPER_TOML}\n[plant.hysteresis]\nk = 3.0\nalpha = 0.01\nbeta = 12.0\ngamma = 2.0\n\
+         [plant.friction]\ncoulomb = 0.1\nbreakaway = 0.2\nwidth = 0.02\n"
+    );
+    let c = campaign_on(
+        &base,
+        "samples = 2\n[plant.hysteresis]\nk = { rel = 0.5 }\n[plant.friction]\n\
+         coulomb = { abs = 0.05 }\n",
+    )
+    .unwrap();
+    let s = c.sample(1);
+    let h = s.hysteresis.unwrap();
+    assert!((1.5..=4.5).contains(&h.k), "{}", h.k);
+    assert_eq!((h.alpha, h.beta, h.gamma), (0.01, 12.0, 2.0));
+    let f = s.friction.unwrap();
+    assert!((0.05..=0.15).contains(&f.coulomb), "{}", f.coulomb);
+    assert_eq!((f.breakaway, f.width), (0.2, 0.02));
+}
+
+/// Hysteresis and friction change a run (the plant holds them).
+#[test]
+fn hysteresis_and_friction_change_the_run() {
+    let head =
+        "set = [\"simulation.duration=2\"]\ncontrollers = [\"asg-ism/look-ahead\"]\nsamples = 1\n";
+    let run = |text: &str| {
+        let c = campaign(text);
+        c.run_sample(&c.sample(0), 0, false).summary
+    };
+    let none = run(head);
+    let h = run(&format!(
+        "{head}[plant.hysteresis]\nk = {{ value = 6.0 }}\n"
+    ));
+    let f = run(&format!(
+        "{head}[plant.friction]\ncoulomb = {{ value = 0.3 }}\n"
+    ));
+    assert_ne!(none.final_distance, h.final_distance);
+    assert_ne!(none.final_distance, f.final_distance);
+    assert_ne!(h.final_distance, f.final_distance);
+}
+
+/// `--resume` re-derives the new columns: a row with a changed hysteresis or friction
+/// value is refused, naming the column.
+#[test]
+fn resume_checks_the_new_columns() {
+    let c = campaign(&format!(
+        "set = [\"simulation.duration=0.05\"]\ncontrollers = [\"asg-ism/look-ahead\"]\n\
+         samples = 2\n{DRY}"
+    ));
+    let s = c.sample(1);
+    let run = c.run_sample(&s, 0, false);
+    let line = table::row(&c, &s, 0, &run.summary);
+    let line = line.trim_end();
+    RowCheck::new(&c).check(line).expect("a written row passes");
+    let header = table::header(&c);
+    for name in ["plant.hysteresis.gamma", "plant.friction.viscous"] {
+        let col = header.iter().position(|h| h == name).unwrap();
+        let mut cells: Vec<String> = line.split(',').map(String::from).collect();
+        cells[col] = format!("{}1", cells[col]);
+        let e = RowCheck::new(&c).check(&cells.join(",")).unwrap_err();
+        assert!(e.contains(name), "{e}");
+    }
+}
+
+/// Bad input for every new sampled field: one line naming the file, the field, the
+/// value and the valid range.
+#[test]
+fn bad_hysteresis_and_friction_name_file_field_value_and_range() {
+    let cases = [
+        (
+            "[plant.friction]\nwidth = { uniform = [-0.01, 0.02] }\n",
+            "plant.friction.width",
+            "-0.01",
+            "> 0",
+        ),
+        (
+            "[plant.friction]\nwidth = { value = 0.0001 }\n",
+            "plant.friction.width",
+            "0.0001",
+            "width ≥ 1.",
+        ),
+        (
+            "[plant.friction]\nstribeck_speed = { choice = [0.5, 0.0] }\n",
+            "plant.friction.stribeck_speed",
+            "0.5, 0.0",
+            "> 0",
+        ),
+        (
+            "[plant.friction]\ncoulomb = { uniform = [-0.1, 0.2] }\n",
+            "plant.friction.coulomb",
+            "-0.1",
+            "≥ 0",
+        ),
+        (
+            "[plant.friction]\ncoulomb = { uniform = [0.1, 0.4] }\n",
+            "plant.friction.coulomb",
+            "uniform = [0.1, 0.4]",
+            "breakaway = 0.3 with coulomb = 0.4",
+        ),
+        (
+            "[plant.friction]\ncoulomb = { uniform = [0.1, 0.4] }\nbreakaway = { uniform = [0.35, 0.5] }\n",
+            "plant.friction.breakaway",
+            "uniform = [0.35, 0.5]",
+            "breakaway ≥ coulomb",
+        ),
+        (
+            "[plant.friction]\nviscous = { value = -0.01 }\n",
+            "plant.friction.viscous",
+            "-0.01",
+            "≥ 0",
+        ),
+        (
+            "[plant.hysteresis]\nbeta = { uniform = [-10, 15] }\n",
+            "plant.hysteresis.beta",
+            "uniform = [-10, 15]",
+            "β + γ > 0",
+        ),
+        (
+            "[plant.hysteresis]\ngamma = { uniform = [0, 20] }\n",
+            "plant.hysteresis.gamma",
+            "uniform = [0, 20]",
+            "γ ≤ β",
+        ),
+        (
+            "[plant.hysteresis]\nbeta = { uniform = [2, 15] }\n",
+            "plant.hysteresis.beta",
+            "uniform = [2, 15]",
+            "γ ≤ β",
+        ),
+        (
+            "[plant.hysteresis]\nalpha = { uniform = [0, 1] }\n",
+            "plant.hysteresis.alpha",
+            "uniform = [0, 1]",
+            "[0, 1)",
+        ),
+        (
+            "[plant.hysteresis]\nn = { choice = [1, 0.5] }\n",
+            "plant.hysteresis.n",
+            "0.5",
+            "≥ 1",
+        ),
+        (
+            "[plant.hysteresis]\nk = { value = 0 }\n",
+            "plant.hysteresis.k",
+            "0",
+            "> 0",
+        ),
+        (
+            "[plant.hysteresis]\na = { rel = 1.5 }\n",
+            "plant.hysteresis.a",
+            "rel = 1.5",
+            "> 0",
+        ),
+        (
+            "[plant.hysteresis]\nkk = { value = 1 }\n",
+            "kk",
+            "",
+            "",
+        ),
+        (
+            "[sensors.encoder]\ncounts = { value = 0 }\n",
+            "sensors.encoder.counts",
+            "0",
+            "1..=1000000000",
+        ),
+    ];
+    for (text, field, value, range) in cases {
+        let e = match campaign_on(PAPER_TOML, text) {
+            Ok(_) => panic!("accepted: {text}"),
+            Err(e) => e,
+        };
+        assert!(!e.contains('\n'), "{e}");
+        assert!(e.contains("test.toml"), "{e}");
+        assert!(e.contains(field), "{field}: {e}");
+        assert!(e.contains(value), "{value}: {e}");
+        assert!(e.contains(range), "{range}: {e}");
+    }
+    // The stability check uses the softest plant the campaign can draw: a width
+    // stable on the nominal plant is refused when the masses and inertias can halve.
+    let width = "[plant.friction]\nwidth = { value = 0.0016 }\n";
+    campaign_on(PAPER_TOML, width).unwrap();
+    let soft = format!("[plant]\ni_w = {{ rel = 0.5 }}\nm_c = {{ rel = 0.5 }}\nm_w = {{ rel = 0.5 }}\ni_c = {{ rel = 0.5 }}\ni_m = {{ rel = 0.5 }}\n{width}");
+    let e = campaign_on(PAPER_TOML, &soft).unwrap_err();
+    assert!(
+        e.contains("plant.friction.width") && e.contains("least λ_min(D)"),
+        "{e}"
+    );
 }

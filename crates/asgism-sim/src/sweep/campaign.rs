@@ -7,8 +7,9 @@ pub use super::dist::{Dist, Field, ObstacleField};
 use super::file::{CampaignFile, DistFile};
 use crate::controllers;
 use crate::input::{self, split_key_value, InputError};
-use crate::scenario::effects::MAX_COUNTS;
+use crate::scenario::effects::{min_eigenvalue, MAX_COUNTS, RK4_STABLE};
 use crate::scenario::{self, Scenario, ScenarioError, PAPER_TOML};
+use asgism_core::{BoucWen, DiffDriveParams, DryFriction};
 use std::path::Path;
 
 /// The name of the built-in base scenario in a campaign's `scenario` field.
@@ -141,6 +142,11 @@ pub struct Campaign {
     pub sinusoidal: Option<[Field; 3]>,
     /// `noise.{position, heading, wheel_angle, wheel_rate}` (None = exact measurements).
     pub noise: [Option<Field>; 4],
+    /// `[plant.hysteresis]`: the sampled Bouc–Wen hysteresis (on in every sample when
+    /// present).
+    pub hysteresis: Option<SampledEffect<BoucWen>>,
+    /// `[plant.friction]`: the sampled dry friction (on in every sample when present).
+    pub friction: Option<SampledEffect<DryFriction>>,
     /// `plant.actuator.time_constant`: the sampled actuator lag `T_a` (s).
     pub actuator_lag: Option<Field>,
     /// `sensors.encoder.counts`: the sampled encoder resolution (counts/rev).
@@ -155,6 +161,18 @@ pub struct Campaign {
     pub obstacles: Option<ObstacleField>,
     /// Upper bound of the uncertainty level implied by the `[plant]` distributions.
     pub uncertainty_bound: f64,
+}
+
+/// A sampled effect table (`[plant.hysteresis]`, `[plant.friction]`): the model every
+/// sample starts from and the keys drawn per sample.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SampledEffect<M> {
+    /// The base scenario's model, or the scenario table's default when the base has
+    /// none: the value of every key the campaign does not sample.
+    pub base: M,
+    /// The sampled keys (`plant.hysteresis.k`, …), in the model's key order; each is a
+    /// `samples.csv` column.
+    pub fields: Vec<Field>,
 }
 
 /// Where the base scenario comes from.
@@ -238,6 +256,8 @@ impl Campaign {
         let (plant, uncertainty_bound) = plant(&f, &c, &base_sc)?;
         let (disturbance_scale, piecewise, sinusoidal) = disturbance(&f, &c)?;
         let noise = noise(&f, &c)?;
+        let hysteresis = hysteresis(&f, &c, &base_sc)?;
+        let friction = friction(&f, &c, &base_sc, &plant)?;
         let (actuator_lag, encoder_counts) = effects(&f, &c, &base_sc)?;
         let (control_period, torque_limit) = simulation(&f, &c, &base_sc)?;
         let start = start(&f, &c, &base_sc)?;
@@ -262,6 +282,8 @@ impl Campaign {
             piecewise,
             sinusoidal,
             noise,
+            hysteresis,
+            friction,
             actuator_lag,
             encoder_counts,
             control_period,
@@ -514,6 +536,251 @@ fn noise(f: &CampaignFile, c: &Check) -> Result<[Option<Field>; 4], CampaignErro
         }
     }
     Ok(noise)
+}
+
+/// The least and the greatest value a field can draw.
+fn range(f: &Field) -> (f64, f64) {
+    let s = f.dist.support(f.base);
+    (
+        s.iter().copied().fold(f64::INFINITY, f64::min),
+        s.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+    )
+}
+
+/// The keys of one sampled effect table: each sampled key as a [`Field`] (its base
+/// value the model's), the range of every key (a single value when not sampled).
+struct Keys<'a, 'c> {
+    c: &'a Check<'c>,
+    table: &'static str,
+    fields: Vec<Field>,
+}
+
+impl Keys<'_, '_> {
+    /// Key `key` with the model's value `base`: its range of draws, each in `domain`.
+    fn key(
+        &mut self,
+        key: &str,
+        d: &Option<DistFile>,
+        base: f64,
+        domain: Domain,
+    ) -> Result<(f64, f64), CampaignError> {
+        match d {
+            Some(d) => {
+                let name = format!("{}.{key}", self.table);
+                let fld = self.c.field(&name, d, base, domain)?;
+                let r = range(&fld);
+                self.fields.push(fld);
+                Ok(r)
+            }
+            None => Ok((base, base)),
+        }
+    }
+
+    /// The sampled field of `key`, if sampled (for messages).
+    fn sampled(&self, key: &str) -> Option<&Field> {
+        let name = format!("{}.{key}", self.table);
+        self.fields.iter().find(|f| f.name == name)
+    }
+
+    /// A condition broken: named after the first of `keys` that is sampled (or, when
+    /// none is, after the first key with its fixed value `fixed`).
+    fn fail(&self, keys: &[&str], fixed: f64, message: &str) -> CampaignError {
+        match keys.iter().find_map(|k| self.sampled(k)) {
+            Some(fld) => self.c.fail(&fld.name, shown(&fld.dist, fld.base), message),
+            None => self
+                .c
+                .fail(&format!("{}.{}", self.table, keys[0]), fixed, message),
+        }
+    }
+}
+
+/// `[plant.hysteresis]` (issue 16): the sampled Bouc–Wen parameters, every draw in the
+/// bounded-hysteresis region (Ikhouane & Rodellar 2007: `A > 0`, `β + γ > 0`,
+/// `β − γ ≥ 0`, `n ≥ 1`; with `0 ≤ α < 1` and `k > 0` as in a scenario file).
+fn hysteresis(
+    f: &CampaignFile,
+    c: &Check,
+    base_sc: &Scenario,
+) -> Result<Option<SampledEffect<BoucWen>>, CampaignError> {
+    let Some(h) = &f.plant.hysteresis else {
+        return Ok(None);
+    };
+    let base = base_sc.effects.hysteresis.unwrap_or_default();
+    let mut k = Keys {
+        c,
+        table: "plant.hysteresis",
+        fields: Vec::new(),
+    };
+    k.key("k", &h.k, base.k, Domain::Positive)?;
+    let (_, alpha_max) = k.key("alpha", &h.alpha, base.alpha, Domain::NonNegative)?;
+    if alpha_max >= 1.0 {
+        return Err(k.fail(
+            &["alpha"],
+            alpha_max,
+            &format!("can give {alpha_max}; every sample must be in [0, 1)"),
+        ));
+    }
+    k.key("a", &h.a, base.a, Domain::Positive)?;
+    let (beta_min, _) = k.key("beta", &h.beta, base.beta, Domain::Finite)?;
+    let (gamma_min, gamma_max) = k.key("gamma", &h.gamma, base.gamma, Domain::Finite)?;
+    let (n_min, _) = k.key("n", &h.n, base.n, Domain::Finite)?;
+    if beta_min + gamma_min <= 0.0 {
+        return Err(k.fail(
+            &["beta", "gamma"],
+            beta_min,
+            &format!(
+                "can give β = {beta_min} with γ = {gamma_min}; every sample must have \
+                 β + γ > 0 (bounded hysteresis, Ikhouane & Rodellar 2007)"
+            ),
+        ));
+    }
+    if gamma_max > beta_min {
+        return Err(k.fail(
+            &["gamma", "beta"],
+            gamma_max,
+            &format!(
+                "can give γ = {gamma_max} with β = {beta_min}; every sample must have \
+                 γ ≤ β (bounded hysteresis, Ikhouane & Rodellar 2007)"
+            ),
+        ));
+    }
+    if n_min < 1.0 {
+        return Err(k.fail(
+            &["n"],
+            n_min,
+            &format!("can give {n_min}; every sample must be ≥ 1"),
+        ));
+    }
+    Ok(Some(SampledEffect {
+        base,
+        fields: k.fields,
+    }))
+}
+
+/// The least smallest eigenvalue `λ_min(D)` of the reduced inertia over every plant
+/// the campaign can draw (kg m²). `λ_min(D) = min(M R²/2, I R²/(2L²)) + I_w` with
+/// `M = m_c + 2 m_w`, `I = I_c + m_c d² + 2 m_w L² + 2 I_m`: it is monotone in each
+/// parameter on its own (increasing in the masses, the inertias, `|d|` and `R`,
+/// decreasing in `L`, since `I/L² = (I_c + m_c d² + 2 I_m)/L² + 2 m_w`), so its least
+/// value over the box of draws is at a corner (with `d = 0` added when its range
+/// straddles 0). Every corner is tried (at most 3 · 2⁷).
+fn least_min_eigenvalue(base: DiffDriveParams, plant: &[Field]) -> f64 {
+    let mut sets: Vec<(&str, Vec<f64>)> = Vec::new();
+    for f in plant {
+        let (lo, hi) = range(f);
+        let mut v = vec![lo, hi];
+        if f.name == "plant.d" && lo < 0.0 && hi > 0.0 {
+            v.push(0.0);
+        }
+        sets.push((f.name.as_str(), v));
+    }
+    let mut least = f64::INFINITY;
+    let mut idx = vec![0usize; sets.len()];
+    loop {
+        let mut p = base;
+        for ((name, v), &i) in sets.iter().zip(&idx) {
+            let x = v[i];
+            match *name {
+                "plant.m_c" => p.m_c = x,
+                "plant.m_w" => p.m_w = x,
+                "plant.i_c" => p.i_c = x,
+                "plant.i_w" => p.i_w = x,
+                "plant.i_m" => p.i_m = x,
+                "plant.d" => p.d = x,
+                "plant.l" => p.l = x,
+                _ => p.r = x,
+            }
+        }
+        least = least.min(min_eigenvalue(&p));
+        // The next corner (odometer order).
+        let mut j = 0;
+        loop {
+            if j == idx.len() {
+                return least;
+            }
+            idx[j] += 1;
+            if idx[j] < sets[j].1.len() {
+                break;
+            }
+            idx[j] = 0;
+            j += 1;
+        }
+    }
+}
+
+/// `[plant.friction]` (issue 16): the sampled dry-friction parameters, every draw
+/// valid as in a scenario file, and the stiffest draw stable in RK4 on the softest
+/// plant the campaign can draw.
+fn friction(
+    f: &CampaignFile,
+    c: &Check,
+    base_sc: &Scenario,
+    plant: &[Field],
+) -> Result<Option<SampledEffect<DryFriction>>, CampaignError> {
+    let Some(fr) = &f.plant.friction else {
+        return Ok(None);
+    };
+    let base = base_sc.effects.friction.unwrap_or_default();
+    let mut k = Keys {
+        c,
+        table: "plant.friction",
+        fields: Vec::new(),
+    };
+    let (_, coulomb_max) = k.key("coulomb", &fr.coulomb, base.coulomb, Domain::NonNegative)?;
+    let (breakaway_min, breakaway_max) =
+        k.key("breakaway", &fr.breakaway, base.breakaway, Domain::Finite)?;
+    if breakaway_min < coulomb_max {
+        return Err(k.fail(
+            &["breakaway", "coulomb"],
+            breakaway_min,
+            &format!(
+                "can give breakaway = {breakaway_min} with coulomb = {coulomb_max}; every \
+                 sample must have breakaway ≥ coulomb"
+            ),
+        ));
+    }
+    k.key(
+        "stribeck_speed",
+        &fr.stribeck_speed,
+        base.stribeck_speed,
+        Domain::Positive,
+    )?;
+    let (_, viscous_max) = k.key("viscous", &fr.viscous, base.viscous, Domain::NonNegative)?;
+    let (width_min, _) = k.key("width", &fr.width, base.width, Domain::Positive)?;
+    let dt = base_sc.sim.dt;
+    let lmin = least_min_eigenvalue(base_sc.plant, plant);
+    let stiffest = DryFriction {
+        coulomb: coulomb_max,
+        breakaway: breakaway_max,
+        stribeck_speed: base.stribeck_speed,
+        viscous: viscous_max,
+        width: width_min,
+    };
+    if dt * stiffest.stiffness() / lmin > RK4_STABLE {
+        let room = RK4_STABLE * lmin / dt - viscous_max;
+        let need = if room > 0.0 {
+            format!(
+                "every sample must have width ≥ {:.3e} rad/s",
+                breakaway_max / room
+            )
+        } else {
+            "no width is stable (lower plant.friction.viscous)".to_string()
+        };
+        return Err(k.fail(
+            &["width", "breakaway", "viscous"],
+            width_min,
+            &format!(
+                "can give breakaway = {breakaway_max}, width = {width_min}, viscous = \
+                 {viscous_max}: {need} for a stable RK4 step at simulation.dt = {dt} \
+                 (dt·(τ_S/ω_ε + b)/λ_min(D) ≤ {RK4_STABLE}, least λ_min(D) over the sampled \
+                 plant = {lmin:.4} kg m²)"
+            ),
+        ));
+    }
+    Ok(Some(SampledEffect {
+        base,
+        fields: k.fields,
+    }))
 }
 
 /// `[plant.actuator]` and `[sensors.encoder]` (issue 16): the sampled actuator lag

@@ -134,9 +134,65 @@ pub struct PlantDist {
     pub l: Option<DistFile>,
     /// Wheel radius `R` (m), > 0.
     pub r: Option<DistFile>,
+    /// `[plant.hysteresis]`: the sampled Bouc–Wen hysteresis (issue 16).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hysteresis: Option<HysteresisDist>,
+    /// `[plant.friction]`: the sampled dry friction (issue 16).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction: Option<FrictionDist>,
     /// `[plant.actuator]`: the sampled actuator lag (issue 16).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub actuator: Option<ActuatorDist>,
+}
+
+/// `[plant.hysteresis]` of a campaign: a Bouc–Wen hysteretic torque at each wheel (the
+/// scenario's `[plant.hysteresis]`, see `docs/effects.md`) with sampled parameters.
+/// The table's presence switches the hysteresis on in every sample; a key left out
+/// keeps the base scenario's value, or the scenario table's default when the base has
+/// no `[plant.hysteresis]`; `rel`/`abs` are around that value. Every draw must lie in
+/// the bounded-hysteresis region of Ikhouane & Rodellar (2007), checked over the whole
+/// support at load: `k > 0`, `0 ≤ α < 1`, `A > 0`, `n ≥ 1`, and for every pair of draws
+/// `β + γ > 0` and `γ ≤ β` (i.e. `min β + min γ > 0` and `max γ ≤ min β`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HysteresisDist {
+    /// Stiffness `k` (N m/rad), > 0.
+    pub k: Option<DistFile>,
+    /// Elastic ratio `α` (dimensionless), `0 ≤ α < 1`.
+    pub alpha: Option<DistFile>,
+    /// `A` (dimensionless), > 0.
+    pub a: Option<DistFile>,
+    /// `β` (rad^−n).
+    pub beta: Option<DistFile>,
+    /// `γ` (rad^−n).
+    pub gamma: Option<DistFile>,
+    /// Exponent `n` (dimensionless), ≥ 1.
+    pub n: Option<DistFile>,
+}
+
+/// `[plant.friction]` of a campaign: Coulomb + Stribeck + viscous friction at each
+/// wheel (the scenario's `[plant.friction]`, see `docs/effects.md`) with sampled
+/// parameters. The table's presence switches the friction on in every sample; a key
+/// left out keeps the base scenario's value, or the scenario table's default when the
+/// base has no `[plant.friction]`; `rel`/`abs` are around that value. Checked over the
+/// whole support at load: `coulomb ≥ 0`, `breakaway ≥ coulomb` for every pair of draws
+/// (`min breakaway ≥ max coulomb`), `stribeck_speed > 0`, `viscous ≥ 0`, `width > 0`,
+/// and the RK4 stability of the regularised friction at its stiffest draw,
+/// `dt (max τ_S / min ω_ε + max b) ≤ 2.5 λ_min(D)` with the least `λ_min(D)` over the
+/// sampled plant parameters.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrictionDist {
+    /// Coulomb torque `τ_C` (N m), ≥ 0.
+    pub coulomb: Option<DistFile>,
+    /// Breakaway torque `τ_S` (N m), ≥ `coulomb`.
+    pub breakaway: Option<DistFile>,
+    /// Stribeck speed `ω_S` (rad/s), > 0.
+    pub stribeck_speed: Option<DistFile>,
+    /// Viscous coefficient `b` (N m s/rad), ≥ 0.
+    pub viscous: Option<DistFile>,
+    /// Regularisation width `ω_ε` (rad/s), > 0.
+    pub width: Option<DistFile>,
 }
 
 /// `[plant.actuator]` of a campaign: the time constant `T_a` of the first-order lag

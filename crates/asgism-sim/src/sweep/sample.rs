@@ -7,12 +7,15 @@ use crate::integrate::PlantWithEffects;
 use crate::metrics::{Metrics, Summary};
 use crate::record::{Recorder, Recording};
 use crate::scenario::effects::{MAX_COUNTS, RK4_STABLE};
-use crate::scenario::file::{ActuatorFile, EncoderFile, ObstacleFile};
+use crate::scenario::file::{
+    ActuatorFile, EncoderFile, FrictionFile, HysteresisFile, ObstacleFile,
+};
 use crate::scenario::Scenario;
 use crate::simulation::{simulate, Observer, PerfectSensor, RunStatus, Sensor, Step, Timing};
 use asgism_core::disturbance::DisturbanceModel;
 use asgism_core::{
-    Actuator, DiffDriveParams, Disturbance, Effects, Obstacle, Penalty, Plant, State,
+    Actuator, BoucWen, DiffDriveParams, Disturbance, DryFriction, Effects, Obstacle, Penalty,
+    Plant, State,
 };
 use asgism_nav::reach::{path_exists, Reach};
 use nalgebra::{Vector2, Vector5};
@@ -46,6 +49,10 @@ pub struct Sample {
     pub noise: Option<[f64; 4]>,
     /// Seed of the measurement noise.
     pub noise_seed: u64,
+    /// Bouc–Wen hysteresis of the plant, if the campaign samples `[plant.hysteresis]`.
+    pub hysteresis: Option<BoucWen>,
+    /// Dry friction of the plant, if the campaign samples `[plant.friction]`.
+    pub friction: Option<DryFriction>,
     /// Actuator lag `T_a` (s) used, if sampled (0 = no lag: the draw was below
     /// `simulation.dt / 2.5`, see [`super::file::ActuatorDist`]).
     pub actuator_lag: Option<f64>,
@@ -291,6 +298,37 @@ impl Campaign {
         let dt = self.base.sim.dt;
         // Each from its own stream (named after its column), so campaigns without
         // these fields draw every other value exactly as before.
+        let hysteresis = self.hysteresis.as_ref().map(|h| {
+            let mut m = h.base;
+            for f in &h.fields {
+                let v = draw(f, seed);
+                match f.name.as_str() {
+                    "plant.hysteresis.k" => m.k = v,
+                    "plant.hysteresis.alpha" => m.alpha = v,
+                    "plant.hysteresis.a" => m.a = v,
+                    "plant.hysteresis.beta" => m.beta = v,
+                    "plant.hysteresis.gamma" => m.gamma = v,
+                    _ => m.n = v,
+                }
+                put(&f.name, v);
+            }
+            m
+        });
+        let friction = self.friction.as_ref().map(|h| {
+            let mut m = h.base;
+            for f in &h.fields {
+                let v = draw(f, seed);
+                match f.name.as_str() {
+                    "plant.friction.coulomb" => m.coulomb = v,
+                    "plant.friction.breakaway" => m.breakaway = v,
+                    "plant.friction.stribeck_speed" => m.stribeck_speed = v,
+                    "plant.friction.viscous" => m.viscous = v,
+                    _ => m.width = v,
+                }
+                put(&f.name, v);
+            }
+            m
+        });
         let actuator_lag = self.actuator_lag.as_ref().map(|f| {
             let v = draw(f, seed);
             let v = if v < dt / RK4_STABLE { 0.0 } else { v };
@@ -386,6 +424,8 @@ impl Campaign {
             disturbance,
             noise,
             noise_seed: stream_seed(seed, "noise"),
+            hysteresis,
+            friction,
             actuator_lag,
             encoder_counts,
             steps_per_control,
@@ -414,6 +454,27 @@ impl Campaign {
             sc.sim.torque_limit = l;
         }
         sc.scene.penalties.extend(sample.circles.iter().copied());
+        if let Some(h) = sample.hysteresis {
+            sc.effects.hysteresis = Some(h);
+            sc.file.plant.hysteresis = Some(HysteresisFile {
+                k: h.k,
+                alpha: h.alpha,
+                a: h.a,
+                beta: h.beta,
+                gamma: h.gamma,
+                n: h.n,
+            });
+        }
+        if let Some(fr) = sample.friction {
+            sc.effects.friction = Some(fr);
+            sc.file.plant.friction = Some(FrictionFile {
+                coulomb: fr.coulomb,
+                breakaway: fr.breakaway,
+                stribeck_speed: fr.stribeck_speed,
+                viscous: fr.viscous,
+                width: fr.width,
+            });
+        }
         if let Some(t) = sample.actuator_lag {
             let rate_limit = sc.effects.actuator.and_then(|a| a.rate_limit);
             sc.effects.actuator = (t > 0.0).then_some(Actuator {
