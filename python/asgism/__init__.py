@@ -159,6 +159,13 @@ class Scenario:
         return self._s.plant()
 
     @property
+    def effects(self) -> Dict[str, Any]:
+        """The plant's unmodelled effects and the sensor (``docs/effects.md``):
+        ``hysteresis``, ``friction``, ``actuator`` and ``encoder``, each a dict of its
+        table's keys or None when the scenario has no such table."""
+        return self._s.effects()
+
+    @property
     def sim(self) -> Dict[str, Any]:
         """Timing: ``duration``, ``dt``, ``control_period``, ``steps_per_control``,
         ``record_period``, ``record_every``, ``divergence_bound``, ``torque_limit``
@@ -237,7 +244,8 @@ class Run:
     Attributes:
         controller: the controller's name.
         status: how it ended (``completed``, ``stopped``, ``non_finite``,
-            ``diverged``, ``singular``, ``infeasible``, ``control_failed``).
+            ``diverged``, ``singular``, ``infeasible``, ``no_path``,
+            ``control_failed``, ``non_finite_metric``).
         summary: the metrics, with the keys of ``summary.json``.
         trajectory: the columns of ``trajectory.csv`` (``t, x, y, theta, phi_r,
             phi_l, dphi_r, dphi_l, tau_r, tau_l, cost, lyapunov, s_1..s_n, out_x,
@@ -399,9 +407,17 @@ class Controller:
 
 class Plant:
     """The scenario's plant: the reduced dynamics (28) with the TRUE parameters and
-    the disturbance, the actuator saturation, and the Rust RK4 step (the integrator of
-    a Rust run, so a Python loop of :class:`Controller` and :class:`Plant` reproduces
-    :func:`run`)."""
+    the disturbance, the unmodelled effects of its ``[plant.hysteresis]``,
+    ``[plant.friction]`` and ``[plant.actuator]`` tables (``docs/effects.md``; their
+    internal variables ``z`` and ``τ_a`` are part of the integrated state), the
+    actuator saturation, and the Rust RK4 step: the integrator of a Rust run.
+
+    The scenario's sensor is :meth:`measure`: with ``[sensors.encoder]`` it quantises
+    the wheel angles, differences the counts and dead-reckons the pose exactly as the
+    simulator does, so a loop that gives the :class:`Controller` ``plant.measure()``
+    at every control update (and at its reset) reproduces :func:`run` and
+    ``asgism run``; without an encoder it is the exact state. :attr:`q` and
+    :attr:`dphi` are always the TRUE state (what a run records), not a measurement."""
 
     __slots__ = ("_p", "scenario")
 
@@ -411,14 +427,36 @@ class Plant:
 
     def reset(self, q: Optional[ArrayLike] = None, dphi: Optional[ArrayLike] = None,
               t: float = 0.0) -> None:
-        """Sets the state (default: at rest at the start pose) and the time."""
+        """Sets the state (default: at rest at the start pose) and the time; the
+        effects start at rest (``z = 0``, ``τ_a = 0``) and the encoders at this state."""
         self._p.reset(None if q is None else _vec("q", q, 5),
                       None if dphi is None else _vec("dphi", dphi, 2), float(t))
 
     def step(self, tau: ArrayLike, dt: float) -> None:
-        """One RK4 step of ``dt`` (s) with the torque ``tau`` (N m) held, after the
-        scenario's saturation. Over steps of equal ``dt`` the time is ``t0 + k·dt``."""
+        """One RK4 step of ``dt`` (s) with the commanded torque ``tau`` (N m) held,
+        after the scenario's saturation (with ``[plant.actuator]`` the applied torque
+        lags behind it). Over steps of equal ``dt`` the time is ``t0 + k·dt``."""
         self._p.step(_vec("tau", tau, 2), float(dt))
+
+    def measure(self) -> Tuple[np.ndarray, np.ndarray]:
+        """``(q, dphi)`` as the controller measures them now: the scenario's encoders
+        (``[sensors.encoder]``: angles to ``2π/counts``, rates as the backward
+        difference of the counts since the previous call, 0 at the first; pose by dead
+        reckoning or exact), else the exact state. Call it once per control update,
+        as the simulator does; a second call at the same time repeats the reading.
+        :meth:`reset` restarts the encoders."""
+        q, d = self._p.measure()
+        return np.array(q), np.array(d)
+
+    @property
+    def hysteresis_state(self) -> np.ndarray:
+        """The Bouc–Wen internal variables ``(z_R, z_L)`` (rad; 0 without hysteresis)."""
+        return np.array(self._p.hysteresis_state)
+
+    def applied_torque(self, tau: ArrayLike) -> np.ndarray:
+        """The torque the actuators apply now under the command ``tau`` (N m, after
+        the saturation): the lagged torque with ``[plant.actuator]``, else ``tau``."""
+        return np.array(self._p.applied_torque(_vec("tau", tau, 2)))
 
     @property
     def t(self) -> float:
@@ -441,7 +479,9 @@ class Plant:
         return self._p.torque_limit
 
     def derivative(self, t: float, q: ArrayLike, dphi: ArrayLike, tau: ArrayLike) -> np.ndarray:
-        """``(q̇, φ̈)`` (7) of the reduced dynamics (28) with the disturbance."""
+        """``(q̇, φ̈)`` (7) of the reduced dynamics (28) with the disturbance. Raises
+        ValueError when the scenario has an effect table (its internal state is not
+        an argument here; use :meth:`step`)."""
         return np.array(self._p.derivative(float(t), _vec("q", q, 5), _vec("dphi", dphi, 2),
                                            _vec("tau", tau, 2)))
 

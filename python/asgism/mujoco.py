@@ -202,7 +202,10 @@ class MujocoPlant:
 
     :meth:`measure` gives ``(q, dphi)`` as the controller sees them; :meth:`step`
     advances one physics step with a held wheel torque, applying ``F̄`` and sampling
-    the contact metrics.
+    the contact metrics. A scenario with an unmodelled-effect table
+    (``[plant.hysteresis]``, ``[plant.friction]``, ``[plant.actuator]``) or
+    ``[sensors.encoder]`` is refused with a ValueError naming them: this vehicle does
+    not model them (MuJoCo's own contact friction is the ``friction`` argument).
     """
 
     def __init__(
@@ -213,6 +216,13 @@ class MujocoPlant:
         settle: float = 0.3,
     ) -> None:
         self.scenario = _scenario(scenario)
+        tables = [k for k, v in self.scenario.effects.items() if v is not None]
+        if tables:
+            names = ", ".join(f"[sensors.{k}]" if k == "encoder" else f"[plant.{k}]"
+                              for k in tables)
+            raise ValueError(
+                f"MujocoPlant: scenario {self.scenario.name!r} has {names}; the MuJoCo "
+                "vehicle does not model these effects (use asgism.Plant, or remove them)")
         self.xml = mjcf(self.scenario, friction, timestep)
         self.friction = float(friction)
         self.model = _mj.MjModel.from_xml_string(self.xml)
@@ -384,7 +394,7 @@ class MujocoPlant:
         return int(self.data.warning[_mj.mjtWarning.mjWARN_BADQACC].number) > 0
 
 
-_FAILURES = {"singular": "singular", "infeasible": "infeasible"}
+_FAILURES = {"singular": "singular", "infeasible": "infeasible", "no_path": "no_path"}
 
 
 def cosimulate(

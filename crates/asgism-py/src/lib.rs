@@ -14,16 +14,18 @@
 //! Every bad argument is a Python exception (`ValueError`, `TypeError`,
 //! `asgism.ScenarioError`, `asgism.ControlError`, `RuntimeError`), never a panic.
 
+use asgism_core::effects::{self as core_effects, ExtStateVector};
 use asgism_core::obstacle::Obstacle;
 use asgism_core::{ControlError as CoreControlError, Diagnostics, Disturbance, DisturbanceModel};
-use asgism_core::{DiffDriveParams, Plant, State, StateVector};
+use asgism_core::{DiffDriveParams, Effects, Plant, State};
 use asgism_sim::controllers;
-use asgism_sim::integrate::rk4_step;
+use asgism_sim::encoder::{EncoderSensor, EncoderSpec, PoseSource};
+use asgism_sim::integrate::{rk4_step, rk4_step_with};
 use asgism_sim::metrics::Metrics;
 use asgism_sim::record::{Recorder, Recording};
 use asgism_sim::run::BoxedController;
 use asgism_sim::scenario::{self, Scenario, ScenarioError as SimScenarioError};
-use asgism_sim::simulation::{Observer, RunStatus, Step};
+use asgism_sim::simulation::{Observer, RunStatus, Sensor, Step};
 use asgism_sim::{run, RunOptions};
 use nalgebra::{Vector2, Vector5};
 use pyo3::create_exception;
@@ -143,6 +145,7 @@ fn control_error(py: Python<'_>, t: f64, e: CoreControlError) -> PyErr {
         CoreControlError::Singular => "singular",
         CoreControlError::NonFinite => "non_finite",
         CoreControlError::Infeasible => "infeasible",
+        CoreControlError::NoPath => "no_path",
         _ => "solver_failed",
     };
     let err = ControlError::new_err(format!("control update at t = {t} s: {e}"));
@@ -342,6 +345,65 @@ impl PyScenario {
     /// The true plant parameters (`[vehicle]` overridden by `[plant]`), SI units.
     fn plant<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         params_dict(py, &self.inner.plant)
+    }
+    /// The unmodelled effects of the plant and the sensor (`docs/effects.md`): a dict
+    /// with `hysteresis` (`k`, `alpha`, `a`, `beta`, `gamma`, `n`), `friction`
+    /// (`coulomb`, `breakaway`, `stribeck_speed`, `viscous`, `width`), `actuator`
+    /// (`time_constant`, `rate_limit`, None when unlimited) and `encoder` (`counts`,
+    /// `pose`), each None when the scenario has no such table.
+    fn effects<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let e = &self.inner.effects;
+        let d = PyDict::new(py);
+        match e.hysteresis {
+            Some(h) => {
+                let t = PyDict::new(py);
+                t.set_item("k", h.k)?;
+                t.set_item("alpha", h.alpha)?;
+                t.set_item("a", h.a)?;
+                t.set_item("beta", h.beta)?;
+                t.set_item("gamma", h.gamma)?;
+                t.set_item("n", h.n)?;
+                d.set_item("hysteresis", t)?;
+            }
+            None => d.set_item("hysteresis", py.None())?,
+        }
+        match e.friction {
+            Some(f) => {
+                let t = PyDict::new(py);
+                t.set_item("coulomb", f.coulomb)?;
+                t.set_item("breakaway", f.breakaway)?;
+                t.set_item("stribeck_speed", f.stribeck_speed)?;
+                t.set_item("viscous", f.viscous)?;
+                t.set_item("width", f.width)?;
+                d.set_item("friction", t)?;
+            }
+            None => d.set_item("friction", py.None())?,
+        }
+        match e.actuator {
+            Some(a) => {
+                let t = PyDict::new(py);
+                t.set_item("time_constant", a.time_constant)?;
+                t.set_item("rate_limit", a.rate_limit)?;
+                d.set_item("actuator", t)?;
+            }
+            None => d.set_item("actuator", py.None())?,
+        }
+        match self.inner.encoder {
+            Some(enc) => {
+                let t = PyDict::new(py);
+                t.set_item("counts", enc.counts)?;
+                t.set_item(
+                    "pose",
+                    match enc.pose {
+                        PoseSource::DeadReckoning => "dead-reckoning",
+                        PoseSource::Exact => "exact",
+                    },
+                )?;
+                d.set_item("encoder", t)?;
+            }
+            None => d.set_item("encoder", py.None())?,
+        }
+        Ok(d)
     }
     /// Timing: `duration`, `dt`, `control_period`, `steps_per_control`,
     /// `record_period`, `record_every`, `divergence_bound`, `torque_limit` (None when
@@ -579,10 +641,14 @@ impl PyController {
 }
 
 struct PlantState {
-    x: StateVector,
+    /// The extended state `(q, φ̇, z_R, z_L, τ_a,R, τ_a,L)`; with every effect off only
+    /// its first 7 entries move, by the plain reduced-model RK4 step.
+    x: ExtStateVector,
     t_base: f64,
     n: u64,
     dt: f64,
+    /// The scenario's encoders, started at the last reset's state (None = exact).
+    sensor: Option<EncoderSensor>,
 }
 
 impl PlantState {
@@ -595,13 +661,38 @@ impl PlantState {
     }
 }
 
-/// The scenario's plant: true parameters, disturbance, actuator saturation, RK4.
+/// The scenario's plant: true parameters, disturbance, unmodelled effects, actuator
+/// saturation, RK4; and the scenario's sensor.
 #[pyclass(frozen, name = "Plant", module = "asgism._native")]
 struct PyPlant {
     plant: Plant<Disturbance>,
+    effects: Effects,
+    encoder: Option<EncoderSpec>,
+    nominal: DiffDriveParams,
     torque_limit: Option<f64>,
     initial: State,
     state: Mutex<PlantState>,
+}
+
+impl PyPlant {
+    /// The state after a reset to `x0` at `t`: the effects at rest (`z = 0`,
+    /// `τ_a = 0`), the encoders started at `x0`.
+    fn fresh(&self, x0: &State, t: f64) -> PlantState {
+        PlantState {
+            x: core_effects::extend(&x0.to_vector()),
+            t_base: t,
+            n: 0,
+            dt: 0.0,
+            sensor: self
+                .encoder
+                .map(|e| EncoderSensor::new(e, &self.nominal, x0)),
+        }
+    }
+
+    /// The reduced state `(q, φ̇)`.
+    fn reduced(st: &PlantState) -> State {
+        core_effects::reduced(&st.x)
+    }
 }
 
 #[pymethods]
@@ -609,18 +700,26 @@ impl PyPlant {
     /// The plant of a scenario, at rest at the start pose, `t = 0`.
     #[new]
     fn new(scenario: &PyScenario) -> Self {
-        let initial = scenario.inner.initial_state();
-        PyPlant {
-            plant: scenario.inner.plant(),
-            torque_limit: scenario.inner.sim.torque_limit,
+        let sc = &scenario.inner;
+        let initial = sc.initial_state();
+        let mut p = PyPlant {
+            plant: sc.plant(),
+            effects: sc.effects,
+            encoder: sc.encoder,
+            nominal: sc.nominal,
+            torque_limit: sc.sim.torque_limit,
             initial,
             state: Mutex::new(PlantState {
-                x: initial.to_vector(),
+                x: core_effects::extend(&initial.to_vector()),
                 t_base: 0.0,
                 n: 0,
                 dt: 0.0,
+                sensor: None,
             }),
-        }
+        };
+        let fresh = p.fresh(&initial, 0.0);
+        *p.state.get_mut().unwrap_or_else(|e| e.into_inner()) = fresh;
+        p
     }
     /// Sets the state (default: the scenario's initial state) and the time.
     #[pyo3(signature = (q = None, dphi = None, t = 0.0))]
@@ -634,13 +733,8 @@ impl PyPlant {
             Some(d) => Vector2::from(vector::<2>("dphi", &d)?),
             None => self.initial.dphi,
         };
-        let mut st = lock(&self.state)?;
-        *st = PlantState {
-            x: State { q, dphi }.to_vector(),
-            t_base: t,
-            n: 0,
-            dt: 0.0,
-        };
+        let fresh = self.fresh(&State { q, dphi }, t);
+        *lock(&self.state)? = fresh;
         Ok(())
     }
     /// One RK4 step of `dt` from the current time with the torque `tau` (N m) held,
@@ -664,7 +758,14 @@ impl PyPlant {
             st.dt = dt;
         }
         let t = st.t();
-        st.x = rk4_step(&self.plant, t, &st.x, &tau, dt);
+        if self.effects.is_none() {
+            // The 7-state path of a run without effects, bit for bit.
+            let x7 = st.x.fixed_rows::<7>(0).into_owned();
+            let x7 = rk4_step(&self.plant, t, &x7, &tau, dt);
+            st.x.fixed_rows_mut::<7>(0).copy_from(&x7);
+        } else {
+            st.x = rk4_step_with(&self.plant, &self.effects, t, &st.x, &tau, dt);
+        }
         st.n += 1;
         Ok(())
     }
@@ -673,15 +774,52 @@ impl PyPlant {
     fn t(&self) -> PyResult<f64> {
         Ok(lock(&self.state)?.t())
     }
-    /// Current `q = (x_a, y_a, θ, φ_R, φ_L)`.
+    /// Current `q = (x_a, y_a, θ, φ_R, φ_L)` (the true state).
     #[getter]
     fn q(&self) -> PyResult<Vec<f64>> {
         Ok(lock(&self.state)?.x.as_slice()[..5].to_vec())
     }
-    /// Current wheel rates `(φ̇_R, φ̇_L)`.
+    /// Current wheel rates `(φ̇_R, φ̇_L)` (the true state).
     #[getter]
     fn dphi(&self) -> PyResult<Vec<f64>> {
-        Ok(lock(&self.state)?.x.as_slice()[5..].to_vec())
+        Ok(lock(&self.state)?.x.as_slice()[5..7].to_vec())
+    }
+    /// Bouc–Wen internal variables `(z_R, z_L)` (rad; 0 without hysteresis).
+    #[getter]
+    fn hysteresis_state(&self) -> PyResult<(f64, f64)> {
+        let st = lock(&self.state)?;
+        Ok((st.x[core_effects::Z], st.x[core_effects::Z + 1]))
+    }
+    /// The torque the actuators apply now under the command `tau` (N m, after the
+    /// saturation): the lagged torque with `[plant.actuator]`, else `tau` itself.
+    fn applied_torque(&self, tau: Vec<f64>) -> PyResult<(f64, f64)> {
+        let mut tau = Vector2::from(vector::<2>("tau", &tau)?);
+        if let Some(l) = self.torque_limit {
+            tau = tau.map(|v| v.clamp(-l, l));
+        }
+        let st = lock(&self.state)?;
+        let a = self.effects.applied_torque(&st.x, &tau);
+        Ok((a.x, a.y))
+    }
+    /// What the controller measures now, `(q, dphi)`: the scenario's sensor at the
+    /// current time, as a Rust run takes it at each control update. With
+    /// `[sensors.encoder]` the quantised wheel angles, the backward difference of the
+    /// counts since the previous `measure` (0 at the first), and the dead-reckoned (or
+    /// exact) pose; a second call at the same time gives the same reading. Without an
+    /// encoder, the exact state.
+    fn measure(&self) -> PyResult<(Vec<f64>, Vec<f64>)> {
+        let mut guard = lock(&self.state)?;
+        let st = &mut *guard;
+        let t = st.t();
+        let s = Self::reduced(st);
+        let m = match st.sensor.as_mut() {
+            Some(e) => e.measure(t, &s),
+            None => s,
+        };
+        Ok((
+            m.q.iter().copied().collect(),
+            m.dphi.iter().copied().collect(),
+        ))
     }
     /// Actuator saturation (N m), None when unlimited.
     #[getter]
@@ -704,8 +842,16 @@ impl PyPlant {
         Ok((f.x, f.y))
     }
     /// The reduced-model derivative `(q̇, φ̈)` (7) at `(t, q, dphi)` with `tau` held
-    /// (no saturation).
+    /// (no saturation). Refused (ValueError) when the scenario has an effect table:
+    /// the plant's state then has internal variables this signature cannot carry.
     fn derivative(&self, t: f64, q: Vec<f64>, dphi: Vec<f64>, tau: Vec<f64>) -> PyResult<Vec<f64>> {
+        if !self.effects.is_none() {
+            return Err(PyValueError::new_err(
+                "Plant.derivative: the scenario has [plant.hysteresis], [plant.friction] or \
+                 [plant.actuator], whose internal state (z, τ_a) this reduced-model \
+                 derivative does not carry; use Plant.step",
+            ));
+        }
         let t = finite("t", t)?;
         let s = state(&q, &dphi)?;
         let tau = Vector2::from(vector::<2>("tau", &tau)?);
@@ -809,6 +955,10 @@ impl PyMonitor {
                 t: tt,
                 error: CoreControlError::Infeasible,
             },
+            "no_path" => RunStatus::ControlFailed {
+                t: tt,
+                error: CoreControlError::NoPath,
+            },
             "control_failed" => RunStatus::ControlFailed {
                 t: tt,
                 error: CoreControlError::NonFinite,
@@ -816,7 +966,7 @@ impl PyMonitor {
             other => {
                 return Err(PyValueError::new_err(format!(
                     "status {other:?}: must be one of completed, stopped, non_finite, \
-                     diverged, singular, infeasible, control_failed"
+                     diverged, singular, infeasible, no_path, control_failed"
                 )))
             }
         };
