@@ -372,7 +372,7 @@ fn run_from_sweep_reproduces_a_samples_metrics() {
 #[test]
 fn bad_campaigns_exit_2_with_one_line_naming_file_field_and_value_and_write_nothing() {
     let s = setup(4, 1.0);
-    let cases: [(&str, &[&str]); 8] = [
+    let cases: [(&str, &[&str]); 12] = [
         ("samples = 0\n", &["bad.toml", "samples", "0"]),
         ("sampels = 4\n", &["bad.toml", "sampels"]),
         (
@@ -398,6 +398,23 @@ fn bad_campaigns_exit_2_with_one_line_naming_file_field_and_value_and_write_noth
         (
             "[obstacles]\ncount = { value = 2 }\nradius = { uniform = [-1, 1] }\n",
             &["bad.toml", "obstacles.radius", "-1"],
+        ),
+        // The sampled unmodelled effects (issue 16).
+        (
+            "[plant.friction]\nwidth = { uniform = [-0.01, 0.02] }\n",
+            &["bad.toml", "plant.friction.width", "-0.01", "> 0"],
+        ),
+        (
+            "[plant.hysteresis]\ngamma = { uniform = [0, 20] }\n",
+            &["bad.toml", "plant.hysteresis.gamma", "[0, 20]", "γ ≤ β"],
+        ),
+        (
+            "[sensors.encoder]\ncounts = { value = 0 }\n",
+            &["bad.toml", "sensors.encoder.counts", "0", "1..=1000000000"],
+        ),
+        (
+            "[plant.actuator]\ntime_constant = { value = -0.001 }\n",
+            &["bad.toml", "plant.actuator.time_constant", "-0.001", "≥ 0"],
         ),
     ];
     for (text, want) in cases {

@@ -62,7 +62,8 @@ fn levels() -> Vec<Level> {
     for k in [4.0, 20.0] {
         l.push(Level {
             effect: "hysteresis",
-            label: format!("k = {k} N m/rad"),
+            // The hysteretic torque is at most k z₀, z₀ = A/(β + γ) = 0.05 rad.
+            label: format!("k = {k} N m/rad (k z₀ = {} N m)", f3(k * 0.05)),
             sets: vec![set("plant.hysteresis.k", k)],
         });
     }
@@ -159,7 +160,8 @@ fn at<'a>(results: &'a [Summary], names: &[&str], l: usize, c: &str) -> &'a Summ
 }
 
 /// The generated one-paragraph reading of the look-ahead law's band and chattering
-/// against the lag and the encoder resolution, and who keeps succeeding.
+/// against each effect's strength (lag, encoder resolution, dry friction, hysteresis),
+/// and who keeps succeeding.
 fn reading(levels: &[Level], results: &[Summary], names: &[&'static str]) -> String {
     let get = |l: usize, c: &str| at(results, names, l, c);
     let base = get(0, LOOK_AHEAD);
@@ -172,6 +174,8 @@ fn reading(levels: &[Level], results: &[Summary], names: &[&'static str]) -> Str
     for (effect, what) in [
         ("actuator lag", "actuator lag"),
         ("encoder", "encoder resolution"),
+        ("dry friction", "dry friction"),
+        ("hysteresis", "hysteresis"),
     ] {
         let ls: Vec<usize> = (0..levels.len())
             .filter(|&l| levels[l].effect == effect)
