@@ -4,9 +4,10 @@
 //! to run and distributions over what the paper's Assumptions 2–3 leave uncertain: the
 //! true plant parameters (the controller keeps its nominal model), the disturbance
 //! (the base scenario's, scaled; a bounded piecewise-constant random torque; a
-//! sinusoid), measurement noise on `q` and `φ̇` (hence `q̇ = S(q)φ̇`), the control
-//! period, the actuator saturation, the initial pose and a random field of circular
-//! obstacles.
+//! sinusoid), the plant's unmodelled effects (Bouc–Wen hysteresis, dry friction,
+//! actuator lag) and the encoder resolution (`docs/effects.md`), measurement noise on
+//! `q` and `φ̇` (hence `q̇ = S(q)φ̇`), the control period, the actuator saturation, the
+//! initial pose and a random field of circular obstacles.
 //!
 //! Sample `i` is drawn from streams seeded by `hash(campaign seed, i)` only
 //! ([`rng`]), and run with every controller on the same draw. Its results depend on

@@ -250,7 +250,7 @@ pub fn section(dir: &Path, fast: bool) -> anyhow::Result<String> {
         w,
         "### 8.3 The robustness campaign ({samples} of its draws)\n"
     )?;
-    writeln!(w, "`campaigns/paper-robustness.toml` (±30 % masses and inertias, the scaled viscous force plus random and sinusoidal torques, sensor noise, control periods 1–5 ms, torque limits none/40/25 N m, start pose, up to three random circles), its first {samples} samples; the full 1,000 are in the README (`asgism sweep campaigns/paper-robustness.toml`).\n")?;
+    writeln!(w, "`campaigns/paper-robustness.toml` (±30 % masses and inertias, Bouc–Wen hysteresis, dry friction, actuator lag 0–10 ms, 500–4096-count encoders, the scaled viscous force plus random and sinusoidal torques, sensor noise, control periods 1–5 ms, torque limits none/40/25 N m, start pose, up to three random circles), its first {samples} samples; the full 1,000 are in the README (`asgism sweep campaigns/paper-robustness.toml`).\n")?;
     w.push_str(&report::markdown_controllers(&r));
     w.push('\n');
     Ok(w)
