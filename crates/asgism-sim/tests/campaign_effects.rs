@@ -621,4 +621,15 @@ fn bad_hysteresis_and_friction_name_file_field_value_and_range() {
         e.contains("plant.friction.width") && e.contains("least λ_min(D)"),
         "{e}"
     );
+    // The same width in the base scenario, the campaign sampling only the plant.
+    let base = format!("{PAPER_TOML}\n[plant.friction]\nwidth = 0.0016\n");
+    let plant_only = soft.replace(width, "");
+    campaign_on(&base, "[plant]\nm_c = { rel = 0.1 }\n").unwrap();
+    let e = campaign_on(&base, &plant_only).unwrap_err();
+    assert!(!e.contains('\n'), "{e}");
+    assert!(
+        e.contains("test.toml") && e.contains("plant.friction.width = 0.0016"),
+        "{e}"
+    );
+    assert!(e.contains("base scenario's [plant.friction]"), "{e}");
 }

@@ -718,6 +718,24 @@ fn friction(
     plant: &[Field],
 ) -> Result<Option<SampledEffect<DryFriction>>, CampaignError> {
     let Some(fr) = &f.plant.friction else {
+        // The base scenario's own friction was checked on the base plant only: check
+        // it again on the softest plant the campaign can draw.
+        if let Some(b) = base_sc.effects.friction {
+            let (dt, lmin) = (base_sc.sim.dt, least_min_eigenvalue(base_sc.plant, plant));
+            if dt * b.stiffness() / lmin > RK4_STABLE {
+                return Err(c.fail(
+                    "plant.friction.width",
+                    b.width,
+                    &format!(
+                        "the base scenario's [plant.friction] (breakaway {}, viscous {}) is \
+                         not stable in RK4 at simulation.dt = {dt} on the softest sampled \
+                         plant (dt·(τ_S/ω_ε + b)/λ_min(D) ≤ {RK4_STABLE}, least λ_min(D) = \
+                         {lmin:.4} kg m²): widen the width or narrow the [plant] spreads",
+                        b.breakaway, b.viscous
+                    ),
+                ));
+            }
+        }
         return Ok(None);
     };
     let base = base_sc.effects.friction.unwrap_or_default();
