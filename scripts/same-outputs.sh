@@ -22,7 +22,8 @@
 # rerun/scenario.toml; the sweep's wall time ("in 1.23 s" -> "in T s"); and the one
 # wall-clock measurement in the files, compare's mean time per control update (the
 # last column of comparison.csv, comparison.md and the printed table, "mean_update_ns"
-# in compare.html), written T. Takes about 4 minutes on 2 idle cores.
+# in compare.html), written T; the lock files (`.asgism.lock`, a process id) are
+# removed. Takes about 4 minutes on 2 idle cores.
 set -euo pipefail
 if [ $# -ne 1 ]; then
     echo "usage: scripts/same-outputs.sh OUTDIR" >&2
@@ -60,4 +61,6 @@ sed -i "s#$out#OUTDIR#g" "$out/rerun/scenario.toml"
 sed -i -E '2,$s/,[0-9.e+-]+$/,T/' "$out/compare/comparison.csv"
 sed -i -E 's/^(\| .*\| )[0-9.]+ \|$/\1T |/' "$out/compare/comparison.md" "$out/compare.stdout"
 sed -i -E 's/"mean_update_ns":[0-9.e+-]+/"mean_update_ns":T/g' "$out/compare/compare.html"
+# The lock files hold the writer's process id (crates/asgism-cli/src/lock.rs).
+find "$out" -name .asgism.lock -delete
 echo "scripts/same-outputs.sh: wrote $out"
