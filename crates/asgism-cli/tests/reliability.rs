@@ -519,6 +519,8 @@ fn kill_mid_write_trials() -> KillStats {
             .filter(|n| !names.contains(&n.as_str()))
             // The writability probe of the output-directory check is no output file.
             .filter(|n| !n.starts_with(".asgism-probe"))
+            // Nor is the directory's lock file (crates/asgism-cli/src/lock.rs).
+            .filter(|n| n != ".asgism.lock")
             .collect()
     };
     // 40 kills after fixed delays, then up to 40 killed as soon as a temporary shows
