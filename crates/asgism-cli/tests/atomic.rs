@@ -284,7 +284,8 @@ fn a_run_killed_while_it_writes_figures_is_repaired_by_the_next_run() {
     common::Run::from_output(&command().args(args(&fresh)).output().unwrap()).ok();
     assert_eq!(names(&dir), names(&fresh));
     assert!(names(&dir).contains("replay.html") && names(&dir).contains("fig6_cost.png"));
-    for n in names(&fresh) {
+    // The lock file holds the process id of the run that wrote it.
+    for n in names(&fresh).into_iter().filter(|n| n != ".asgism.lock") {
         assert_eq!(
             std::fs::read(dir.join(&n)).unwrap(),
             std::fs::read(fresh.join(&n)).unwrap(),
