@@ -101,6 +101,13 @@
 //! once per re-plan) cannot already decide the minimum (or the collision), so the
 //! result is bit for bit that of evaluating every obstacle at every point.
 //!
+//! The `pythonrobotics` window is searched bound first: every sample's cost has the
+//! lower bound `k_g·heading + k_s (v_max − v) + k_o / r_0` (the start is a rollout
+//! point), samples are scored exactly in increasing bound, each abandoned once its cost
+//! must exceed the best so far, and the search stops when the bound exceeds the best;
+//! ties still go to the later sample, so the command is that of scoring every sample in
+//! order, bit for bit (tested against that search), with far fewer exact distances.
+//!
 //! The diagnostics report the best objective value as the cost (`J` for
 //! `pythonrobotics`, `G` for `fox1997`; −1 when no sample was admissible); there is no
 //! sliding variable (`n = 0`).
@@ -379,6 +386,9 @@ pub struct Dwa<S> {
     next_plan: f64,
     wheel_loop: WheelRateLoop,
     diag: Diagnostics,
+    /// Scores the window sample by sample (the reference the bound-first search is
+    /// tested against).
+    sequential: bool,
 }
 
 /// A circle containing the forbidden area of `ob`: `(centre, radius)`.
@@ -476,6 +486,14 @@ const CACHED_BOUNDS: usize = 32;
 /// ([`Dwa::cost`]); longer ones point by point.
 const ROLLOUT_BUFFER: usize = 64;
 
+/// Windows of up to this many samples are searched bound first
+/// ([`Dwa::search_bounded`]); larger ones sample by sample.
+const MAX_SAMPLES: usize = 1024;
+
+/// The headings' `(cos θ, sin θ)` of up to this many rollout points (over all yaw
+/// rates of a window) are kept for one bound-first search.
+const TRIG_TABLE: usize = 2048;
+
 /// The [`Bound`]s of the first [`CACHED_BOUNDS`] obstacles.
 struct Bounds {
     n: usize,
@@ -518,6 +536,43 @@ fn wrap(a: f64) -> f64 {
     a
 }
 
+/// `(cos θ, sin θ)`, bit for bit `(libm::cos(θ), libm::sin(θ))`: `libm::sincos`
+/// shares the argument reduction and the kernels of both; its code path differs from
+/// `sin`'s only for `|θ| < 2⁻²⁶` (`sin` returns `θ`, `sincos` its kernel's value from
+/// `2⁻²⁷√2` up), so tiny angles take `cos` and `sin` themselves.
+#[inline]
+fn cos_sin(th: f64) -> (f64, f64) {
+    if th.abs() < 1e-7 {
+        (cos(th), sin(th))
+    } else {
+        let (s, c) = libm::sincos(th);
+        (c, s)
+    }
+}
+
+/// Rollout points of a `pythonrobotics` sample: its `while time <= predict_time: time
+/// += dt` loop, float accumulation included (30 for 3 s and 0.1 s).
+fn rollout_steps(pr: &DwaParams) -> usize {
+    let mut steps = 0usize;
+    let mut time = 0.0;
+    while time <= pr.horizon && steps < 100_000 {
+        steps += 1;
+        time += pr.rollout_step;
+    }
+    steps
+}
+
+impl DwaParams {
+    /// The `pythonrobotics` cost `k_g·heading + k_s (v_max − v) + k_o·obstacle`, in one
+    /// order of operations for the cost and its lower bound.
+    #[inline]
+    fn cost_of(&self, heading: f64, v: f64, obstacle: f64) -> f64 {
+        self.to_goal_cost_gain * heading
+            + self.speed_cost_gain * (self.v_max - v)
+            + self.obstacle_cost_gain * obstacle
+    }
+}
+
 /// Number of samples `np.arange(lo, hi, step)` yields (at least 1: `lo` itself).
 fn arange_len(lo: f64, hi: f64, step: f64) -> usize {
     let n = libm::ceil((hi - lo) / step);
@@ -546,7 +601,16 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
             next_plan: 0.0,
             wheel_loop: WheelRateLoop::new(params.kp, params.ki),
             diag: Diagnostics::default(),
+            sequential: false,
         }
+    }
+
+    /// The same controller scoring every sample of the window in order (`true`) instead
+    /// of bound first (`false`, the default); both give the same commands bit for bit,
+    /// the sequential search with many more exact distances.
+    pub fn with_sequential_search(mut self, sequential: bool) -> Self {
+        self.sequential = sequential;
+        self
     }
 
     /// The current velocity command `(v_c, ω_c)` (m/s, rad/s).
@@ -604,9 +668,20 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
     /// The `pythonrobotics` cost `J` of the sample `(v, ω)` from pose `(x, y, θ)`, with
     /// `r0` the signed distance at the pose: `None` if a rollout point collides.
     pub fn cost(&self, pose: (f64, f64, f64), r0: f64, v: f64, w: f64) -> Option<f64> {
-        self.cost_with(&Bounds::new(self.obstacles.as_ref()), pose, r0, v, w)
+        self.cost_with(
+            &Bounds::new(self.obstacles.as_ref()),
+            pose,
+            r0,
+            v,
+            w,
+            f64::INFINITY,
+            None,
+        )
     }
 
+    /// [`Dwa::cost`], or `None` as soon as the cost is sure to exceed `beat` (the
+    /// minimum `r` only falls as more points are scored, so the cost only rises). With
+    /// `trig`, the `(cos θ_k, sin θ_k)` of the rollout's headings, computed as here.
     fn cost_with(
         &self,
         bounds: &Bounds,
@@ -614,48 +689,46 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
         r0: f64,
         v: f64,
         w: f64,
+        beat: f64,
+        trig: Option<&[(f64, f64)]>,
     ) -> Option<f64> {
         let pr = &self.params;
         let threshold = pr.margin.min(r0);
-        // Its `while time <= predict_time: time += dt` loop, float accumulation included
-        // (30 steps for 3 s and 0.1 s).
-        let mut steps = 0usize;
-        let mut time = 0.0;
-        while time <= pr.horizon && steps < 100_000 {
-            steps += 1;
-            time += pr.rollout_step;
-        }
+        let steps = rollout_steps(pr);
         let (mut x, mut y, mut th) = pose;
         let mut min_r = r0;
         if steps <= ROLLOUT_BUFFER {
-            // The rollout first, with each point's lower bound; then the exact distances
-            // nearest-bound first, skipping the points whose bound already shows they
-            // neither collide nor lower the minimum. Both the minimum and the collision
-            // verdict are order-free, so this is the sequential loop below bit for bit,
-            // with far fewer exact distances.
+            // The rollout first, with each point's lower bound; then the exact distances,
+            // the point of least bound first and the others in order, skipping the points
+            // whose bound already shows they neither collide nor lower the minimum. Both
+            // the minimum and the collision verdict are order-free, so this is the
+            // sequential loop below bit for bit, with far fewer exact distances.
             let mut pts = [(0.0, 0.0, 0.0); ROLLOUT_BUFFER];
-            let mut order = [0u16; ROLLOUT_BUFFER];
             let obstacles = self.obstacles.as_ref();
-            for k in 0..steps {
+            let (mut first, mut first_lb) = (0, f64::INFINITY);
+            for (k, pt) in pts[..steps].iter_mut().enumerate() {
                 th += w * pr.rollout_step;
-                x += v * cos(th) * pr.rollout_step;
-                y += v * sin(th) * pr.rollout_step;
+                let (c, s) = match trig {
+                    Some(t) => t[k],
+                    None => (cos(th), sin(th)),
+                };
+                x += v * c * pr.rollout_step;
+                y += v * s * pr.rollout_step;
                 let p = Vector2::new(x, y);
                 let mut lb = f64::INFINITY;
                 for (i, ob) in obstacles.iter().enumerate() {
                     lb = lb.min(bounds.lower(i, ob, &p));
                 }
-                pts[k] = (x, y, lb);
-                // Insertion by bound (a NaN bound sorts anywhere; it is never skipped).
-                let mut j = k;
-                while j > 0 && pts[order[j - 1] as usize].2 > lb {
-                    order[j] = order[j - 1];
-                    j -= 1;
+                *pt = (x, y, lb);
+                if lb < first_lb {
+                    (first, first_lb) = (k, lb);
                 }
-                order[j] = k as u16;
             }
-            for &k in &order[..steps] {
-                let (px, py, lb) = pts[k as usize];
+            let heading = self.heading_cost(x, y, th);
+            let rest = (0..steps).filter(|&k| k != first);
+            for k in core::iter::once(first).chain(rest) {
+                // A NaN bound is never skipped.
+                let (px, py, lb) = pts[k];
                 let bound = min_r.max(threshold + 1e-12);
                 if lb >= bound {
                     continue;
@@ -664,7 +737,12 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
                 if r <= threshold {
                     return None;
                 }
-                min_r = min_r.min(r);
+                if r < min_r {
+                    min_r = r;
+                    if min_r.is_finite() && pr.cost_of(heading, v, 1.0 / min_r.max(1e-9)) > beat {
+                        return None;
+                    }
+                }
             }
         } else {
             for _ in 0..steps {
@@ -683,18 +761,119 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
                 min_r = min_r.min(r);
             }
         }
-        let bearing = atan2(self.goal.y - y, self.goal.x - x);
-        let heading = wrap(bearing - th).abs();
         let obstacle = if min_r.is_finite() {
             1.0 / min_r.max(1e-9)
         } else {
             0.0
         };
-        Some(
-            pr.to_goal_cost_gain * heading
-                + pr.speed_cost_gain * (pr.v_max - v)
-                + pr.obstacle_cost_gain * obstacle,
-        )
+        Some(pr.cost_of(self.heading_cost(x, y, th), v, obstacle))
+    }
+
+    /// `|wrap(∠(p* − p_e) − θ_e)|` at the rollout's end `(x, y, θ)`.
+    #[inline]
+    fn heading_cost(&self, x: f64, y: f64, th: f64) -> f64 {
+        let bearing = atan2(self.goal.y - y, self.goal.x - x);
+        wrap(bearing - th).abs()
+    }
+
+    /// The `pythonrobotics` search of the window `v_lo + i Δv` (`i < n_v`), `w_lo + k Δω`
+    /// (`k < n_w`), bound first: the best sample and its cost exactly as scoring every
+    /// sample in order with [`Dwa::cost`] (the smallest `J`, ties to the later sample),
+    /// with far fewer exact distances. `None` when the window is too large for it (or
+    /// a bound is not a number), and the caller scores sample by sample.
+    ///
+    /// 1. Every sample is rolled out (the `sin`/`cos` of the headings, which do not
+    ///    depend on `v`, once per yaw rate, kept for step 2) and given the lower bound
+    ///    `J_lb = k_g·heading + k_s (v_max − v) + k_o / r_0` of its cost (`min_k r_k ≤ r_0`,
+    ///    the start being a rollout point); the heading and speed terms are those of `J`
+    ///    bit for bit and rounding is monotone, so `J_lb ≤ J` in floating point too.
+    /// 2. Samples are scored exactly in increasing `J_lb`, each abandoned as soon as its
+    ///    cost is sure to exceed the best found ([`Dwa::cost_with`]'s `beat`); once `J_lb`
+    ///    exceeds the best `J`, no remaining sample can be better or tie, and the search
+    ///    stops.
+    #[allow(clippy::too_many_arguments)]
+    fn search_bounded(
+        &self,
+        bounds: &Bounds,
+        pose: (f64, f64, f64),
+        r0: f64,
+        (v_lo, n_v): (f64, usize),
+        (w_lo, n_w): (f64, usize),
+    ) -> Option<Option<(f64, (f64, f64))>> {
+        let pr = &self.params;
+        let steps = rollout_steps(pr);
+        let obstacles = self.obstacles.as_ref();
+        let gains_ok = [
+            pr.to_goal_cost_gain,
+            pr.speed_cost_gain,
+            pr.obstacle_cost_gain,
+        ]
+        .iter()
+        .all(|g| g.is_finite() && *g >= 0.0);
+        let n = n_v.checked_mul(n_w)?;
+        if !gains_ok
+            || !r0.is_finite()
+            || steps > ROLLOUT_BUFFER
+            || n > MAX_SAMPLES
+            || n_w.checked_mul(steps)? > TRIG_TABLE
+            || obstacles.len() > bounds.n
+        {
+            return None;
+        }
+        let mut lower = [(0.0f64, 0u32); MAX_SAMPLES];
+        let mut table = [(0.0f64, 0.0f64); TRIG_TABLE];
+        for (k, trig) in table.chunks_exact_mut(steps).take(n_w).enumerate() {
+            let wk = w_lo + k as f64 * pr.yaw_rate_resolution;
+            let mut th = pose.2;
+            for t in trig.iter_mut() {
+                th += wk * pr.rollout_step;
+                *t = cos_sin(th);
+            }
+            for i in 0..n_v {
+                let vi = v_lo + i as f64 * pr.v_resolution;
+                let (mut x, mut y) = (pose.0, pose.1);
+                for &(c, s) in trig.iter() {
+                    x += vi * c * pr.rollout_step;
+                    y += vi * s * pr.rollout_step;
+                }
+                let jl = pr.cost_of(self.heading_cost(x, y, th), vi, 1.0 / r0.max(1e-9));
+                if jl.is_nan() {
+                    return None;
+                }
+                // The index of the sample in the sequential order (v outer, ω inner).
+                let idx = i * n_w + k;
+                lower[idx] = (jl, idx as u32);
+            }
+        }
+        let lower = &mut lower[..n];
+        lower.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        let mut best: Option<(f64, usize)> = None;
+        for &(jl, idx) in lower.iter() {
+            let idx = idx as usize;
+            if matches!(best, Some((b, _)) if jl > b) {
+                break;
+            }
+            let (i, k) = (idx / n_w, idx % n_w);
+            let vi = v_lo + i as f64 * pr.v_resolution;
+            let wk = w_lo + k as f64 * pr.yaw_rate_resolution;
+            let beat = best.map_or(f64::INFINITY, |(b, _)| b);
+            let trig = &table[k * steps..(k + 1) * steps];
+            if let Some(j) = self.cost_with(bounds, pose, r0, vi, wk, beat, Some(trig)) {
+                if !matches!(best, Some((b, bi)) if b < j || (b == j && bi > idx)) {
+                    best = Some((j, idx));
+                }
+            }
+        }
+        Some(best.map(|(j, idx)| {
+            let (i, k) = (idx / n_w, idx % n_w);
+            (
+                j,
+                (
+                    v_lo + i as f64 * pr.v_resolution,
+                    w_lo + k as f64 * pr.yaw_rate_resolution,
+                ),
+            )
+        }))
     }
 
     /// Scores one sample `(v, ω)` from pose `(x, y, θ)` with the `fox1997` objective:
@@ -794,18 +973,12 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
         let w_lo = (w - pr.yaw_accel * t).max(-pr.omega_max).min(w_hi);
         let bounds = Bounds::new(self.obstacles.as_ref());
         let r0 = self.distance_below_with(&bounds, &p, f64::INFINITY);
-        let mut best: Option<(f64, (f64, f64))> = None;
-        for i in 0..arange_len(v_lo, v_hi, pr.v_resolution) {
-            let vi = v_lo + i as f64 * pr.v_resolution;
-            for k in 0..arange_len(w_lo, w_hi, pr.yaw_rate_resolution) {
-                let wk = w_lo + k as f64 * pr.yaw_rate_resolution;
-                if let Some(j) = self.cost_with(&bounds, pose, r0, vi, wk) {
-                    if !matches!(best, Some((b, _)) if b < j) {
-                        best = Some((j, (vi, wk)));
-                    }
-                }
-            }
-        }
+        let n_v = arange_len(v_lo, v_hi, pr.v_resolution);
+        let n_w = arange_len(w_lo, w_hi, pr.yaw_rate_resolution);
+        let best = match self.search_bounded(&bounds, pose, r0, (v_lo, n_v), (w_lo, n_w)) {
+            Some(best) if !self.sequential => best,
+            _ => self.search_sequential(&bounds, pose, r0, (v_lo, n_v), (w_lo, n_w)),
+        };
         match best {
             Some((j, (vc, mut wc))) => {
                 if vc.abs() < pr.stuck_threshold && v.abs() < pr.stuck_threshold {
@@ -815,6 +988,32 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
             }
             None => (self.brake(v, w), None),
         }
+    }
+
+    /// Every sample of the window scored in order with [`Dwa::cost`]; the smallest `J`,
+    /// ties to the later sample (PythonRobotics' `min_cost >= final_cost`).
+    fn search_sequential(
+        &self,
+        bounds: &Bounds,
+        pose: (f64, f64, f64),
+        r0: f64,
+        (v_lo, n_v): (f64, usize),
+        (w_lo, n_w): (f64, usize),
+    ) -> Option<(f64, (f64, f64))> {
+        let pr = &self.params;
+        let mut best: Option<(f64, (f64, f64))> = None;
+        for i in 0..n_v {
+            let vi = v_lo + i as f64 * pr.v_resolution;
+            for k in 0..n_w {
+                let wk = w_lo + k as f64 * pr.yaw_rate_resolution;
+                if let Some(j) = self.cost_with(bounds, pose, r0, vi, wk, f64::INFINITY, None) {
+                    if !matches!(best, Some((b, _)) if b < j) {
+                        best = Some((j, (vi, wk)));
+                    }
+                }
+            }
+        }
+        best
     }
 
     fn plan_fox1997(&self, pose: (f64, f64, f64), v: f64, w: f64) -> ((f64, f64), Option<f64>) {
@@ -911,6 +1110,140 @@ mod tests {
         assert!(score.is_some());
         assert!((v - 0.6).abs() < 1e-12, "v = {v}");
         assert!(w.abs() < 1e-12, "ω = {w}");
+    }
+
+    /// SplitMix64: a small deterministic generator for the cases below.
+    struct Rng(u64);
+
+    impl Rng {
+        fn next(&mut self) -> f64 {
+            self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn range(&mut self, lo: f64, hi: f64) -> f64 {
+            lo + (hi - lo) * self.next()
+        }
+    }
+
+    /// `cos_sin` is `(cos, sin)` bit for bit, on tiny, ordinary and huge angles.
+    #[test]
+    fn cos_sin_is_cos_and_sin_bit_for_bit() {
+        let mut rng = Rng(1);
+        for i in 0..200_000 {
+            let th = match i % 4 {
+                0 => rng.range(-8.0, 8.0),
+                1 => rng.range(-1.0, 1.0) * libm::pow(10.0, rng.range(-12.0, 0.0)),
+                2 => (rng.next() - 0.5) * 1e6,
+                _ => (i / 4) as f64 * 0.5 * PI * if i % 8 == 3 { 1.0 } else { -1.0 },
+            };
+            let (c, s) = cos_sin(th);
+            assert_eq!(c.to_bits(), cos(th).to_bits(), "cos {th:e}");
+            assert_eq!(s.to_bits(), sin(th).to_bits(), "sin {th:e}");
+        }
+    }
+
+    /// The bound-first search of the `pythonrobotics` window gives the command and cost
+    /// of the sequential search bit for bit: random scenes of an ellipse, a circle and
+    /// a triangle, random poses and previous commands, random gains (all zero in one
+    /// case of eight, where every sample ties and the last admissible one wins) and
+    /// resolutions; and it is the search that ran (not the fallback) in most cases.
+    #[test]
+    fn bound_first_search_is_the_sequential_search_bit_for_bit() {
+        let mut rng = Rng(7);
+        let mut searched = 0;
+        let mut admissible = 0;
+        let cases = 4000;
+        for case in 0..cases {
+            let a11 = rng.range(0.1, 1.5);
+            let a22 = rng.range(0.1, 1.5);
+            let a12 = rng.range(-0.9, 0.9) * sqrt(a11 * a22);
+            let (cx, cy) = (rng.range(-4.0, 4.0), rng.range(-4.0, 4.0));
+            let (tx, ty) = (rng.range(-4.0, 4.0), rng.range(-4.0, 4.0));
+            let obs = [
+                Obstacle::Ellipse {
+                    center: Vector2::new(rng.range(-4.0, 4.0), rng.range(-4.0, 4.0)),
+                    a: Matrix2::new(a11, a12, a12, a22),
+                    chi: rng.range(0.0, 0.5),
+                },
+                Obstacle::Circle {
+                    center: Vector2::new(cx, cy),
+                    radius: rng.range(0.2, 1.5),
+                    chi: 0.0,
+                },
+                Obstacle::Polygon(
+                    crate::obstacle::Polygon::from_half_planes(
+                        &[
+                            (Vector2::new(-1.0, -1.0), -(tx + ty) - 1.0),
+                            (Vector2::new(1.0, 0.0), tx + 1.0),
+                            (Vector2::new(0.0, 1.0), ty + 1.0),
+                        ],
+                        0.0,
+                    )
+                    .unwrap(),
+                ),
+            ];
+            let mut params = DwaParams::default();
+            if case % 8 == 0 {
+                params.to_goal_cost_gain = 0.0;
+                params.speed_cost_gain = 0.0;
+                params.obstacle_cost_gain = 0.0;
+            } else {
+                params.to_goal_cost_gain = rng.range(0.0, 1.0);
+                params.speed_cost_gain = rng.range(0.0, 2.0);
+                params.obstacle_cost_gain = rng.range(0.0, 2.0);
+            }
+            if case % 3 == 0 {
+                params.v_resolution = rng.range(0.01, 0.1);
+                params.yaw_rate_resolution = rng.range(0.01, 0.1);
+                params.margin = rng.range(0.0, 0.6);
+            }
+            let goal = Vector2::new(rng.range(-6.0, 6.0), rng.range(-6.0, 6.0));
+            let fast = Dwa::new(params, DiffDriveParams::default(), goal, obs);
+            let slow = fast.clone().with_sequential_search(true);
+            let pose = (
+                rng.range(-6.0, 6.0),
+                rng.range(-6.0, 6.0),
+                rng.range(-4.0, 4.0),
+            );
+            let (v, w) = (rng.range(-0.5, 1.0), rng.range(-1.5, 1.5));
+            let ((fv, fw), fj) = fast.plan(pose, v, w);
+            let ((sv, sw), sj) = slow.plan(pose, v, w);
+            assert_eq!(
+                (fv.to_bits(), fw.to_bits(), fj.map(f64::to_bits)),
+                (sv.to_bits(), sw.to_bits(), sj.map(f64::to_bits)),
+                "case {case}: bound first ({fv}, {fw}, {fj:?}), sequential ({sv}, {sw}, {sj:?})"
+            );
+            admissible += usize::from(fj.is_some());
+            // Did the bound-first search run? (The same window as `plan_pythonrobotics`.)
+            let p = Vector2::new(pose.0, pose.1);
+            let d_goal = (goal - p).norm();
+            if d_goal > params.stop_radius {
+                let t = params.period;
+                let cap = sqrt(2.0 * params.accel * d_goal).min(params.v_max);
+                let v_hi = (v + params.accel * t).min(cap);
+                let v_lo = (v - params.accel * t).max(params.v_min).min(v_hi);
+                let w_hi = (w + params.yaw_accel * t).min(params.omega_max);
+                let w_lo = (w - params.yaw_accel * t).max(-params.omega_max).min(w_hi);
+                let bounds = Bounds::new(fast.obstacles.as_ref());
+                let r0 = fast.distance_below_with(&bounds, &p, f64::INFINITY);
+                let n_v = arange_len(v_lo, v_hi, params.v_resolution);
+                let n_w = arange_len(w_lo, w_hi, params.yaw_rate_resolution);
+                if fast
+                    .search_bounded(&bounds, pose, r0, (v_lo, n_v), (w_lo, n_w))
+                    .is_some()
+                {
+                    searched += 1;
+                }
+            }
+        }
+        assert!(
+            searched > cases * 9 / 10,
+            "bound first in {searched} of {cases}"
+        );
+        assert!(admissible > cases / 2, "{admissible} of {cases} admissible");
     }
 
     /// An obstacle ahead inside the braking distance makes driving on inadmissible, and
