@@ -16,7 +16,8 @@
 //!   runs [`AsgIsmSafe`] (reports [`ControlError::NoPath`] when the start is not
 //!   connected to the goal).
 //!
-//! Deterministic and single-threaded. Units are SI.
+//! Deterministic and single-threaded. Units are SI. A process may keep recent plans
+//! for reuse ([`set_plan_cache`], off by default; `asgism serve` turns it on).
 
 // `!(x > 0.0)` is deliberate: it rejects NaN, which `x <= 0.0` would let through.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -30,7 +31,7 @@ use asgism_core::{ControlError, Controller, Diagnostics, DiffDriveParams, Obstac
 use grid::{clearance, GridSpec};
 use nalgebra::Vector2;
 use reach::{Connectivity, Reach};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 /// How the plan is built (SI units).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -78,6 +79,42 @@ impl PlanParams {
     }
 }
 
+/// The plans a process keeps for reuse, most recently used last.
+struct PlanCache {
+    max_nodes: usize,
+    entries: Vec<(String, Arc<PlanData>)>,
+}
+
+impl PlanCache {
+    /// Drops the least recently used plans until `extra` more nodes fit.
+    fn make_room(&mut self, extra: usize) {
+        let mut total: usize = self.entries.iter().map(|(_, d)| d.spec.len()).sum();
+        while !self.entries.is_empty() && total + extra > self.max_nodes {
+            total -= self.entries.remove(0).1.spec.len();
+        }
+    }
+}
+
+static PLAN_CACHE: Mutex<PlanCache> = Mutex::new(PlanCache {
+    max_nodes: 0,
+    entries: Vec::new(),
+});
+
+/// Keeps the plans most recently built in this process for reuse, as many as fit in
+/// `max_nodes` grid nodes in all (about 36 bytes each; 0, the default: none, and the
+/// kept ones are dropped; a plan larger than that is not kept). [`Plan::new`] then
+/// returns a kept plan when
+/// asked for the same obstacles, goal, grid ([`GridSpec`], which the `include` points
+/// only widen) and [`PlanParams`], compared exactly (by their `Debug` text, which
+/// writes every `f64` so that it reads back to the same bits). A plan depends on nothing
+/// else and is built deterministically, so the kept plan is the one the call would
+/// build, bit for bit; only [`Plan::build_seconds`] differs (the lookup's time).
+pub fn set_plan_cache(max_nodes: usize) {
+    let mut c = PLAN_CACHE.lock().unwrap_or_else(|e| e.into_inner());
+    c.max_nodes = max_nodes;
+    c.make_room(0);
+}
+
 #[derive(Debug)]
 struct PlanData {
     spec: GridSpec,
@@ -86,13 +123,12 @@ struct PlanData {
     goal: Vector2<f64>,
     connectivity: Connectivity,
     params: PlanParams,
-    build_seconds: f64,
 }
 
 /// A navigation plan towards one goal: the distance field and the connectivity of the
 /// free space. Cloning shares it.
 #[derive(Clone, Debug)]
-pub struct Plan(Arc<PlanData>);
+pub struct Plan(Arc<PlanData>, f64);
 
 impl Plan {
     /// Plans towards `goal` among `obstacles`; the grid covers the obstacles, the goal
@@ -114,6 +150,41 @@ impl Plan {
             params.resolution,
             params.max_nodes,
         );
+        let key = {
+            let c = PLAN_CACHE.lock().unwrap_or_else(|e| e.into_inner());
+            if c.max_nodes == 0 {
+                None
+            } else {
+                Some(format!("{obstacles:?} {goal:?} {spec:?} {params:?}"))
+            }
+        };
+        if let Some(key) = &key {
+            let mut c = PLAN_CACHE.lock().unwrap_or_else(|e| e.into_inner());
+            if let Some(i) = c.entries.iter().position(|(k, _)| k == key) {
+                let hit = c.entries.remove(i);
+                let data = hit.1.clone();
+                c.entries.push(hit);
+                return Plan(data, started.elapsed().as_secs_f64());
+            }
+        }
+        let data = Arc::new(Self::build(obstacles, goal, spec, params));
+        if let Some(key) = key {
+            let mut c = PLAN_CACHE.lock().unwrap_or_else(|e| e.into_inner());
+            let n = data.spec.len();
+            if n <= c.max_nodes && !c.entries.iter().any(|(k, _)| *k == key) {
+                c.make_room(n);
+                c.entries.push((key, data.clone()));
+            }
+        }
+        Plan(data, started.elapsed().as_secs_f64())
+    }
+
+    fn build(
+        obstacles: &[Obstacle],
+        goal: &Vector2<f64>,
+        spec: GridSpec,
+        params: &PlanParams,
+    ) -> PlanData {
         let cap = params.inflate.max(params.connect_radius + 4.0 * spec.h) + spec.h;
         let clear = clearance(obstacles, &spec, cap);
         let slow: Vec<f64> = clear
@@ -132,14 +203,30 @@ impl Plan {
         let g = field::upwind_gradient(&spec, &t);
         let nodes = t.iter().zip(&g).map(|(&t, g)| [t, g[0], g[1]]).collect();
         let connectivity = Connectivity::new(spec, clear, params.connect_radius);
-        Plan(Arc::new(PlanData {
+        PlanData {
             spec,
             nodes,
             goal: *goal,
             connectivity,
             params: *params,
-            build_seconds: started.elapsed().as_secs_f64(),
-        }))
+        }
+    }
+
+    /// Whether `self` and `other` are the same kept plan (not a copy).
+    pub fn shares(&self, other: &Plan) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+
+    /// Every node's `(T, ∂T/∂x, ∂T/∂y)` and the connectivity labels, for comparing two
+    /// plans exactly.
+    pub fn fingerprint(&self) -> (Vec<[u64; 3]>, Vec<u32>) {
+        let nodes = self
+            .0
+            .nodes
+            .iter()
+            .map(|n| [n[0].to_bits(), n[1].to_bits(), n[2].to_bits()])
+            .collect();
+        (nodes, self.0.connectivity.labels().to_vec())
     }
 
     /// The grid.
@@ -157,9 +244,10 @@ impl Plan {
         &self.0.params
     }
 
-    /// Wall-clock time the plan took to build (s); not deterministic.
+    /// Wall-clock time [`Plan::new`] took for this plan (s; a kept plan's lookup when it
+    /// was reused); not deterministic.
     pub fn build_seconds(&self) -> f64 {
-        self.0.build_seconds
+        self.1
     }
 
     /// Whether the disc of radius `connect_radius` can move from `start` to the goal.

@@ -57,6 +57,11 @@ pub struct Connectivity {
 }
 
 impl Connectivity {
+    /// The component label of every node (`u32::MAX` for a blocked node).
+    pub fn labels(&self) -> &[u32] {
+        &self.label
+    }
+
     /// Labels the free nodes (`clearance ≥ radius + h/2`) of `spec` by 4-connected
     /// flood fill; `clear` holds the exact clearance of every node (capped above
     /// `radius + 2h` at least).
