@@ -205,9 +205,39 @@ async fn asset(content_type: &'static str, body: &'static str) -> Response {
         .into_response()
 }
 
-/// Serves [`router`] on `listener` until the process ends.
+/// Grid nodes of the plans `plan-track` and `asg-ism-safe` build that the server keeps
+/// for reuse ([`asgism_nav::set_plan_cache`]): 2 × 10⁶ nodes, about 72 MB (the paper
+/// scene's plans are about 2 × 10⁵ nodes each). A kept plan is reused only for the same
+/// obstacles, goal, grid and plan parameters, where it is the plan a new build gives
+/// bit for bit; so moving the start within the grid or running again skips the build.
+pub const PLAN_CACHE_NODES: usize = 2_000_000;
+
+/// Serves [`router`] on `listener` until the process ends (and keeps recent plans,
+/// [`PLAN_CACHE_NODES`]).
 pub async fn serve(listener: tokio::net::TcpListener, limits: Limits) -> std::io::Result<()> {
+    asgism_nav::set_plan_cache(PLAN_CACHE_NODES);
     axum::serve(listener, router(limits)).await
+}
+
+/// The listen backlog of [`bind`]: room for this many connections the server has not
+/// accepted yet (the kernel caps it at `net.core.somaxconn`, 4096 by default since
+/// Linux 5.4).
+pub const LISTEN_BACKLOG: u32 = 4096;
+
+/// A listener on `addr` with a [`LISTEN_BACKLOG`] backlog. (`tokio::net::TcpListener::bind`
+/// listens with 128, as the standard library: a burst of more connections than that
+/// while the server is busy overflows the queue, Linux answers with SYN cookies and
+/// then resets the connections whose cookies it cannot honour, so the clients get no
+/// HTTP answer at all.)
+pub async fn bind(addr: SocketAddr) -> std::io::Result<tokio::net::TcpListener> {
+    let socket = if addr.is_ipv4() {
+        tokio::net::TcpSocket::new_v4()?
+    } else {
+        tokio::net::TcpSocket::new_v6()?
+    };
+    socket.set_reuseaddr(true)?;
+    socket.bind(addr)?;
+    socket.listen(LISTEN_BACKLOG)
 }
 
 /// Binds `host:port` (port 0: any free port), calls `on_ready` with the bound address
@@ -224,7 +254,22 @@ pub fn serve_blocking(
         .enable_all()
         .build()?;
     rt.block_on(async {
-        let listener = tokio::net::TcpListener::bind((host, port)).await?;
+        // Each address of `host` in turn, as `TcpListener::bind` does.
+        let mut last = std::io::Error::new(
+            std::io::ErrorKind::AddrNotAvailable,
+            format!("{host}: no address to listen on"),
+        );
+        let mut listener = None;
+        for addr in tokio::net::lookup_host((host, port)).await? {
+            match bind(addr).await {
+                Ok(l) => {
+                    listener = Some(l);
+                    break;
+                }
+                Err(e) => last = e,
+            }
+        }
+        let listener = listener.ok_or(last)?;
         on_ready(listener.local_addr()?);
         serve(listener, limits).await
     })

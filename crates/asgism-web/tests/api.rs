@@ -14,7 +14,9 @@ use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::net::TcpStream;
 
 async fn start(limits: Limits) -> SocketAddr {
-    let l = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let l = asgism_web::bind("127.0.0.1:0".parse().unwrap())
+        .await
+        .unwrap();
     let addr = l.local_addr().unwrap();
     tokio::spawn(asgism_web::serve(l, limits));
     addr
@@ -482,8 +484,7 @@ fn rss_kib() -> u64 {
         .unwrap_or(0)
 }
 
-/// One request that may fail at the socket (a client of a thousand may be reset before
-/// the server answers it): the error's kind then.
+/// One request that may fail at the socket: the error's kind then.
 async fn try_post(
     addr: SocketAddr,
     path: &str,
@@ -502,12 +503,14 @@ async fn try_post(
     Ok(split(&resp))
 }
 
-/// A thousand clients at once, each asking for a run of the paper scene: every answer
-/// is 200 or 503 with the busy message (never another status), the server answers
-/// afterwards, and the process's resident memory grows by less than 256 MiB (printed
-/// with `--nocapture`; measured in the README). The bound is loose because the other
-/// tests of this file run in the same process at the same time; a server that kept
-/// every request's body, answer or runs would still exceed it.
+/// A thousand clients at once, each asking for a run of the paper scene: every client
+/// gets an HTTP answer (no connection is reset: the listen backlog,
+/// [`asgism_web::LISTEN_BACKLOG`], holds the burst), every answer is 200 or 503 with the
+/// busy message (never another status), the server answers afterwards, and the
+/// process's resident memory grows by less than 256 MiB (printed with `--nocapture`;
+/// measured in the README). The bound is loose because the other tests of this file
+/// run in the same process at the same time; a server that kept every request's body,
+/// answer or runs would still exceed it.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_thousand_concurrent_requests() {
     let a = start(Limits::default()).await;
@@ -540,8 +543,7 @@ async fn a_thousand_concurrent_requests() {
         "1000 clients: {counts:?}, failed at the socket: {failed:?}; RSS {before} KiB \
          before, {after} KiB after"
     );
-    // Socket-level failures (resets on the loaded 2-core machine) are printed, not
-    // asserted; every answer that arrived is 200 or the 503 with its message.
+    assert!(failed.is_empty(), "failed at the socket: {failed:?}");
     assert!(counts.keys().all(|s| *s == 200 || *s == 503), "{counts:?}");
     assert!(counts.get(&200).copied().unwrap_or(0) > 0, "{counts:?}");
     assert!(counts.get(&503).copied().unwrap_or(0) > 0, "{counts:?}");
@@ -549,15 +551,52 @@ async fn a_thousand_concurrent_requests() {
     assert_eq!(try_post(a, "/api/run", &body).await.unwrap().0, 200);
 }
 
-/// Many clients at once: each gets 200 or 503, never anything else, and the server
-/// answers afterwards.
+/// A thousand connections that arrive before the server accepts any (it starts 300 ms
+/// later) wait in the listen backlog, and each gets an HTTP answer, 200 or 503. (With
+/// the backlog of 128 that `tokio::net::TcpListener::bind` gives, the queue overflows,
+/// Linux answers with SYN cookies and resets the connections it cannot honour.)
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_burst_waits_in_the_listen_backlog() {
+    let l = asgism_web::bind("127.0.0.1:0".parse().unwrap())
+        .await
+        .unwrap();
+    let a = l.local_addr().unwrap();
+    let body = json!({ "trajectories": false, "overrides": { "simulation.duration": 0.1 } })
+        .to_string()
+        .into_bytes();
+    let tasks: Vec<_> = (0..1000)
+        .map(|_| {
+            let body = body.clone();
+            tokio::spawn(async move { try_post(a, "/api/run", &body).await })
+        })
+        .collect();
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    tokio::spawn(asgism_web::serve(l, Limits::default()));
+    let mut counts = std::collections::BTreeMap::new();
+    let mut failed = std::collections::BTreeMap::new();
+    for t in tasks {
+        match t.await.unwrap() {
+            Ok((st, _)) => *counts.entry(st).or_insert(0) += 1,
+            Err(kind) => *failed.entry(format!("{kind:?}")).or_insert(0) += 1,
+        }
+    }
+    eprintln!("1000 queued clients: {counts:?}, failed at the socket: {failed:?}");
+    assert!(
+        failed.is_empty(),
+        "failed at the socket: {failed:?}, answered {counts:?}"
+    );
+    assert!(counts.keys().all(|s| *s == 200 || *s == 503), "{counts:?}");
+}
+
+/// Many clients at once: each gets an answer (a reset connection fails its task), 200
+/// or 503, never anything else, and the server answers afterwards.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn many_concurrent_requests() {
     let a = start(Limits::default()).await;
     let body = json!({ "trajectories": false, "overrides": { "simulation.duration": 1 } });
-    // 64 clients, 16 times the concurrency limit. (With 300 the kernel reset a
-    // connection now and then on the loaded 2-core CI machine: see the session note.)
-    let tasks: Vec<_> = (0..64)
+    // 300 clients, 75 times the concurrency limit, more than a listen backlog of 128
+    // holds.
+    let tasks: Vec<_> = (0..300)
         .map(|_| {
             let body = body.clone();
             tokio::spawn(async move { post(a, "/api/run", &body).await.0 })
