@@ -1,7 +1,9 @@
-//! Runs that can be stopped: the composition of [`asgism_sim::run`] (the same
-//! recorder and metrics, so the same summary bit for bit but for the measured update
-//! time) plus an observer that ends the run when the request is cancelled or past its
-//! deadline.
+//! Runs that can be stopped: the composition of [`asgism_sim::run`] (the same plant —
+//! with the scenario's unmodelled effects, `[plant.hysteresis]`, `[plant.friction]`,
+//! `[plant.actuator]` — the same sensor — `[sensors.encoder]` when given, else exact
+//! measurements — the same recorder and metrics, so the same summary bit for bit but for
+//! the measured update time) plus an observer that ends the run when the request is
+//! cancelled or past its deadline.
 
 use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -10,7 +12,7 @@ use std::time::Instant;
 use asgism_plot::replay::{replay_value, ReplayRun, VehicleShape};
 use asgism_sim::metrics::Metrics;
 use asgism_sim::record::Recorder;
-use asgism_sim::simulation::{simulate, Observer, PerfectSensor, Step, Timing};
+use asgism_sim::simulation::{simulate, Observer, PerfectSensor, Sensor, Step, Timing};
 use asgism_sim::{RunResult, Scenario};
 use serde_json::{json, Value};
 
@@ -74,15 +76,33 @@ pub(crate) fn run_cancellable(
         done,
     };
     let mut obs = (stop, (rec, &mut metrics));
-    let status = simulate(
-        &plant,
-        controller.as_mut(),
-        &mut PerfectSensor,
-        &sc.initial_state(),
-        &sc.sim,
-        Timing::Measure,
-        &mut obs,
-    );
+    let mut perfect = PerfectSensor;
+    let mut own = sc.sensor();
+    let sensor: &mut dyn Sensor = match own.as_mut() {
+        Some(e) => e,
+        None => &mut perfect,
+    };
+    let x0 = sc.initial_state();
+    let status = match &sc.plant_with_effects() {
+        None => simulate(
+            &plant,
+            controller.as_mut(),
+            sensor,
+            &x0,
+            &sc.sim,
+            Timing::Measure,
+            &mut obs,
+        ),
+        Some(p) => simulate(
+            p,
+            controller.as_mut(),
+            sensor,
+            &x0,
+            &sc.sim,
+            Timing::Measure,
+            &mut obs,
+        ),
+    };
     let (stop, (rec, _)) = obs;
     if stop.stopped {
         return None;

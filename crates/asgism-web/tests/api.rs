@@ -198,6 +198,61 @@ async fn run_gives_the_cli_summary() {
 
 /// `/api/compare` runs every controller by default, with compare's footprint, and
 /// returns the trajectories for the replay.
+/// The unmodelled effects of issue 16 (`[plant.hysteresis]`, `[plant.friction]`,
+/// `[plant.actuator]`, `[sensors.encoder]`) are honoured as by `asgism run`: a scenario
+/// with each (and with all) through `/api/run` gives the summary of
+/// `asgism_sim::run`, which differs from the run without them.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn effects_are_honoured_as_by_the_cli() {
+    let a = start(Limits::default()).await;
+    let plain = local_summary(
+        &scenario::from_str(
+            PAPER_TOML,
+            "x",
+            &[("simulation.duration".into(), "8".into())],
+        )
+        .unwrap(),
+    );
+    let tables = [
+        "[plant.actuator]\ntime_constant = 0.02\n",
+        "[plant.hysteresis]\nk = 4.0\n",
+        "[plant.friction]\ncoulomb = 0.2\n",
+        "[sensors.encoder]\ncounts = 512\n",
+        "[plant.actuator]\ntime_constant = 0.01\nrate_limit = 200.0\n\
+         [plant.friction]\ncoulomb = 0.1\n[sensors.encoder]\ncounts = 1024\n",
+    ];
+    for t in tables {
+        let text = format!("{PAPER_TOML}\n{t}");
+        let sets = [("simulation.duration".to_string(), "8".to_string())];
+        let sc = scenario::from_str(&text, "x", &sets).unwrap();
+        let want = local_summary(&sc);
+        assert_ne!(want, plain, "{t}: the effect changes the run");
+        let (st, v) = post(
+            a,
+            "/api/run",
+            &json!({ "scenario": text, "overrides": { "simulation.duration": 8 },
+                     "trajectories": false }),
+        )
+        .await;
+        assert_eq!(st, 200, "{v}");
+        assert_eq!(without_timing(&v["runs"][0]["summary"]), want, "{t}");
+        // And as the JSON file (the page's form).
+        let file = serde_json::to_value(&sc.file).unwrap();
+        let (st, v) = post(
+            a,
+            "/api/run",
+            &json!({ "scenario": file, "trajectories": false }),
+        )
+        .await;
+        assert_eq!(st, 200, "{v}");
+        assert_eq!(
+            without_timing(&v["runs"][0]["summary"]),
+            want,
+            "{t} as JSON"
+        );
+    }
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn compare_runs_every_controller() {
     let a = start(Limits::default()).await;
