@@ -262,6 +262,24 @@ pub fn replay_value(
     title: &str,
 ) -> Value {
     let budget = frame_budget(runs.len());
+    let runs = runs.iter().map(|r| run_value(r, scene, budget)).collect();
+    replay_value_of_runs(runs, scene, vehicle, title)
+}
+
+/// One run's entry of [`replay_value`]'s `runs` with `budget` frames at most
+/// ([`frame_budget`] of the number of runs), so that runs can be prepared apart (e.g.
+/// each on the thread that ran it) and joined by [`replay_value_of_runs`].
+pub fn run_value(run: &ReplayRun<'_>, scene: &Scene, budget: usize) -> Value {
+    run_json(run, scene, budget)
+}
+
+/// [`replay_value`] from the runs' entries ([`run_value`]).
+pub fn replay_value_of_runs(
+    runs: Vec<Value>,
+    scene: &Scene,
+    vehicle: VehicleShape,
+    title: &str,
+) -> Value {
     let obstacles: Vec<Value> = scene
         .penalties
         .iter()
@@ -295,7 +313,7 @@ pub fn replay_value(
             "half_track": num(vehicle.half_track),
             "wheel_radius": num(vehicle.wheel_radius),
         },
-        "runs": runs.iter().map(|r| run_json(r, scene, budget)).collect::<Vec<_>>(),
+        "runs": runs,
     })
 }
 

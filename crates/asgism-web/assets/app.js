@@ -11,7 +11,7 @@
   var COLORS = AsgReplay.COLORS;
   var state = {
     file: null, names: [], view: null, sel: -1, drag: null, last: null, stale: false,
-    abort: null, runs: 0, lastTable: ""
+    abort: null, runs: 0, lastTable: "", partial: null, partialDraws: 0
   };
   window.playground = state;
 
@@ -238,11 +238,14 @@
       g.fillStyle = k === state.sel ? "rgba(70,110,200,0.35)" : "rgba(110,110,110,0.28)"; g.fill();
       g.strokeStyle = k === state.sel ? "#2255cc" : "#555"; g.lineWidth = k === state.sel ? 2.5 : 1.5; g.stroke();
     });
-    // Paths of the last run (grey once the scene changed).
-    if (state.last && state.last.replay) {
-      state.last.replay.runs.forEach(function (r, k) {
+    // Paths of the last run (grey once the scene changed); while a run goes on, each
+    // controller's path as soon as it has arrived.
+    var paths = state.partial ? state.partial : state.last && state.last.replay ? state.last.replay.runs : null;
+    if (paths) {
+      paths.forEach(function (r, k) {
+        if (!r) { return; }
         var fr = r.frames;
-        g.strokeStyle = state.stale ? "#bbb" : COLORS[k % COLORS.length]; g.lineWidth = 2; g.beginPath();
+        g.strokeStyle = state.stale && !state.partial ? "#bbb" : COLORS[k % COLORS.length]; g.lineWidth = 2; g.beginPath();
         for (var i = 0; i < fr.x.length; i++) {
           if (fr.x[i] === null) { continue; }
           var q = toPx(fr.x[i], fr.y[i]);
@@ -387,7 +390,7 @@
   function markStale() { var t = $("table").querySelector("table"); if (t) { t.classList.add("stale"); } }
   var viewer = null;
   function showResult(res) {
-    state.last = res; state.stale = false; state.runs++;
+    state.last = res; state.stale = false; state.runs++; state.partial = null;
     showTable(res);
     if (viewer) { viewer.destroy(); }
     viewer = AsgReplay.create($("viewer"), res.replay, { keyboard: false, sceneWidth: 560, sceneHeight: 480, panelWidth: 520 });
@@ -422,6 +425,7 @@
     $("run").disabled = true; $("cancel").disabled = false;
     var body = { scenario: state.file, controllers: names, footprint: state.file.simulation.footprint_radius };
     state.progress = { done: names.map(function () { return 0; }), steps: null, finished: [], events: 0 };
+    state.partial = names.map(function () { return null; }); state.partialDraws = 0;
     var showProgress = function () {
       var pr = state.progress, secs = ((performance.now() - t0) / 1000).toFixed(1), frac = 0;
       if (pr.steps) {
@@ -446,7 +450,12 @@
         pr.events++;
         if (ev.event === "start") { pr.steps = ev.steps; }
         else if (ev.event === "progress") { pr.done = ev.done; pr.steps = ev.steps; }
-        else if (ev.event === "run") { pr.finished.push(ev.index); }
+        else if (ev.event === "run") {
+          pr.finished.push(ev.index);
+          // Draw this controller's path now (the paths that have arrived, the others
+          // still to come).
+          if (ev.replay_run) { state.partial[ev.index] = ev.replay_run; state.partialDraws++; draw(); }
+        }
         else if (ev.event === "done") { result = ev; }
         else if (ev.event === "error") { throw new Error(ev.error); }
       };
@@ -481,6 +490,7 @@
       if (!cancelled) { showError(e); }
     }).finally(function () {
       clearInterval(timer); state.abort = null;
+      if (state.partial) { state.partial = null; draw(); }
       $("progress").hidden = true;
       $("run").disabled = false; $("cancel").disabled = true;
     });

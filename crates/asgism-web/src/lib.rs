@@ -33,7 +33,9 @@
 //! * `{"event": "start", "name", "controllers", "steps": [steps per run]}`;
 //! * `{"event": "progress", "done": [steps done per run], "steps", "elapsed_ms"}`
 //!   every 100 ms;
-//! * `{"event": "run", "index", "controller", "summary"}` as each run finishes;
+//! * `{"event": "run", "index", "controller", "summary", "replay_run"}` as each run
+//!   finishes (`replay_run`: its entry of the replay's `runs`, the path the page draws
+//!   at once; omitted with `"trajectories": false`);
 //! * last, `{"event": "done", ...}` with the body `/api/compare` would give, or
 //!   `{"event": "error", "status": 408 | 500, "error": "..."}`.
 //!

@@ -9,7 +9,7 @@ use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
-use asgism_plot::replay::{replay_value, ReplayRun, VehicleShape};
+use asgism_plot::replay::{frame_budget, replay_value_of_runs, run_value, ReplayRun, VehicleShape};
 use asgism_sim::metrics::Metrics;
 use asgism_sim::record::Recorder;
 use asgism_sim::simulation::{simulate, Observer, PerfectSensor, Sensor, Step, Timing};
@@ -43,12 +43,13 @@ impl Observer for Stop<'_> {
 }
 
 /// What a streaming request watches while its runs go on: the steps each run has
-/// done, and a callback for each run that has finished (its index and summary).
+/// done, and a callback for each run that has finished (its index, result and, with
+/// trajectories, its entry of the replay's `runs`).
 pub(crate) struct Watch<'a> {
     /// Steps done per run.
     pub done: &'a [AtomicUsize],
     /// Called from the run's thread when it has finished.
-    pub finished: &'a (dyn Fn(usize, &RunResult) + Sync),
+    pub finished: &'a (dyn Fn(usize, &RunResult, Option<&Value>) + Sync),
 }
 
 /// One run as [`asgism_sim::run`] with `Timing::Measure`; `None` when it was stopped.
@@ -115,8 +116,11 @@ pub(crate) fn run_cancellable(
     })
 }
 
-/// Runs every scenario (one per controller, in parallel threads) and builds the answer;
-/// `None` when stopped. With `watch`, publishes the progress and each finished run.
+/// Runs every scenario (one per controller, each in a thread of its own, started
+/// largest first — `dwa`, then the plan-based controllers, then the rest — so that
+/// the longest run never starts last) and builds the answer; `None` when stopped. Each
+/// thread also prepares its run's replay entry, so that the replay is built in
+/// parallel too. With `watch`, publishes the progress and each finished run.
 pub(crate) fn run_all(
     sc: &Scenario,
     names: &[String],
@@ -126,34 +130,53 @@ pub(crate) fn run_all(
     trajectories: bool,
     watch: Option<&Watch<'_>>,
 ) -> Option<Value> {
-    let results: Vec<Option<RunResult>> = std::thread::scope(|s| {
-        let handles: Vec<_> = scenarios
+    let budget = frame_budget(names.len());
+    let scene = &sc.scene;
+    let mut order: Vec<usize> = (0..scenarios.len()).collect();
+    order.sort_by_key(|&i| std::cmp::Reverse(cost_rank(&names[i])));
+    let mut results: Vec<Option<(RunResult, Option<Value>)>> = std::thread::scope(|s| {
+        let handles: Vec<_> = order
             .iter()
-            .enumerate()
-            .map(|(i, one)| {
-                s.spawn(move || {
+            .map(|&i| {
+                let one = &scenarios[i];
+                let label = names[i].as_str();
+                let h = s.spawn(move || {
                     let done = watch.and_then(|w| w.done.get(i));
                     let r = run_cancellable(one, cancel, deadline, done)?;
+                    let entry = trajectories.then(|| {
+                        let run = ReplayRun {
+                            label,
+                            recording: &r.recording,
+                            summary: Some(&r.summary),
+                        };
+                        run_value(&run, scene, budget)
+                    });
                     if let Some(w) = watch {
                         if let Some(d) = done {
                             d.store(one.sim.n_steps(), Ordering::Relaxed);
                         }
-                        (w.finished)(i, &r);
+                        (w.finished)(i, &r, entry.as_ref());
                     }
-                    Some(r)
-                })
+                    Some((r, entry))
+                });
+                (i, h)
             })
             .collect();
-        handles
-            .into_iter()
-            .map(|h| h.join().ok().flatten())
-            .collect()
+        let mut out: Vec<Option<(RunResult, Option<Value>)>> =
+            (0..scenarios.len()).map(|_| None).collect();
+        for (i, h) in handles {
+            out[i] = h.join().ok().flatten();
+        }
+        out
     });
-    let results: Vec<RunResult> = results.into_iter().collect::<Option<_>>()?;
+    if results.iter().any(Option::is_none) {
+        return None;
+    }
+    let results: Vec<(RunResult, Option<Value>)> = results.drain(..).flatten().collect();
     let runs: Vec<Value> = names
         .iter()
         .zip(&results)
-        .map(|(n, r)| json!({ "controller": n, "summary": r.summary }))
+        .map(|(n, (r, _))| json!({ "controller": n, "summary": r.summary }))
         .collect();
     let mut out = json!({
         "name": sc.name,
@@ -164,17 +187,21 @@ pub(crate) fn run_all(
         "runs": runs,
     });
     if trajectories {
-        let replay: Vec<ReplayRun<'_>> = names
-            .iter()
-            .zip(&results)
-            .map(|(n, r)| ReplayRun {
-                label: n,
-                recording: &r.recording,
-                summary: Some(&r.summary),
-            })
-            .collect();
+        let entries: Vec<Value> = results.into_iter().filter_map(|(_, e)| e).collect();
         let shape: VehicleShape = sc.plant.into();
-        out["replay"] = replay_value(&replay, &sc.scene, shape, &sc.name);
+        out["replay"] = replay_value_of_runs(entries, &sc.scene, shape, &sc.name);
     }
     Some(out)
+}
+
+/// How long a controller's run takes relative to the others on the paper scene
+/// (measured with `cargo run --release -p asgism-web --example compare_parts`): only
+/// the order in which the runs' threads start.
+fn cost_rank(name: &str) -> u8 {
+    match name {
+        "dwa" => 3,
+        "plan-track" | "asg-ism-safe" | "apf" => 2,
+        "cbf" => 1,
+        _ => 0,
+    }
 }

@@ -84,13 +84,17 @@ async fn produce(lim: Limits, job: Job, tx: mpsc::Sender<Bytes>) {
         } = job;
         // The permit is held until the runs have really stopped.
         let _permit = permit;
-        let finished = |i: usize, r: &asgism_sim::RunResult| {
-            let _ = ev_tx.send(json!({
+        let finished = |i: usize, r: &asgism_sim::RunResult, entry: Option<&Value>| {
+            let mut ev = json!({
                 "event": "run",
                 "index": i,
                 "controller": names[i],
                 "summary": r.summary,
-            }));
+            });
+            if let Some(e) = entry {
+                ev["replay_run"] = e.clone();
+            }
+            let _ = ev_tx.send(ev);
         };
         let watch = Watch {
             done: &done_runs,

@@ -757,6 +757,16 @@ async fn stream_sends_progress_runs_and_the_answer() {
         );
         assert!(x.is_object() && x == y, "run {i}: the frames differ");
     }
+    // Each run's event carries its replay entry (the page draws that path at once):
+    // the frames of the final answer.
+    for r in &runs {
+        let i = r["index"].as_u64().unwrap() as usize;
+        assert_eq!(r["replay_run"]["label"], plain["controllers"][i]);
+        assert_eq!(
+            r["replay_run"]["frames"], plain["replay"]["runs"][i]["frames"],
+            "run {i}"
+        );
+    }
     for p in ev.iter().filter(|e| e["event"] == "progress") {
         for (d, n) in p["done"].as_array().unwrap().iter().zip([20000u64; 3]) {
             assert!(d.as_u64().unwrap() <= n, "{p}");

@@ -30,6 +30,8 @@ test("playground: drag an obstacle onto the path, run, the results change", asyn
       controllers: window.playground.last.controllers,
     }));
     assert.deepEqual(first.controllers, PICK);
+    // Each controller's path was drawn as soon as its run arrived, before the answer.
+    assert.equal(await page.evaluate(() => window.playground.partialDraws), PICK.length);
     assert.equal(await page.locator("#table tr").count(), 1 + PICK.length);
     const drawn1 = await canvasHash(page, "#editor");
 
