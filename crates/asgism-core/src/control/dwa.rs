@@ -705,7 +705,6 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
             // sequential loop below bit for bit, with far fewer exact distances.
             let mut pts = [(0.0, 0.0, 0.0); ROLLOUT_BUFFER];
             let obstacles = self.obstacles.as_ref();
-            let (mut first, mut first_lb) = (0, f64::INFINITY);
             for (k, pt) in pts[..steps].iter_mut().enumerate() {
                 th += w * pr.rollout_step;
                 let (c, s) = match trig {
@@ -714,17 +713,40 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
                 };
                 x += v * c * pr.rollout_step;
                 y += v * s * pr.rollout_step;
-                let p = Vector2::new(x, y);
+                *pt = (x, y, 0.0);
+            }
+            let heading = self.heading_cost(x, y, th);
+            if beat.is_finite() && steps > 0 {
+                // Against a best so far, the end point first: where the rollout is
+                // nearest to an obstacle more often than not, one exact distance that
+                // often shows the sample cannot win before any bound is computed.
+                let r = self.distance_below_with(
+                    bounds,
+                    &Vector2::new(x, y),
+                    min_r.max(threshold + 1e-12),
+                );
+                if r <= threshold {
+                    return None;
+                }
+                if r < min_r {
+                    min_r = r;
+                    if min_r.is_finite() && pr.cost_of(heading, v, 1.0 / min_r.max(1e-9)) > beat {
+                        return None;
+                    }
+                }
+            }
+            let (mut first, mut first_lb) = (0, f64::INFINITY);
+            for (k, pt) in pts[..steps].iter_mut().enumerate() {
+                let p = Vector2::new(pt.0, pt.1);
                 let mut lb = f64::INFINITY;
                 for (i, ob) in obstacles.iter().enumerate() {
                     lb = lb.min(bounds.lower(i, ob, &p));
                 }
-                *pt = (x, y, lb);
+                pt.2 = lb;
                 if lb < first_lb {
                     (first, first_lb) = (k, lb);
                 }
             }
-            let heading = self.heading_cost(x, y, th);
             let rest = (0..steps).filter(|&k| k != first);
             for k in core::iter::once(first).chain(rest) {
                 // A NaN bound is never skipped.
