@@ -1,6 +1,6 @@
 // Measurements for the README's "See it move" section (not assertions):
 //  1. time from pressing Run to the drawn result in the playground, paper scene, every
-//     controller (median of 5, after one warm-up);
+//     controller (the first run, then the median of 5 more);
 //  2. POST /api/run throughput of the paper scene with 8 concurrent clients on
 //     loopback (requests per second, p50 and p99 latency);
 // and the screenshots docs/replay.png (a replay mid-run) and docs/playground.png.
@@ -41,15 +41,18 @@ function median(a) { const s = [...a].sort((x, y) => x - y); return s[Math.floor
     await page.goto(server.url);
     await page.waitForFunction(() => window.playground && window.playground.ready);
     const times = [];
+    let firstRun = null;
     for (let k = 0; k <= 5; k++) {
       await page.click("#run");
       await page.waitForFunction((n) => window.playground.runs === n && !window.playground.abort, k + 1, { timeout: 600000 });
       const ms = await page.evaluate(() => window.playground.lastRunMs);
       const server_ms = await page.evaluate(() => window.playground.last.elapsed_ms);
       if (k > 0) times.push([ms, server_ms]);
+      else firstRun = [ms, server_ms];
     }
     const names = await page.evaluate(() => window.playground.last.controllers);
     console.log(`run to drawn result, paper scene, ${names.length} controllers (${names.join(", ")}): ` +
+      `first run ${firstRun[0].toFixed(0)} ms (server ${firstRun[1].toFixed(0)} ms), then ` +
       `median ${median(times.map((t) => t[0])).toFixed(0)} ms (server ${median(times.map((t) => t[1])).toFixed(0)} ms) over ${times.length} runs`);
     const per = {};
     for (const n of names) {

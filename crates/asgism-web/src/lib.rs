@@ -273,8 +273,28 @@ pub fn serve_blocking(
         }
         let listener = listener.ok_or(last)?;
         on_ready(listener.local_addr()?);
+        asgism_nav::set_plan_cache(PLAN_CACHE_NODES);
+        tokio::task::spawn_blocking(prepare_paper_plans);
         serve(listener, limits).await
     })
+}
+
+/// Builds the plans of `plan-track` and `asg-ism-safe` for the page's first scene (the
+/// paper scene as `/api/compare` runs it), so that they are kept before the first Run.
+/// The same plans a request would build (see [`PLAN_CACHE_NODES`]).
+fn prepare_paper_plans() {
+    let Ok(mut sc) = scenario::from_str(scenario::PAPER_TOML, "built-in paper scenario", &[])
+    else {
+        return;
+    };
+    if set_footprint(&mut sc, DEFAULT_FOOTPRINT).is_err() {
+        return;
+    }
+    for name in ["plan-track", "asg-ism-safe"] {
+        if let Ok(one) = sc.with_controller(name) {
+            drop(one.controller());
+        }
+    }
 }
 
 async fn list_scenarios() -> Json<Value> {
