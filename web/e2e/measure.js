@@ -47,6 +47,9 @@ function median(a) { const s = [...a].sort((x, y) => x - y); return s[Math.floor
       await page.waitForFunction((n) => window.playground.runs === n && !window.playground.abort, k + 1, { timeout: 600000 });
       const ms = await page.evaluate(() => window.playground.lastRunMs);
       const server_ms = await page.evaluate(() => window.playground.last.elapsed_ms);
+      const phases = await page.evaluate(() => window.playground.lastPhases);
+      console.log(`  run ${k}: ${ms.toFixed(0)} ms: server ${server_ms.toFixed(0)} ms, answer read ` +
+        `${phases.answer_ms.toFixed(0)} ms, table and viewer built ${phases.shown_ms.toFixed(0)} ms, painted ${ms.toFixed(0)} ms`);
       if (k > 0) times.push([ms, server_ms]);
       else firstRun = [ms, server_ms];
     }

@@ -456,7 +456,7 @@
           // still to come).
           if (ev.replay_run) { state.partial[ev.index] = ev.replay_run; state.partialDraws++; draw(); }
         }
-        else if (ev.event === "done") { result = ev; }
+        else if (ev.event === "done") { result = ev; state.lastPhases = { answer_ms: performance.now() - t0 }; }
         else if (ev.event === "error") { throw new Error(ev.error); }
       };
       var pump = function () {
@@ -478,6 +478,7 @@
       return pump();
     }).then(function (res) {
       showResult(res);
+      if (state.lastPhases) { state.lastPhases.shown_ms = performance.now() - t0; }
       // Time from pressing Run to the drawn result (after the browser painted it).
       return new Promise(function (ok) { requestAnimationFrame(function () { ok(res); }); });
     }).then(function () {
