@@ -209,7 +209,8 @@ async fn asset(content_type: &'static str, body: &'static str) -> Response {
 
 /// Grid nodes of the plans `plan-track` and `asg-ism-safe` build that the server keeps
 /// for reuse ([`asgism_nav::set_plan_cache`]): 2 × 10⁶ nodes, about 72 MB (the paper
-/// scene's plans are about 2 × 10⁵ nodes each). A kept plan is reused only for the same
+/// scene's plans are 2.9 × 10⁵ nodes each: `cargo run --release -p asgism-web
+/// --example plan_nodes`). A kept plan is reused only for the same
 /// obstacles, goal, grid and plan parameters, where it is the plan a new build gives
 /// bit for bit; so moving the start within the grid or running again skips the build.
 pub const PLAN_CACHE_NODES: usize = 2_000_000;
