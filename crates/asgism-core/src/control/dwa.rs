@@ -717,9 +717,9 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
             }
             let heading = self.heading_cost(x, y, th);
             if beat.is_finite() && steps > 0 {
-                // Against a best so far, the end point first: where the rollout is
-                // nearest to an obstacle more often than not, one exact distance that
-                // often shows the sample cannot win before any bound is computed.
+                // Against a best so far, the end point first (where a rollout heading
+                // into an obstacle is nearest to it): one exact distance that may show
+                // the sample cannot win before any bound is computed.
                 let r = self.distance_below_with(
                     bounds,
                     &Vector2::new(x, y),
