@@ -1,6 +1,7 @@
 //! Where the time of `POST /api/compare` (paper scene, every controller, with
 //! trajectories) goes, in this process without HTTP: each controller's run (timed
-//! alone, one after another), then the replay data and its JSON text. Minimum of
+//! alone, one after another), then the replay data and its JSON text, and all runs at
+//! once as the server does them (a thread each, its replay entry included). Minimum of
 //! `REPEAT` (default 5) rounds; a second round reuses the plans the server keeps.
 //!
 //!     cargo run --release -p asgism-web --example compare_parts [REPEAT]
@@ -79,5 +80,38 @@ fn main() {
     println!(
         "{:20} {:7.1} ms (runs, one after another)",
         "sum of runs", total
+    );
+    // The server's way: every run on a thread of its own, its replay entry there too.
+    let mut wall = f64::INFINITY;
+    let budget = asgism_plot::replay::frame_budget(names.len());
+    for _ in 0..repeat {
+        let t = Instant::now();
+        std::thread::scope(|s| {
+            for (n, one) in names.iter().zip(&scenarios) {
+                let scene = &sc.scene;
+                s.spawn(move || {
+                    let r = asgism_sim::run(one, asgism_sim::RunOptions::default());
+                    let run = ReplayRun {
+                        label: n,
+                        recording: &r.recording,
+                        summary: Some(&r.summary),
+                    };
+                    asgism_plot::replay::run_value(&run, scene, budget)
+                });
+            }
+        });
+        wall = wall.min(t.elapsed().as_secs_f64() * 1e3);
+    }
+    println!(
+        "{:20} {wall:7.1} ms (a thread per run, replay entries included)",
+        "in parallel"
+    );
+    let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
+    println!(
+        "load average {}",
+        load.split_whitespace()
+            .take(3)
+            .collect::<Vec<_>>()
+            .join(" ")
     );
 }
