@@ -14,7 +14,9 @@ use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::net::TcpStream;
 
 async fn start(limits: Limits) -> SocketAddr {
-    let l = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let l = asgism_web::bind("127.0.0.1:0".parse().unwrap())
+        .await
+        .unwrap();
     let addr = l.local_addr().unwrap();
     tokio::spawn(asgism_web::serve(l, limits));
     addr
@@ -196,6 +198,61 @@ async fn run_gives_the_cli_summary() {
 
 /// `/api/compare` runs every controller by default, with compare's footprint, and
 /// returns the trajectories for the replay.
+/// The unmodelled effects of issue 16 (`[plant.hysteresis]`, `[plant.friction]`,
+/// `[plant.actuator]`, `[sensors.encoder]`) are honoured as by `asgism run`: a scenario
+/// with each (and with all) through `/api/run` gives the summary of
+/// `asgism_sim::run`, which differs from the run without them.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn effects_are_honoured_as_by_the_cli() {
+    let a = start(Limits::default()).await;
+    let plain = local_summary(
+        &scenario::from_str(
+            PAPER_TOML,
+            "x",
+            &[("simulation.duration".into(), "8".into())],
+        )
+        .unwrap(),
+    );
+    let tables = [
+        "[plant.actuator]\ntime_constant = 0.02\n",
+        "[plant.hysteresis]\nk = 4.0\n",
+        "[plant.friction]\ncoulomb = 0.2\n",
+        "[sensors.encoder]\ncounts = 512\n",
+        "[plant.actuator]\ntime_constant = 0.01\nrate_limit = 200.0\n\
+         [plant.friction]\ncoulomb = 0.1\n[sensors.encoder]\ncounts = 1024\n",
+    ];
+    for t in tables {
+        let text = format!("{PAPER_TOML}\n{t}");
+        let sets = [("simulation.duration".to_string(), "8".to_string())];
+        let sc = scenario::from_str(&text, "x", &sets).unwrap();
+        let want = local_summary(&sc);
+        assert_ne!(want, plain, "{t}: the effect changes the run");
+        let (st, v) = post(
+            a,
+            "/api/run",
+            &json!({ "scenario": text, "overrides": { "simulation.duration": 8 },
+                     "trajectories": false }),
+        )
+        .await;
+        assert_eq!(st, 200, "{v}");
+        assert_eq!(without_timing(&v["runs"][0]["summary"]), want, "{t}");
+        // And as the JSON file (the page's form).
+        let file = serde_json::to_value(&sc.file).unwrap();
+        let (st, v) = post(
+            a,
+            "/api/run",
+            &json!({ "scenario": file, "trajectories": false }),
+        )
+        .await;
+        assert_eq!(st, 200, "{v}");
+        assert_eq!(
+            without_timing(&v["runs"][0]["summary"]),
+            want,
+            "{t} as JSON"
+        );
+    }
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn compare_runs_every_controller() {
     let a = start(Limits::default()).await;
@@ -482,8 +539,7 @@ fn rss_kib() -> u64 {
         .unwrap_or(0)
 }
 
-/// One request that may fail at the socket (a client of a thousand may be reset before
-/// the server answers it): the error's kind then.
+/// One request that may fail at the socket: the error's kind then.
 async fn try_post(
     addr: SocketAddr,
     path: &str,
@@ -502,12 +558,14 @@ async fn try_post(
     Ok(split(&resp))
 }
 
-/// A thousand clients at once, each asking for a run of the paper scene: every answer
-/// is 200 or 503 with the busy message (never another status), the server answers
-/// afterwards, and the process's resident memory grows by less than 256 MiB (printed
-/// with `--nocapture`; measured in the README). The bound is loose because the other
-/// tests of this file run in the same process at the same time; a server that kept
-/// every request's body, answer or runs would still exceed it.
+/// A thousand clients at once, each asking for a run of the paper scene: every client
+/// gets an HTTP answer (no connection is reset: the listen backlog,
+/// [`asgism_web::LISTEN_BACKLOG`], holds the burst), every answer is 200 or 503 with the
+/// busy message (never another status), the server answers afterwards, and the
+/// process's resident memory grows by less than 256 MiB (printed with `--nocapture`;
+/// measured in the README). The bound is loose because the other tests of this file
+/// run in the same process at the same time; a server that kept every request's body,
+/// answer or runs would still exceed it.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_thousand_concurrent_requests() {
     let a = start(Limits::default()).await;
@@ -540,8 +598,7 @@ async fn a_thousand_concurrent_requests() {
         "1000 clients: {counts:?}, failed at the socket: {failed:?}; RSS {before} KiB \
          before, {after} KiB after"
     );
-    // Socket-level failures (resets on the loaded 2-core machine) are printed, not
-    // asserted; every answer that arrived is 200 or the 503 with its message.
+    assert!(failed.is_empty(), "failed at the socket: {failed:?}");
     assert!(counts.keys().all(|s| *s == 200 || *s == 503), "{counts:?}");
     assert!(counts.get(&200).copied().unwrap_or(0) > 0, "{counts:?}");
     assert!(counts.get(&503).copied().unwrap_or(0) > 0, "{counts:?}");
@@ -549,15 +606,52 @@ async fn a_thousand_concurrent_requests() {
     assert_eq!(try_post(a, "/api/run", &body).await.unwrap().0, 200);
 }
 
-/// Many clients at once: each gets 200 or 503, never anything else, and the server
-/// answers afterwards.
+/// A thousand connections that arrive before the server accepts any (it starts 300 ms
+/// later) wait in the listen backlog, and each gets an HTTP answer, 200 or 503. (With
+/// the backlog of 128 that `tokio::net::TcpListener::bind` gives, the queue overflows,
+/// Linux answers with SYN cookies and resets the connections it cannot honour.)
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_burst_waits_in_the_listen_backlog() {
+    let l = asgism_web::bind("127.0.0.1:0".parse().unwrap())
+        .await
+        .unwrap();
+    let a = l.local_addr().unwrap();
+    let body = json!({ "trajectories": false, "overrides": { "simulation.duration": 0.1 } })
+        .to_string()
+        .into_bytes();
+    let tasks: Vec<_> = (0..1000)
+        .map(|_| {
+            let body = body.clone();
+            tokio::spawn(async move { try_post(a, "/api/run", &body).await })
+        })
+        .collect();
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    tokio::spawn(asgism_web::serve(l, Limits::default()));
+    let mut counts = std::collections::BTreeMap::new();
+    let mut failed = std::collections::BTreeMap::new();
+    for t in tasks {
+        match t.await.unwrap() {
+            Ok((st, _)) => *counts.entry(st).or_insert(0) += 1,
+            Err(kind) => *failed.entry(format!("{kind:?}")).or_insert(0) += 1,
+        }
+    }
+    eprintln!("1000 queued clients: {counts:?}, failed at the socket: {failed:?}");
+    assert!(
+        failed.is_empty(),
+        "failed at the socket: {failed:?}, answered {counts:?}"
+    );
+    assert!(counts.keys().all(|s| *s == 200 || *s == 503), "{counts:?}");
+}
+
+/// Many clients at once: each gets an answer (a reset connection fails its task), 200
+/// or 503, never anything else, and the server answers afterwards.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn many_concurrent_requests() {
     let a = start(Limits::default()).await;
     let body = json!({ "trajectories": false, "overrides": { "simulation.duration": 1 } });
-    // 64 clients, 16 times the concurrency limit. (With 300 the kernel reset a
-    // connection now and then on the loaded 2-core CI machine: see the session note.)
-    let tasks: Vec<_> = (0..64)
+    // 300 clients, 75 times the concurrency limit, more than a listen backlog of 128
+    // holds.
+    let tasks: Vec<_> = (0..300)
         .map(|_| {
             let body = body.clone();
             tokio::spawn(async move { post(a, "/api/run", &body).await.0 })
@@ -662,6 +756,16 @@ async fn stream_sends_progress_runs_and_the_answer() {
             &plain["replay"]["runs"][i]["frames"],
         );
         assert!(x.is_object() && x == y, "run {i}: the frames differ");
+    }
+    // Each run's event carries its replay entry (the page draws that path at once):
+    // the frames of the final answer.
+    for r in &runs {
+        let i = r["index"].as_u64().unwrap() as usize;
+        assert_eq!(r["replay_run"]["label"], plain["controllers"][i]);
+        assert_eq!(
+            r["replay_run"]["frames"], plain["replay"]["runs"][i]["frames"],
+            "run {i}"
+        );
     }
     for p in ev.iter().filter(|e| e["event"] == "progress") {
         for (d, n) in p["done"].as_array().unwrap().iter().zip([20000u64; 3]) {
