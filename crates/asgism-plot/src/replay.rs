@@ -138,34 +138,53 @@ fn norm_s(rec: &Recording, i: usize) -> f64 {
 /// `(sample index, obstacle index)`; an overlap at the first sample counts as one
 /// (as in [`Summary::collisions`], which counts at every integration step).
 pub fn collision_entries(rec: &Recording, scene: &Scene) -> Vec<(usize, usize)> {
-    let mut inside = vec![false; scene.penalties.len()];
-    let mut out = Vec::new();
-    for (i, s) in rec.samples.iter().enumerate() {
-        let p = nalgebra::Vector2::new(s.q[0], s.q[1]);
-        for (k, pen) in scene.penalties.iter().enumerate() {
-            let c = pen.obstacle.signed_distance(&p) - scene.footprint_radius;
-            let now = c < 0.0;
-            if now && !inside[k] {
-                out.push((i, k));
-            }
-            inside[k] = now;
-        }
-    }
-    out
+    overlaps(rec, scene).1
 }
 
-/// Whether each sample has the footprint inside some obstacle.
-fn inside_flags(rec: &Recording, scene: &Scene) -> Vec<bool> {
-    rec.samples
-        .iter()
-        .map(|s| {
-            let p = nalgebra::Vector2::new(s.q[0], s.q[1]);
-            scene
-                .penalties
-                .iter()
-                .any(|pen| pen.obstacle.signed_distance(&p) < scene.footprint_radius)
-        })
-        .collect()
+/// Per recorded sample, whether the footprint overlaps some obstacle
+/// (`signed distance < footprint radius`), and [`collision_entries`].
+///
+/// The exact signed distance (for an ellipse, a root-finding) is computed only where
+/// a lower bound cannot already decide the overlap: the distance is 1-Lipschitz in the
+/// position, so from an exact `d` at sample `j` the distance at `k` is at least
+/// `d − Σ‖p_{i+1} − p_i‖`; while that bound stays above the radius (by a margin of
+/// 1e-9 m, far above the rounding of the sum), the sample cannot overlap. The flags and
+/// entries are those of evaluating every sample exactly.
+fn overlaps(rec: &Recording, scene: &Scene) -> (Vec<bool>, Vec<(usize, usize)>) {
+    const MARGIN: f64 = 1e-9;
+    let r = scene.footprint_radius;
+    let m = scene.penalties.len();
+    let mut inside = vec![false; m];
+    // Lower bounds of each obstacle's signed distance at the current sample.
+    let mut lower = vec![f64::NEG_INFINITY; m];
+    let mut flags = Vec::with_capacity(rec.samples.len());
+    let mut entries = Vec::new();
+    let mut prev: Option<nalgebra::Vector2<f64>> = None;
+    for (i, s) in rec.samples.iter().enumerate() {
+        let p = nalgebra::Vector2::new(s.q[0], s.q[1]);
+        let step = prev.map_or(f64::INFINITY, |q| (p - q).norm());
+        prev = Some(p);
+        let mut any = false;
+        for (k, pen) in scene.penalties.iter().enumerate() {
+            let lb = lower[k] - step;
+            // A NaN bound (a non-finite position) is never trusted.
+            let now = if lb >= r + MARGIN {
+                lower[k] = lb;
+                false
+            } else {
+                let d = pen.obstacle.signed_distance(&p);
+                lower[k] = d;
+                d < r
+            };
+            if now && !inside[k] {
+                entries.push((i, k));
+            }
+            inside[k] = now;
+            any |= now;
+        }
+        flags.push(any);
+    }
+    (flags, entries)
 }
 
 fn run_json(run: &ReplayRun<'_>, scene: &Scene, budget: usize) -> Value {
@@ -213,7 +232,7 @@ fn run_json(run: &ReplayRun<'_>, scene: &Scene, budget: usize) -> Value {
             frames.insert(format!("{name}_hi"), arr(hi));
         }
     }
-    let flags = inside_flags(rec, scene);
+    let (flags, entries) = overlaps(rec, scene);
     let inside: Vec<Value> = idx
         .iter()
         .enumerate()
@@ -223,7 +242,7 @@ fn run_json(run: &ReplayRun<'_>, scene: &Scene, budget: usize) -> Value {
         })
         .collect();
     frames.insert("inside".into(), Value::Array(inside));
-    let collisions: Vec<Value> = collision_entries(rec, scene)
+    let collisions: Vec<Value> = entries
         .into_iter()
         .map(|(i, k)| {
             let s = &rec.samples[i];

@@ -228,3 +228,76 @@ fn written_atomically() {
     assert!(write_replay(&runs, &sc.scene, shape(&sc), "t", &dir, "../x.html").is_err());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The entries and the `inside` flags of the data, which skip exact distances where a
+/// Lipschitz bound decides, are those of evaluating every recorded sample against every
+/// obstacle exactly, for runs that enter obstacles, graze them and stay clear, and with
+/// footprints from 0 to 1 m.
+#[test]
+fn overlaps_are_those_of_every_exact_distance() {
+    for controller in ["asg-ism/look-ahead", "smc", "cbf", "asg-ism-safe"] {
+        let (mut sc, r) = paper_run(controller);
+        for radius in [0.0, 0.2, 0.35, 1.0] {
+            sc.scene.footprint_radius = radius;
+            let rec = &r.recording;
+            let mut want = Vec::new();
+            let mut was = vec![false; sc.scene.penalties.len()];
+            let mut any = Vec::new();
+            for (i, s) in rec.samples.iter().enumerate() {
+                let p = nalgebra::Vector2::new(s.q[0], s.q[1]);
+                let mut a = false;
+                for (k, pen) in sc.scene.penalties.iter().enumerate() {
+                    let now = pen.obstacle.signed_distance(&p) < radius;
+                    if now && !was[k] {
+                        want.push((i, k));
+                    }
+                    was[k] = now;
+                    a |= now;
+                }
+                any.push(a);
+            }
+            assert_eq!(
+                collision_entries(rec, &sc.scene),
+                want,
+                "{controller} {radius}"
+            );
+            // Undecimated data: one `inside` flag per sample.
+            let runs = [ReplayRun {
+                label: controller,
+                recording: rec,
+                summary: None,
+            }];
+            let d = embedded_data(&replay_html(&runs, &sc.scene, shape(&sc), "t"));
+            let inside: Vec<bool> = d["runs"][0]["frames"]["inside"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_u64() == Some(1))
+                .collect();
+            // A frame is inside if a sample of its bucket (from its sample up to the
+            // next frame's) is; frames are found by their time.
+            let times = d["runs"][0]["frames"]["t"].as_array().unwrap();
+            let start: Vec<usize> = times
+                .iter()
+                .map(|t| {
+                    let t = t.as_f64().unwrap();
+                    rec.samples
+                        .iter()
+                        .position(|s| (s.t - t).abs() < 5e-5)
+                        .unwrap()
+                })
+                .collect();
+            let buckets: Vec<bool> = (0..start.len())
+                .map(|j| {
+                    let end = start.get(j + 1).copied().unwrap_or(any.len());
+                    any[start[j]..end.max(start[j] + 1)].iter().any(|&f| f)
+                })
+                .collect();
+            assert_eq!(inside, buckets, "{controller} {radius}");
+            assert!(
+                radius < 1.0 || inside.iter().any(|&f| f),
+                "{controller}: a 1 m footprint overlaps somewhere"
+            );
+        }
+    }
+}

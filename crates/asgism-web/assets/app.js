@@ -454,9 +454,21 @@
           pr.finished.push(ev.index);
           // Draw this controller's path now (the paths that have arrived, the others
           // still to come).
-          if (ev.replay_run) { state.partial[ev.index] = ev.replay_run; state.partialDraws++; draw(); }
+          // One redraw per frame, however many runs arrived since the last one.
+          if (ev.replay_run) {
+            state.partial[ev.index] = ev.replay_run; state.partialDraws++;
+            if (!state.drawPending) {
+              state.drawPending = true;
+              requestAnimationFrame(function () { state.drawPending = false; draw(); });
+            }
+          }
         }
-        else if (ev.event === "done") { result = ev; state.lastPhases = { answer_ms: performance.now() - t0 }; }
+        else if (ev.event === "done") {
+          // The paths came with the run events: the answer leaves them out
+          // (replay_runs = "in_run_events") and the page puts them back.
+          if (ev.replay && ev.replay_runs === "in_run_events") { ev.replay.runs = state.partial.slice(); }
+          result = ev; state.lastPhases = { answer_ms: performance.now() - t0 };
+        }
         else if (ev.event === "error") { throw new Error(ev.error); }
       };
       var pump = function () {

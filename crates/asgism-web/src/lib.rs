@@ -36,7 +36,9 @@
 //! * `{"event": "run", "index", "controller", "summary", "replay_run"}` as each run
 //!   finishes (`replay_run`: its entry of the replay's `runs`, the path the page draws
 //!   at once; omitted with `"trajectories": false`);
-//! * last, `{"event": "done", ...}` with the body `/api/compare` would give, or
+//! * last, `{"event": "done", ...}` with the body `/api/compare` would give, except
+//!   that the replay's `runs` are `null` and `"replay_runs": "in_run_events"` when the
+//!   run events carried them (each run's `replay_run`, by `index`), or
 //!   `{"event": "error", "status": 408 | 500, "error": "..."}`.
 //!
 //! A client that closes the connection cancels the request: its runs stop within a

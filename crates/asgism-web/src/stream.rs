@@ -147,6 +147,12 @@ async fn produce(lim: Limits, job: Job, tx: mpsc::Sender<Bytes>) {
     let last = match outcome {
         Ok(Some(mut v)) => {
             v["event"] = json!("done");
+            // Each run's replay entry went out with its `run` event; the answer does not
+            // send them again (about 85 kB a run on the paper scene).
+            if let Some(runs) = v.pointer_mut("/replay/runs").and_then(Value::as_array_mut) {
+                runs.iter_mut().for_each(|r| *r = Value::Null);
+                v["replay_runs"] = json!("in_run_events");
+            }
             v["elapsed_ms"] = json!(started.elapsed().as_secs_f64() * 1000.0);
             v
         }

@@ -748,15 +748,12 @@ async fn stream_sends_progress_runs_and_the_answer() {
             without_timing(&plain["runs"][i]["summary"])
         );
     }
-    // The same trajectories (the replay's summaries differ in the measured update time).
+    // The same scene; the paths are not sent twice: the answer's runs are null and
+    // say where they went (the run events, checked below).
     assert_eq!(last["replay"]["scene"], plain["replay"]["scene"]);
-    for i in 0..3 {
-        let (x, y) = (
-            &last["replay"]["runs"][i]["frames"],
-            &plain["replay"]["runs"][i]["frames"],
-        );
-        assert!(x.is_object() && x == y, "run {i}: the frames differ");
-    }
+    assert_eq!(last["replay_runs"], "in_run_events", "{last}");
+    assert_eq!(last["replay"]["runs"], json!([null, null, null]));
+    assert_eq!(plain.get("replay_runs"), None);
     // Each run's event carries its replay entry (the page draws that path at once):
     // the frames of the final answer.
     for r in &runs {
