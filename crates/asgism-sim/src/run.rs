@@ -80,6 +80,10 @@ pub struct RunOptions<'a> {
     pub sensor: Option<&'a mut dyn Sensor>,
     /// Controller to use instead of the scenario's.
     pub controller: Option<BoxedController>,
+    /// One more observer of every step, after the recorder and the metrics; a
+    /// `Break` ends the run there (the summary is then that of the steps done), e.g.
+    /// the web server's cancel and deadline check.
+    pub observer: Option<&'a mut dyn Observer>,
 }
 
 impl Default for RunOptions<'_> {
@@ -90,6 +94,7 @@ impl Default for RunOptions<'_> {
             progress: None,
             sensor: None,
             controller: None,
+            observer: None,
         }
     }
 }
@@ -111,6 +116,18 @@ impl Observer for Progress<'_> {
 }
 
 struct MaybeRecorder(Option<Recorder>);
+
+/// [`RunOptions::observer`], if any.
+struct Extra<'a>(Option<&'a mut dyn Observer>);
+
+impl Observer for Extra<'_> {
+    fn on_step(&mut self, step: &Step) -> ControlFlow<()> {
+        match self.0.as_mut() {
+            Some(o) => o.on_step(step),
+            None => ControlFlow::Continue(()),
+        }
+    }
+}
 
 impl Observer for MaybeRecorder {
     fn on_step(&mut self, step: &Step) -> ControlFlow<()> {
@@ -138,13 +155,16 @@ pub fn run(sc: &Scenario, opts: RunOptions<'_>) -> RunResult {
     metrics.stop_at_goal = sc.stop_at_goal;
     let mut obs = (
         (
-            MaybeRecorder(rec),
-            Progress {
-                every: (n / 100).max(1),
-                f: opts.progress,
-            },
+            (
+                MaybeRecorder(rec),
+                Progress {
+                    every: (n / 100).max(1),
+                    f: opts.progress,
+                },
+            ),
+            &mut metrics,
         ),
-        &mut metrics,
+        Extra(opts.observer),
     );
     let mut perfect = PerfectSensor;
     let mut own = sc.sensor();
@@ -175,7 +195,7 @@ pub fn run(sc: &Scenario, opts: RunOptions<'_>) -> RunResult {
             &mut obs,
         ),
     };
-    let ((MaybeRecorder(rec), _), _) = obs;
+    let (((MaybeRecorder(rec), _), _), _) = obs;
     let summary = metrics.summary(&status);
     RunResult {
         status,

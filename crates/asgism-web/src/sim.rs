@@ -1,19 +1,17 @@
-//! Runs that can be stopped: the composition of [`asgism_sim::run`] (the same plant —
-//! with the scenario's unmodelled effects, `[plant.hysteresis]`, `[plant.friction]`,
+//! Runs that can be stopped: [`asgism_sim::run`] itself (the same plant — with the
+//! scenario's unmodelled effects, `[plant.hysteresis]`, `[plant.friction]`,
 //! `[plant.actuator]` — the same sensor — `[sensors.encoder]` when given, else exact
 //! measurements — the same recorder and metrics, so the same summary bit for bit but for
-//! the measured update time) plus an observer that ends the run when the request is
-//! cancelled or past its deadline.
+//! the measured update time) with one more observer ([`asgism_sim::RunOptions::observer`])
+//! that ends the run when the request is cancelled or past its deadline.
 
 use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
 use asgism_plot::replay::{frame_budget, replay_value_of_runs, run_value, ReplayRun, VehicleShape};
-use asgism_sim::metrics::Metrics;
-use asgism_sim::record::Recorder;
-use asgism_sim::simulation::{simulate, Observer, PerfectSensor, Sensor, Step, Timing};
-use asgism_sim::{RunResult, Scenario};
+use asgism_sim::simulation::{Observer, Step, Timing};
+use asgism_sim::{RunOptions, RunResult, Scenario};
 use serde_json::{json, Value};
 
 /// Checked every this many steps (a few microseconds of simulation each).
@@ -59,61 +57,21 @@ pub(crate) fn run_cancellable(
     deadline: Instant,
     done: Option<&AtomicUsize>,
 ) -> Option<RunResult> {
-    let plant = sc.plant();
-    let mut controller = sc.controller();
-    let n = sc.sim.n_steps();
-    let rec = Recorder::new(
-        sc.controller.sliding_dim(),
-        sc.controller.output_lookahead(),
-        sc.record_every,
-        n / sc.record_every.max(1) + 2,
-    );
-    let mut metrics = Metrics::new(&sc.scene);
-    metrics.stop_at_goal = sc.stop_at_goal;
-    let stop = Stop {
+    let mut stop = Stop {
         cancel,
         deadline,
         stopped: false,
         done,
     };
-    let mut obs = (stop, (rec, &mut metrics));
-    let mut perfect = PerfectSensor;
-    let mut own = sc.sensor();
-    let sensor: &mut dyn Sensor = match own.as_mut() {
-        Some(e) => e,
-        None => &mut perfect,
-    };
-    let x0 = sc.initial_state();
-    let status = match &sc.plant_with_effects() {
-        None => simulate(
-            &plant,
-            controller.as_mut(),
-            sensor,
-            &x0,
-            &sc.sim,
-            Timing::Measure,
-            &mut obs,
-        ),
-        Some(p) => simulate(
-            p,
-            controller.as_mut(),
-            sensor,
-            &x0,
-            &sc.sim,
-            Timing::Measure,
-            &mut obs,
-        ),
-    };
-    let (stop, (rec, _)) = obs;
-    if stop.stopped {
-        return None;
-    }
-    let summary = metrics.summary(&status);
-    Some(RunResult {
-        status,
-        recording: rec.recording,
-        summary,
-    })
+    let result = asgism_sim::run(
+        sc,
+        RunOptions {
+            timing: Timing::Measure,
+            observer: Some(&mut stop),
+            ..RunOptions::default()
+        },
+    );
+    (!stop.stopped).then_some(result)
 }
 
 /// Runs every scenario (one per controller, each in a thread of its own, started
