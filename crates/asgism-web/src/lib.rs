@@ -570,6 +570,35 @@ pub(crate) struct Job {
     permit: OwnedSemaphorePermit,
 }
 
+impl Job {
+    /// Runs the request's controllers ([`sim::run_all`]) on this (blocking) thread,
+    /// holding the request's place until the runs have really stopped.
+    pub(crate) fn run(
+        self,
+        cancel: &AtomicBool,
+        deadline: Instant,
+        watch: Option<&sim::Watch<'_>>,
+    ) -> Option<Value> {
+        let Job {
+            sc,
+            names,
+            scenarios,
+            trajectories,
+            permit,
+        } = self;
+        let _permit = permit;
+        sim::run_all(
+            &sc,
+            &names,
+            &scenarios,
+            cancel,
+            deadline,
+            trajectories,
+            watch,
+        )
+    }
+}
+
 /// The checks every simulating request passes before anything runs: the controllers
 /// build on the scenario, the steps and rows caps (400) and a free place (503).
 fn prepare(
@@ -652,18 +681,7 @@ async fn simulate(st: &AppState, job: Job) -> Result<Json<Value>, ApiError> {
     let started = Instant::now();
     let deadline = started + lim.time_limit;
     let flag = cancel.clone();
-    let task = tokio::task::spawn_blocking(move || {
-        let Job {
-            sc,
-            names,
-            scenarios,
-            trajectories,
-            permit,
-        } = job;
-        // The permit is held until the runs have really stopped.
-        let _permit = permit;
-        sim::run_all(&sc, &names, &scenarios, &flag, deadline, trajectories, None)
-    });
+    let task = tokio::task::spawn_blocking(move || job.run(&flag, deadline, None));
     let timed_out = || ApiError {
         status: StatusCode::REQUEST_TIMEOUT,
         message: time_limit_message(&lim),

@@ -14,7 +14,7 @@ use axum::response::{IntoResponse, Response};
 use serde_json::{json, Value};
 use tokio::sync::mpsc;
 
-use crate::sim::{self, Watch};
+use crate::sim::Watch;
 use crate::{time_limit_message, CancelOnDrop, Job, Limits};
 
 /// How often a progress line is sent. It is also how soon a closed connection is
@@ -74,16 +74,8 @@ async fn produce(lim: Limits, job: Job, tx: mpsc::Sender<Bytes>) {
     let (ev_tx, mut ev_rx) = mpsc::unbounded_channel::<Value>();
     let flag = cancel.clone();
     let done_runs = done.clone();
+    let names = job.names.clone();
     let task = tokio::task::spawn_blocking(move || {
-        let Job {
-            sc,
-            names,
-            scenarios,
-            trajectories,
-            permit,
-        } = job;
-        // The permit is held until the runs have really stopped.
-        let _permit = permit;
         let finished = |i: usize, r: &asgism_sim::RunResult, entry: Option<&Value>| {
             let mut ev = json!({
                 "event": "run",
@@ -100,15 +92,7 @@ async fn produce(lim: Limits, job: Job, tx: mpsc::Sender<Bytes>) {
             done: &done_runs,
             finished: &finished,
         };
-        sim::run_all(
-            &sc,
-            &names,
-            &scenarios,
-            &flag,
-            deadline,
-            trajectories,
-            Some(&watch),
-        )
+        job.run(&flag, deadline, Some(&watch))
     });
     tokio::pin!(task);
     let mut tick = tokio::time::interval_at(
