@@ -38,11 +38,20 @@ fn kinetic_energy_independent(p: &DiffDriveParams, q: &Vector5<f64>, qd: &Vector
         + 0.5 * p.i_w * (qd[3] * qd[3] + qd[4] * qd[4])
 }
 
+/// The proptest seed of this file (fixed, so every run draws the same cases).
+const SEED: u64 = 0x5eed_30de;
+
 fn q_strategy() -> impl Strategy<Value = Vector5<f64>> {
     proptest::array::uniform5(-10.0f64..10.0).prop_map(Vector5::from)
 }
 
 proptest! {
+    // A fixed seed (issue 25): the same draws on every run.
+    #![proptest_config(ProptestConfig {
+        rng_seed: proptest::test_runner::RngSeed::Fixed(SEED),
+        ..ProptestConfig::default()
+    })]
+
     #[test]
     fn constraints_annihilate_admissible_velocities(q in q_strategy()) {
         let p = DiffDriveParams::default();
@@ -242,6 +251,12 @@ fn printed_input_matrix_contradicts_b_bar() {
 }
 
 proptest! {
+    // A fixed seed (issue 25): the same draws on every run.
+    #![proptest_config(ProptestConfig {
+        rng_seed: proptest::test_runner::RngSeed::Fixed(SEED),
+        ..ProptestConfig::default()
+    })]
+
     #[test]
     fn reduced_inertia_is_symmetric_positive_definite(
         m_c in 0.1f64..100.0, m_w in 0.01f64..10.0, i_c in 0.001f64..10.0, i_w in 0.0001f64..1.0,

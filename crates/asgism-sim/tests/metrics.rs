@@ -136,7 +136,12 @@ fn obstacle_toml(kind: u8, x: f64, y: f64, size: f64, tilt: f64) -> String {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(24))]
+    #![proptest_config(ProptestConfig {
+        cases: 24,
+        // A fixed seed (issue 25): the same runs on every run.
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5eed_3e7c),
+        ..ProptestConfig::default()
+    })]
 
     /// Random scenes (circles, ellipses, boxes placed between start and goal, random
     /// footprint, controller and start) give the reference's summary too.

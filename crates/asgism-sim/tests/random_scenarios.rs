@@ -124,7 +124,13 @@ fn scenario_file() -> impl Strategy<Value = (ScenarioFile, usize)> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig {
+        cases: 256,
+        // A fixed seed (issue 25): the same scenarios on every run; a failure found
+        // with another seed is kept in the regressions file beside this one.
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5eed_5ce0),
+        ..ProptestConfig::default()
+    })]
     #[test]
     fn random_valid_scenarios_never_panic((f, ctl) in scenario_file()) {
         let sc = scenario::validate(f, "random").expect("generated scenarios are valid");

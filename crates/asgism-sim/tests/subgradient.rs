@@ -49,7 +49,12 @@ fn check<const N: usize>(
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(2000))]
+    #![proptest_config(ProptestConfig {
+        cases: 2000,
+        // A fixed seed (issue 25): the same points on every run.
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5eed_5b6d),
+        ..ProptestConfig::default()
+    })]
     #[test]
     fn full_state_subgradient_is_the_gradient(x in -12.0f64..20.0, y in -10.0f64..20.0, t in -3.0f64..3.0, a in -5.0f64..5.0, b in -5.0f64..5.0) {
         let goal = Vector2::new(8.0, 13.0);
