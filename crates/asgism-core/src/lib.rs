@@ -10,6 +10,8 @@
 //! * [`cost`] — the penalty cost (33)/(49) and its subgradient (50)–(51);
 //! * [`output`] — sliding outputs (full state, look-ahead point);
 //! * [`control`] — the ASG-ISM law (36), (43)–(45), and the baselines APF, SMC, DWA;
+//! * [`estimator`] — wheel-rate estimators for quantised encoders (backward difference,
+//!   a model-based observer, Levant's differentiator in an implicit discretisation);
 //! * [`disturbance`], [`plant`], [`effects`] — what the plant knows and the controller
 //!   does not (effects: Bouc–Wen hysteresis, dry friction, actuator lag).
 //!
@@ -22,6 +24,7 @@ pub mod control;
 pub mod cost;
 pub mod disturbance;
 pub mod effects;
+pub mod estimator;
 pub mod obstacle;
 pub mod output;
 pub mod params;
@@ -37,6 +40,7 @@ pub use control::smc::{Smc, SmcParams};
 pub use control::{ControlError, Controller, Diagnostics};
 pub use cost::{Cost, Penalty, PenaltyCost, Subgradient};
 pub use disturbance::{Disturbance, DisturbanceModel};
+pub use estimator::{EstimatorKind, WheelRateEstimator};
 pub use effects::{Actuator, BoucWen, DryFriction, Effects, ExtStateVector};
 pub use obstacle::{Obstacle, Polygon};
 pub use output::{FullState, LookAhead, SlidingOutput};

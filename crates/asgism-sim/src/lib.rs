@@ -18,6 +18,7 @@ pub mod record;
 pub mod run;
 pub mod scenario;
 pub mod scene;
+pub mod sensing;
 pub mod simulation;
 pub mod sweep;
 

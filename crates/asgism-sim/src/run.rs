@@ -5,8 +5,9 @@ use crate::integrate::PlantWithEffects;
 use crate::metrics::{Metrics, Summary};
 use crate::record::{Recorder, Recording};
 use crate::scenario::{ControllerSpec, Scenario};
+use crate::sensing::{MeasurementChain, NoisySensor};
 use crate::simulation::{simulate, Observer, PerfectSensor, RunStatus, Sensor, Step, Timing};
-use asgism_core::{Controller, Disturbance, Plant, State};
+use asgism_core::{Controller, Disturbance, Plant, State, WheelRateEstimator};
 use std::ops::ControlFlow;
 
 /// A boxed controller, as built from a scenario.
@@ -30,11 +31,21 @@ impl Scenario {
         })
     }
 
-    /// The scenario's own sensor: the encoders of `[sensors.encoder]`, if any (`None` =
-    /// exact measurements).
-    pub fn sensor(&self) -> Option<EncoderSensor> {
-        self.encoder
-            .map(|e| EncoderSensor::new(e, &self.nominal, &self.initial_state()))
+    /// The scenario's own measurement chain: the encoders of `[sensors.encoder]`, the
+    /// estimator of `[sensors.estimator]` on the nominal model, the noise of
+    /// `[sensors.noise]` (`None` = exact measurements). See [`crate::sensing`].
+    pub fn sensor(&self) -> Option<MeasurementChain> {
+        if self.encoder.is_none() && self.noise.is_none() {
+            return None;
+        }
+        Some(MeasurementChain::new(
+            self.encoder
+                .map(|e| EncoderSensor::new(e, &self.nominal, &self.initial_state())),
+            self.estimator
+                .map(|k| WheelRateEstimator::new(k, self.nominal)),
+            self.noise
+                .map(|(sigma, seed)| NoisySensor::new(seed, sigma)),
+        ))
     }
 
     /// The initial state (at rest at the start pose).

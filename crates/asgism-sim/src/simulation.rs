@@ -140,6 +140,11 @@ impl<O: Observer + ?Sized> Observer for &mut O {
 pub trait Sensor {
     /// The measurement at time `t`.
     fn measure(&mut self, t: f64, state: &State) -> State;
+
+    /// Told the torque the controller commanded at each update (after the simulator's
+    /// saturation), before the plant is stepped: a model-based estimator's input. The
+    /// default ignores it.
+    fn command(&mut self, _tau: &Vector2<f64>) {}
 }
 
 /// Exact measurements (assumption 1 of the paper).
@@ -230,7 +235,8 @@ where
                     tau = match cfg.torque_limit {
                         Some(l) => u.map(|v| v.clamp(-l, l)),
                         None => u,
-                    }
+                    };
+                    sensor.command(&tau);
                 }
                 Err(error) => {
                     // Show the state the law failed on, so metrics and recording hold it.

@@ -7,6 +7,7 @@
 //! `dt (τ_S/ω_ε + b)/λ_min(D) ≤ 2.5`, and the actuator's `dt/T_a ≤ 2.5`.
 
 use super::file::{ScenarioFile, SensorsFile};
+use asgism_core::EstimatorKind;
 use crate::encoder::{EncoderSpec, PoseSource};
 use crate::input::{Check, InputError};
 use asgism_core::{Actuator, BoucWen, DiffDriveParams, DryFriction, Effects};
@@ -164,6 +165,60 @@ pub fn encoder(c: &Check, s: &SensorsFile) -> Result<Option<EncoderSpec>, InputE
         counts: e.counts as u32,
         pose,
     }))
+}
+
+/// The wheel-rate estimator of a parsed `[sensors]` table for control period `period`
+/// (s): the named one, the recommended one ([`EstimatorKind::RECOMMENDED`]) when
+/// encoders are on and none is named, `None` without encoders. An estimator without
+/// `[sensors.encoder]` is refused: the estimators read encoder counts.
+pub fn estimator(
+    c: &Check,
+    s: &SensorsFile,
+    period: f64,
+) -> Result<Option<EstimatorKind>, InputError> {
+    let Some(e) = &s.estimator else {
+        return Ok(s.encoder.as_ref().map(|_| EstimatorKind::RECOMMENDED));
+    };
+    let kind = c.one_of(
+        "sensors.estimator.kind",
+        &e.kind,
+        &["observer", "levant", "backward-difference"],
+    )?;
+    if s.encoder.is_none() {
+        return Err(c.fail(
+            "sensors.estimator.kind",
+            format!("\"{kind}\""),
+            "needs [sensors.encoder] (the estimators read encoder counts; without encoders \
+             the controller measures the exact state)",
+        ));
+    }
+    let k = match kind {
+        "observer" => EstimatorKind::Observer {
+            bandwidth: e.bandwidth,
+        },
+        "levant" => EstimatorKind::Levant {
+            lipschitz: e.lipschitz,
+        },
+        _ => EstimatorKind::BackwardDifference,
+    };
+    k.validate(period)
+        .map_err(|(field, v, msg)| c.fail(&format!("sensors.estimator.{field}"), v, msg))?;
+    Ok(Some(k))
+}
+
+/// The noise of a parsed `[sensors]` table: `σ` of position, heading, wheel angle and
+/// wheel rate (m, rad, rad, rad/s) and the seed; `None` when absent or all zero.
+pub fn noise(c: &Check, s: &SensorsFile) -> Result<Option<([f64; 4], u64)>, InputError> {
+    let Some(n) = &s.noise else {
+        return Ok(None);
+    };
+    let sigma = [
+        c.non_negative("sensors.noise.position", n.position)?,
+        c.non_negative("sensors.noise.heading", n.heading)?,
+        c.non_negative("sensors.noise.wheel_angle", n.wheel_angle)?,
+        c.non_negative("sensors.noise.wheel_rate", n.wheel_rate)?,
+    ];
+    Ok(sigma.iter().any(|v| *v > 0.0).then_some((sigma, n.seed)))
 }
 
 /// The smallest eigenvalue of the reduced inertia `D` (kg m²): `D` is

@@ -239,13 +239,61 @@ pub struct SensorsFile {
     /// `[sensors.encoder]`: quantised wheel encoders. Absent = the exact state.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub encoder: Option<EncoderFile>,
+    /// `[sensors.estimator]`: how the wheel rates are estimated from the encoder
+    /// counts. Absent with encoders on = the recommended observer.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub estimator: Option<EstimatorFile>,
+    /// `[sensors.noise]`: Gaussian noise on what the controller reads. Absent = none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub noise: Option<NoiseFile>,
 }
 
 impl SensorsFile {
     /// Whether the controller measures the exact state (no sensor table).
     pub fn is_exact(&self) -> bool {
-        self.encoder.is_none()
+        self.encoder.is_none() && self.estimator.is_none() && self.noise.is_none()
     }
+}
+
+/// `[sensors.estimator]`: the wheel-rate estimator between the encoders and every
+/// controller (see [`asgism_core::estimator`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EstimatorFile {
+    /// `observer` (model-based, with the commanded torque), `levant` (implicit robust
+    /// exact differentiator) or `backward-difference`. Default `observer`.
+    pub kind: String,
+    /// The observer's bandwidth `ω₀` (rad/s), `0 < ω₀ T_c ≤ 1`. Default 100.
+    pub bandwidth: f64,
+    /// Levant's Lipschitz constant `L`, a bound on `|φ̈|` (rad/s²), `> 0`. Default 100.
+    pub lipschitz: f64,
+}
+
+impl Default for EstimatorFile {
+    fn default() -> Self {
+        EstimatorFile {
+            kind: "observer".into(),
+            bandwidth: 100.0,
+            lipschitz: 100.0,
+        }
+    }
+}
+
+/// `[sensors.noise]`: zero-mean Gaussian noise added to what the controller reads,
+/// standard deviations per channel (the keys of a campaign's noise table).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NoiseFile {
+    /// σ of `x` and `y` (m), `≥ 0`. Default 0.
+    pub position: f64,
+    /// σ of `θ` (rad), `≥ 0`. Default 0.
+    pub heading: f64,
+    /// σ of each wheel angle (rad), `≥ 0`. Default 0.
+    pub wheel_angle: f64,
+    /// σ of each wheel rate (rad/s), `≥ 0`. Default 0.
+    pub wheel_rate: f64,
+    /// Seed of the noise stream. Default 0.
+    pub seed: u64,
 }
 
 /// `[sensors.encoder]`: `φ̂ = ⌊φ/Δ⌋Δ`, `Δ = 2π/counts`; `φ̂̇` the backward difference

@@ -18,7 +18,7 @@ use crate::input::{self, one_line, short_num, toml_error};
 use crate::scene::Scene;
 use crate::simulation::SimConfig;
 use asgism_core::obstacle::Polygon;
-use asgism_core::{DiffDriveParams, Disturbance, Effects, Obstacle, Penalty};
+use asgism_core::{DiffDriveParams, Disturbance, Effects, EstimatorKind, Obstacle, Penalty};
 use file::ScenarioFile;
 use nalgebra::{Matrix2, SMatrix, Vector2};
 
@@ -43,6 +43,12 @@ pub struct Scenario {
     pub effects: Effects,
     /// Quantised encoders (`[sensors.encoder]`); `None` = exact measurements.
     pub encoder: Option<EncoderSpec>,
+    /// The wheel-rate estimator after the encoders (`[sensors.estimator]`, the
+    /// recommended one by default with encoders); `None` without encoders.
+    pub estimator: Option<EstimatorKind>,
+    /// Measurement noise (`[sensors.noise]`): `σ` of position, heading, wheel angle,
+    /// wheel rate (m, rad, rad, rad/s) and the seed; `None` = none.
+    pub noise: Option<([f64; 4], u64)>,
     /// Start, goal and obstacles.
     pub scene: Scene,
     /// Cost weights `f_1..f_5`.
@@ -640,6 +646,8 @@ pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> 
     let footprint_radius = c.non_negative("simulation.footprint_radius", s.footprint_radius)?;
     let plant_effects = effects::effects(&c, &f, &plant, dt)?;
     let encoder = effects::encoder(&c, &f.sensors)?;
+    let estimator = effects::estimator(&c, &f.sensors, s.control_period)?;
+    let noise = effects::noise(&c, &f.sensors)?;
 
     let sc = Scenario {
         name: f.name.clone(),
@@ -648,6 +656,8 @@ pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> 
         disturbance,
         effects: plant_effects,
         encoder,
+        estimator,
+        noise,
         scene: Scene {
             name: f.name.clone(),
             start,

@@ -38,5 +38,6 @@ pub mod table;
 
 pub use campaign::{controller_overrides, BaseSource, Campaign, CampaignError, BUILTIN_PAPER};
 pub use report::{markdown, report, CampaignReport};
-pub use sample::{NoisySensor, Sample, SampleDisturbance, SampleRun};
+pub use crate::sensing::NoisySensor;
+pub use sample::{Sample, SampleDisturbance, SampleRun};
 pub use table::{Table, TableError};

@@ -11,6 +11,7 @@ use crate::scenario::file::{
     ActuatorFile, EncoderFile, FrictionFile, HysteresisFile, ObstacleFile,
 };
 use crate::scenario::Scenario;
+use crate::sensing::{MeasurementChain, NoisySensor};
 use crate::simulation::{simulate, Observer, PerfectSensor, RunStatus, Sensor, Step, Timing};
 use asgism_core::disturbance::DisturbanceModel;
 use asgism_core::{
@@ -90,66 +91,6 @@ impl DisturbanceModel for SampleDisturbance {
     }
 }
 
-/// Zero-mean Gaussian measurement noise, seeded (Marsaglia's polar method; the second
-/// deviate of each pair is kept for the next draw).
-#[derive(Clone, Debug)]
-pub struct NoisySensor {
-    rng: Rng,
-    sigma: [f64; 4],
-    spare: Option<f64>,
-}
-
-impl NoisySensor {
-    /// Noise with standard deviations `sigma` on `(x, y)`, `θ`, `(φ_R, φ_L)`,
-    /// `(φ̇_R, φ̇_L)` (m, rad, rad, rad/s), from `seed`.
-    pub fn new(seed: u64, sigma: [f64; 4]) -> Self {
-        NoisySensor {
-            rng: Rng::new(seed),
-            sigma,
-            spare: None,
-        }
-    }
-
-    #[inline]
-    fn normal(&mut self) -> f64 {
-        if let Some(z) = self.spare.take() {
-            return z;
-        }
-        loop {
-            let u = 2.0 * self.rng.unit() - 1.0;
-            let v = 2.0 * self.rng.unit() - 1.0;
-            let s = u * u + v * v;
-            if s > 0.0 && s < 1.0 {
-                let k = libm::sqrt(-2.0 * libm::log(s) / s);
-                self.spare = Some(v * k);
-                return u * k;
-            }
-        }
-    }
-}
-
-impl Sensor for NoisySensor {
-    fn measure(&mut self, _t: f64, state: &State) -> State {
-        let mut m = *state;
-        let [sp, sh, sa, sr] = self.sigma;
-        if sp > 0.0 {
-            m.q[0] += sp * self.normal();
-            m.q[1] += sp * self.normal();
-        }
-        if sh > 0.0 {
-            m.q[2] += sh * self.normal();
-        }
-        if sa > 0.0 {
-            m.q[3] += sa * self.normal();
-            m.q[4] += sa * self.normal();
-        }
-        if sr > 0.0 {
-            m.dphi[0] += sr * self.normal();
-            m.dphi[1] += sr * self.normal();
-        }
-        m
-    }
-}
 
 fn draw(f: &Field, seed: u64) -> f64 {
     f.dist.sample(f.base, &mut Rng::stream(seed, &f.name))
@@ -551,25 +492,17 @@ impl Campaign {
             disturbance: SampleDisturbance(sample.disturbance),
         };
         let mut ctrl = sc.controller();
-        let mut noisy;
+        // The scenario's chain (encoders, estimator, its own noise); the campaign's
+        // drawn noise replaces the scenario's. Without either the sensor is exact.
+        let mut chain = sc.sensor();
+        if let Some(sigma) = sample.noise {
+            chain.get_or_insert_with(MeasurementChain::default).noise =
+                Some(NoisySensor::new(sample.noise_seed, sigma));
+        }
         let mut perfect = PerfectSensor;
-        let noise: &mut dyn Sensor = match sample.noise {
-            Some(sigma) => {
-                noisy = NoisySensor::new(sample.noise_seed, sigma);
-                &mut noisy
-            }
+        let sensor: &mut dyn Sensor = match chain.as_mut() {
+            Some(c) => c,
             None => &mut perfect,
-        };
-        // The scenario's encoders (if any) read first; the campaign's noise is added to
-        // their readings. Without encoders the sensor is the noise alone, as before.
-        let mut encoder = sc.sensor();
-        let mut chained;
-        let sensor: &mut dyn Sensor = match encoder.as_mut() {
-            Some(e) => {
-                chained = Then(e, noise);
-                &mut chained
-            }
-            None => noise,
         };
         let x0 = sc.initial_state();
         let mut metrics = Metrics::new(&sc.scene);
@@ -636,16 +569,6 @@ where
             effects: *effects,
         };
         simulate(&p, ctrl, sensor, x0, cfg, Timing::Off, obs)
-    }
-}
-
-/// Two sensors in series: the second measures the first's reading.
-struct Then<'a>(&'a mut dyn Sensor, &'a mut dyn Sensor);
-
-impl Sensor for Then<'_> {
-    fn measure(&mut self, t: f64, state: &State) -> State {
-        let m = self.0.measure(t, state);
-        self.1.measure(t, &m)
     }
 }
 

@@ -1,0 +1,148 @@
+//! The measurement chain between the plant and every controller (issue 24): the
+//! encoders of `[sensors.encoder]`, the wheel-rate estimator of `[sensors.estimator]`
+//! and the Gaussian noise of `[sensors.noise]`, in this order.
+//!
+//! One chain is built per run and shared by whatever controller runs, so a comparison
+//! of controllers sees the same measurements. The chain sees the plant's state only
+//! through the encoders (or exactly, without them) and the torque the controller last
+//! commanded ([`Sensor::command`], after the simulator's saturation): the torque a
+//! real drive sends is known to its own software, the plant's true parameters,
+//! disturbance and actuator state are not. The estimator runs on the controller's
+//! nominal model (`Scenario::nominal`).
+//!
+//! The noise is added to what the controller reads, after the estimator, as the
+//! campaigns' `[noise]` table always did (so `wheel_rate` noise reaches the controller
+//! whatever the estimator): it stands for every error the chain does not model.
+
+use crate::encoder::EncoderSensor;
+use crate::simulation::Sensor;
+use crate::sweep::rng::Rng;
+use asgism_core::{State, WheelRateEstimator};
+use nalgebra::Vector2;
+
+/// Encoders, estimator and noise in series (each optional).
+#[derive(Clone, Debug, Default)]
+pub struct MeasurementChain {
+    /// The encoders; `None` = the exact state.
+    pub encoder: Option<EncoderSensor>,
+    /// The wheel-rate estimator reading the (encoder) angles; `None` = the rates as
+    /// measured (the exact ones, or the encoders' backward difference).
+    pub estimator: Option<WheelRateEstimator>,
+    /// Noise on the result; `None` = none.
+    pub noise: Option<NoisySensor>,
+    /// The torque commanded over the current control period (N m).
+    tau: Vector2<f64>,
+}
+
+impl MeasurementChain {
+    /// A chain of the given stages.
+    pub fn new(
+        encoder: Option<EncoderSensor>,
+        estimator: Option<WheelRateEstimator>,
+        noise: Option<NoisySensor>,
+    ) -> Self {
+        MeasurementChain {
+            encoder,
+            estimator,
+            noise,
+            tau: Vector2::zeros(),
+        }
+    }
+}
+
+impl Sensor for MeasurementChain {
+    fn measure(&mut self, t: f64, state: &State) -> State {
+        let mut m = match self.encoder.as_mut() {
+            Some(e) => e.measure(t, state),
+            None => *state,
+        };
+        if let Some(est) = self.estimator.as_mut() {
+            m.dphi = est.update(t, &Vector2::new(m.q[3], m.q[4]), &self.tau);
+        }
+        if let Some(n) = self.noise.as_mut() {
+            m = n.measure(t, &m);
+        }
+        m
+    }
+
+    fn command(&mut self, tau: &Vector2<f64>) {
+        self.tau = *tau;
+    }
+}
+
+/// Two sensors in series: the second measures the first's reading; both are told the
+/// commanded torque.
+pub struct Then<'a>(pub &'a mut dyn Sensor, pub &'a mut dyn Sensor);
+
+impl Sensor for Then<'_> {
+    fn measure(&mut self, t: f64, state: &State) -> State {
+        let m = self.0.measure(t, state);
+        self.1.measure(t, &m)
+    }
+
+    fn command(&mut self, tau: &Vector2<f64>) {
+        self.0.command(tau);
+        self.1.command(tau);
+    }
+}
+
+/// Zero-mean Gaussian measurement noise, seeded (Marsaglia's polar method; the second
+/// deviate of each pair is kept for the next draw).
+#[derive(Clone, Debug)]
+pub struct NoisySensor {
+    rng: Rng,
+    sigma: [f64; 4],
+    spare: Option<f64>,
+}
+
+impl NoisySensor {
+    /// Noise with standard deviations `sigma` on `(x, y)`, `θ`, `(φ_R, φ_L)`,
+    /// `(φ̇_R, φ̇_L)` (m, rad, rad, rad/s), from `seed`.
+    pub fn new(seed: u64, sigma: [f64; 4]) -> Self {
+        NoisySensor {
+            rng: Rng::new(seed),
+            sigma,
+            spare: None,
+        }
+    }
+
+    #[inline]
+    fn normal(&mut self) -> f64 {
+        if let Some(z) = self.spare.take() {
+            return z;
+        }
+        loop {
+            let u = 2.0 * self.rng.unit() - 1.0;
+            let v = 2.0 * self.rng.unit() - 1.0;
+            let s = u * u + v * v;
+            if s > 0.0 && s < 1.0 {
+                let k = libm::sqrt(-2.0 * libm::log(s) / s);
+                self.spare = Some(v * k);
+                return u * k;
+            }
+        }
+    }
+}
+
+impl Sensor for NoisySensor {
+    fn measure(&mut self, _t: f64, state: &State) -> State {
+        let mut m = *state;
+        let [sp, sh, sa, sr] = self.sigma;
+        if sp > 0.0 {
+            m.q[0] += sp * self.normal();
+            m.q[1] += sp * self.normal();
+        }
+        if sh > 0.0 {
+            m.q[2] += sh * self.normal();
+        }
+        if sa > 0.0 {
+            m.q[3] += sa * self.normal();
+            m.q[4] += sa * self.normal();
+        }
+        if sr > 0.0 {
+            m.dphi[0] += sr * self.normal();
+            m.dphi[1] += sr * self.normal();
+        }
+        m
+    }
+}
