@@ -69,8 +69,11 @@ pub enum EstimatorKind {
 
 impl EstimatorKind {
     /// The recommended estimator (used when encoders are on and none is named): the
-    /// model-based observer at 100 rad/s (`docs/effects.md` gives the measurements).
-    pub const RECOMMENDED: EstimatorKind = EstimatorKind::Observer { bandwidth: 100.0 };
+    /// model-based observer at 30 rad/s. Fed the commanded torque, it follows the
+    /// modelled part of the wheel acceleration without lag, so its bandwidth only has
+    /// to follow the unknown part; lower bandwidths pass less quantisation
+    /// (`docs/effects.md` gives the measurements).
+    pub const RECOMMENDED: EstimatorKind = EstimatorKind::Observer { bandwidth: 30.0 };
 
     /// Checks the setting for control period `period` (s); on failure the field's
     /// name (`bandwidth` or `lipschitz`), its value and the valid range.

@@ -7,7 +7,7 @@ use crate::record::{Recorder, Recording};
 use crate::scenario::{ControllerSpec, Scenario};
 use crate::sensing::{MeasurementChain, NoisySensor};
 use crate::simulation::{simulate, Observer, PerfectSensor, RunStatus, Sensor, Step, Timing};
-use asgism_core::{Controller, Disturbance, Plant, State, WheelRateEstimator};
+use asgism_core::{Controller, Disturbance, EstimatorKind, Plant, State, WheelRateEstimator};
 use std::ops::ControlFlow;
 
 /// A boxed controller, as built from a scenario.
@@ -41,7 +41,10 @@ impl Scenario {
         Some(MeasurementChain::new(
             self.encoder
                 .map(|e| EncoderSensor::new(e, &self.nominal, &self.initial_state())),
+            // The encoders report the backward difference themselves (and its rate
+            // channel carries the noise): no estimator stage for it.
             self.estimator
+                .filter(|k| *k != EstimatorKind::BackwardDifference)
                 .map(|k| WheelRateEstimator::new(k, self.nominal)),
             self.noise
                 .map(|(sigma, seed)| NoisySensor::new(seed, sigma)),

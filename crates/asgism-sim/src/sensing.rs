@@ -1,18 +1,23 @@
 //! The measurement chain between the plant and every controller (issue 24): the
-//! encoders of `[sensors.encoder]`, the wheel-rate estimator of `[sensors.estimator]`
-//! and the Gaussian noise of `[sensors.noise]`, in this order.
+//! encoders of `[sensors.encoder]`, the Gaussian noise of `[sensors.noise]` and the
+//! wheel-rate estimator of `[sensors.estimator]`, in this order.
 //!
 //! One chain is built per run and shared by whatever controller runs, so a comparison
 //! of controllers sees the same measurements. The chain sees the plant's state only
 //! through the encoders (or exactly, without them) and the torque the controller last
 //! commanded ([`Sensor::command`], after the simulator's saturation): the torque a
-//! real drive sends is known to its own software, the plant's true parameters,
+//! real drive sends is known to its own software; the plant's true parameters,
 //! disturbance and actuator state are not. The estimator runs on the controller's
 //! nominal model (`Scenario::nominal`).
 //!
-//! The noise is added to what the controller reads, after the estimator, as the
-//! campaigns' `[noise]` table always did (so `wheel_rate` noise reaches the controller
-//! whatever the estimator): it stands for every error the chain does not model.
+//! The noise is added to the sensor's readings (the pose, the encoder angles and the
+//! rate channel the encoders report, their backward difference), *before* the
+//! estimator, which is software on the robot: the estimator rebuilds the rates from the
+//! (noisy) angles, so noise on the rate channel reaches a controller only through the
+//! backward difference (`kind = "backward-difference"` reads the reported rate channel)
+//! or without encoders. Added after the estimator instead, 0.05 rad/s of white rate
+//! noise at 1 kHz costs asg-ism-safe about 1,600 N m/s of chattering (measured, see
+//! `docs/effects.md`): no wheel-rate feedback survives white noise at the sampling rate.
 
 use crate::encoder::EncoderSensor;
 use crate::simulation::Sensor;
@@ -20,7 +25,7 @@ use crate::sweep::rng::Rng;
 use asgism_core::{State, WheelRateEstimator};
 use nalgebra::Vector2;
 
-/// Encoders, estimator and noise in series (each optional).
+/// Encoders, noise and estimator in series (each optional).
 #[derive(Clone, Debug, Default)]
 pub struct MeasurementChain {
     /// The encoders; `None` = the exact state.
@@ -28,7 +33,7 @@ pub struct MeasurementChain {
     /// The wheel-rate estimator reading the (encoder) angles; `None` = the rates as
     /// measured (the exact ones, or the encoders' backward difference).
     pub estimator: Option<WheelRateEstimator>,
-    /// Noise on the result; `None` = none.
+    /// Noise on the sensor's readings; `None` = none.
     pub noise: Option<NoisySensor>,
     /// The torque commanded over the current control period (N m).
     tau: Vector2<f64>,
@@ -56,11 +61,11 @@ impl Sensor for MeasurementChain {
             Some(e) => e.measure(t, state),
             None => *state,
         };
-        if let Some(est) = self.estimator.as_mut() {
-            m.dphi = est.update(t, &Vector2::new(m.q[3], m.q[4]), &self.tau);
-        }
         if let Some(n) = self.noise.as_mut() {
             m = n.measure(t, &m);
+        }
+        if let Some(est) = self.estimator.as_mut() {
+            m.dphi = est.update(t, &Vector2::new(m.q[3], m.q[4]), &self.tau);
         }
         m
     }

@@ -161,6 +161,12 @@ pub struct AsgIsmSafeParams {
     pub control_period: f64,
     /// Torque limit `|τ_i| ≤ τ_max` (N m); 0 = none. Default 0.
     pub torque_limit: f64,
+    /// Anti-windup of the integral sliding variable under the torque limit: when the
+    /// torque is clipped, the integral advances by what the clipped torque achieves on
+    /// the nominal model, `u_nom + (u_sat − u)`, instead of `u_nom` (back-calculation),
+    /// so `s` keeps the unsaturated recursion and cannot wind up against the limit.
+    /// `false` = the literal integral `∫u_nom` (the behaviour before). Default true.
+    pub anti_windup: bool,
 }
 
 impl Default for AsgIsmSafeParams {
@@ -183,6 +189,7 @@ impl Default for AsgIsmSafeParams {
             lambda: 0.5,
             control_period: 0.001,
             torque_limit: 0.0,
+            anti_windup: true,
         }
     }
 }
@@ -439,6 +446,9 @@ pub struct SafeStep {
     pub phi: f64,
     /// Torque sent (after the controller's own clip) (N m).
     pub tau: Vector2<f64>,
+    /// The look-ahead acceleration the sent torque gives on the nominal model (m/s²):
+    /// `u` when the torque was not clipped.
+    pub u_sat: Vector2<f64>,
 }
 
 /// The `asg-ism-safe` controller over a navigation field `F` and obstacles stored in
@@ -604,12 +614,26 @@ impl<F: NavField, S: AsRef<[Obstacle]>> Controller for AsgIsmSafe<F, S> {
         let gain = self.jd_norm * prm.f_plus + prm.mismatch * sqrt(u_nom.norm_squared()) + prm.rho0;
         let phi = gain * prm.control_period / prm.lambda;
         let u = u_nom - sat_norm(s / phi, 1.0) * gain;
-        self.last = Some((t, u_nom));
         let mut tau = torque(&self.model, &self.output, meas, &u)?;
+        let mut u_sat = u;
         if prm.torque_limit > 0.0 {
             let l = prm.torque_limit;
-            tau = tau.map(|v| v.clamp(-l, l));
+            let clipped = tau.map(|v| v.clamp(-l, l));
+            if clipped != tau {
+                // ṗ̈ = J D⁻¹(τ − V̄φ̇) + J̇φ̇ on the nominal model, for the clipped τ.
+                let rhs = clipped - self.model.v_bar(&meas.dphi) * meas.dphi;
+                let ddphi = crate::vehicle::solve2(&self.model.d_matrix(), &rhs);
+                u_sat = j * ddphi + self.output.drift(&self.model, &meas.q, &meas.dphi);
+            }
+            tau = clipped;
         }
+        // ∫ of what the nominal asks, less what the actuator could not deliver.
+        let advance = if prm.anti_windup {
+            u_nom + (u_sat - u)
+        } else {
+            u_nom
+        };
+        self.last = Some((t, advance));
         self.step = SafeStep {
             t,
             p,
@@ -624,6 +648,7 @@ impl<F: NavField, S: AsRef<[Obstacle]>> Controller for AsgIsmSafe<F, S> {
             gain,
             phi,
             tau,
+            u_sat,
         };
         let mut sd = [0.0; 5];
         sd[0] = s.x;

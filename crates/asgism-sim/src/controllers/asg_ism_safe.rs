@@ -63,12 +63,23 @@ pub struct AsgIsmSafeFile {
     pub rho0: f64,
     /// Boundary-layer ratio `λ` in (0, 1]: `φ = k_t · control_period / λ`. Default 0.5.
     pub lambda: f64,
+    /// Boundary-layer ratio used instead of `lambda` when the scenario measures through
+    /// encoders (`[sensors.encoder]`), in (0, 1]: a layer gain `λ/T_c` of 100 s⁻¹ rather
+    /// than 500 s⁻¹, so the estimator's error is not amplified into the torque
+    /// (`docs/safe-variant.md`, "Measured through encoders"). Default 0.1.
+    pub lambda_encoders: f64,
+    /// Anti-windup of the integral sliding variable under `simulation.torque_limit`
+    /// (see `AsgIsmSafeParams::anti_windup`). Default true.
+    pub anti_windup: bool,
     /// Plan margin added to `r + m` for the free space of the distance field (m), ≥ 0.
     /// Default 0.2.
     pub plan_margin: f64,
     /// Grid spacing of the plan (m), > 0. Default 0.05.
     pub resolution: f64,
 }
+
+/// Default boundary-layer ratio with encoders.
+pub const LAMBDA_ENCODERS: f64 = 0.1;
 
 /// Default plan margin (m).
 pub const PLAN_MARGIN: f64 = 0.2;
@@ -92,6 +103,8 @@ impl Default for AsgIsmSafeFile {
             mismatch: p.mismatch,
             rho0: p.rho0,
             lambda: p.lambda,
+            lambda_encoders: LAMBDA_ENCODERS,
+            anti_windup: p.anti_windup,
             plan_margin: PLAN_MARGIN,
             resolution: PlanParams::default().resolution,
         }
@@ -108,13 +121,21 @@ pub struct Spec {
     pub plan_margin: f64,
     /// Grid spacing of the plan (m).
     pub resolution: f64,
+    /// Boundary-layer ratio with encoders.
+    pub lambda_encoders: f64,
 }
 
 impl Spec {
     /// The law's parameters for a scenario: body radius `max(footprint, r)`, the
-    /// scenario's control period and torque limit.
+    /// scenario's control period and torque limit, `lambda_encoders` when the scenario
+    /// measures through encoders.
     pub fn params_for(&self, sc: &Scenario) -> AsgIsmSafeParams {
         AsgIsmSafeParams {
+            lambda: if sc.encoder.is_some() {
+                self.lambda_encoders
+            } else {
+                self.params.lambda
+            },
             body_radius: self.params.body_radius.max(sc.scene.footprint_radius),
             control_period: sc.sim.control_period(),
             torque_limit: sc.sim.torque_limit.unwrap_or(0.0),
@@ -207,6 +228,14 @@ fn validate(c: &Check, f: &ScenarioFile) -> Result<ControllerSpec, ScenarioError
     if lambda > 1.0 {
         return Err(c.fail(&f("lambda"), lambda, "must be in (0, 1]"));
     }
+    let lambda_encoders = c.positive(&f("lambda_encoders"), a.lambda_encoders)?;
+    if lambda_encoders > 1.0 {
+        return Err(c.fail(
+            &f("lambda_encoders"),
+            lambda_encoders,
+            "must be in (0, 1]",
+        ));
+    }
     let params = AsgIsmSafeParams {
         lookahead: lookahead(c, &f("lookahead"), a.lookahead)?,
         body_radius: c.positive(&f("body_radius"), a.body_radius)?,
@@ -223,6 +252,7 @@ fn validate(c: &Check, f: &ScenarioFile) -> Result<ControllerSpec, ScenarioError
         mismatch: c.non_negative(&f("mismatch"), a.mismatch)?,
         rho0: c.positive(&f("rho0"), a.rho0)?,
         lambda,
+        anti_windup: a.anti_windup,
         ..AsgIsmSafeParams::default()
     };
     let plan_margin = c.non_negative(&f("plan_margin"), a.plan_margin)?;
@@ -231,5 +261,6 @@ fn validate(c: &Check, f: &ScenarioFile) -> Result<ControllerSpec, ScenarioError
         params,
         plan_margin,
         resolution,
+        lambda_encoders,
     }))
 }

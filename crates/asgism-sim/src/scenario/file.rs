@@ -263,7 +263,7 @@ pub struct EstimatorFile {
     /// `observer` (model-based, with the commanded torque), `levant` (implicit robust
     /// exact differentiator) or `backward-difference`. Default `observer`.
     pub kind: String,
-    /// The observer's bandwidth `ω₀` (rad/s), `0 < ω₀ T_c ≤ 1`. Default 100.
+    /// The observer's bandwidth `ω₀` (rad/s), `0 < ω₀ T_c ≤ 1`. Default 30.
     pub bandwidth: f64,
     /// Levant's Lipschitz constant `L`, a bound on `|φ̈|` (rad/s²), `> 0`. Default 100.
     pub lipschitz: f64,
@@ -273,7 +273,7 @@ impl Default for EstimatorFile {
     fn default() -> Self {
         EstimatorFile {
             kind: "observer".into(),
-            bandwidth: 100.0,
+            bandwidth: 30.0,
             lipschitz: 100.0,
         }
     }
