@@ -601,7 +601,7 @@ impl<F: NavField, S: AsRef<[Obstacle]>> Controller for AsgIsmSafe<F, S> {
             }
             None => prm.control_period,
         };
-        let s = pdot - self.pdot0 - self.integral;
+        let mut s = pdot - self.pdot0 - self.integral;
         let a = Vector2::new(meas.q[0], meas.q[1]);
         let (cost, v_des, v_ref, filtered) = self.nominal_command(dt, &a, meas.q[2]);
         if self.stop
@@ -613,6 +613,17 @@ impl<F: NavField, S: AsRef<[Obstacle]>> Controller for AsgIsmSafe<F, S> {
         let u_nom = sat_norm(-(pdot - filtered.v) * prm.k_v, prm.a_max);
         let gain = self.jd_norm * prm.f_plus + prm.mismatch * sqrt(u_nom.norm_squared()) + prm.rho0;
         let phi = gain * prm.control_period / prm.lambda;
+        if prm.anti_windup {
+            // Outside the layer the premise ‖w‖ < k_t has failed (an actuator that did
+            // not deliver: a rate limit or lag the law does not know): re-anchor the
+            // integral so that s stays on the layer's edge instead of winding up.
+            let n = sqrt(s.norm_squared());
+            if n > phi {
+                let edge = s * (phi / n);
+                self.integral += s - edge;
+                s = edge;
+            }
+        }
         let u = u_nom - sat_norm(s / phi, 1.0) * gain;
         let mut tau = torque(&self.model, &self.output, meas, &u)?;
         let mut u_sat = u;

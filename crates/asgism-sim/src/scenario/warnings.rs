@@ -87,8 +87,73 @@ impl Scenario {
                 ));
             }
         }
+        if let (Some(spec), Some(limit)) = (
+            self.controller.get::<crate::controllers::asg_ism_safe::Spec>(),
+            self.sim.torque_limit,
+        ) {
+            out.extend(self.safe_saturation(&spec.params_for(self), limit));
+        }
         out
     }
+
+    /// asg-ism-safe under a torque limit `limit` (N m): whether the premises of its
+    /// Proposition 1 (`docs/safe-variant.md`, "Saturated actuators") can hold.
+    fn safe_saturation(&self, p: &asgism_core::AsgIsmSafeParams, limit: f64) -> Vec<String> {
+        let mut out = Vec::new();
+        let m = &self.nominal;
+        let w = p.v_max / self.plant.r;
+        let st = State {
+            q: Vector5::new(
+                self.scene.start.x,
+                self.scene.start.y,
+                self.scene.start_heading,
+                0.0,
+                0.0,
+            ),
+            dphi: Vector2::new(w, w),
+        };
+        let qd = self.plant.qdot(&st);
+        let fbar = match self.disturbance {
+            Disturbance::Sinusoidal { amplitude, .. } => amplitude.abs(),
+            d => d.force(0.0, &st, &qd).abs(),
+        };
+        let hold = fbar.max();
+        if hold >= limit {
+            out.push(format!(
+                "simulation.torque_limit = {limit}: below the {hold:.3} N m per wheel the \
+                 scenario's disturbance needs at asg-ism-safe's cruise speed v_max = {} m/s: \
+                 the actuator cannot reject it there (the vehicle will be slower or stop; the \
+                 barrier still brakes)",
+                p.v_max
+            ));
+        }
+        // The law's largest demand: ‖D J⁻¹‖ (a_max + k_t), k_t = ‖J D⁻¹‖F⁺ + δ_M a_max + ρ₀.
+        let j = LookAhead { l: p.lookahead }.jacobian(m, &st.q);
+        let di = m.d_matrix().try_inverse().unwrap_or_else(nalgebra::Matrix2::zeros);
+        let jd = norm2(&(j * di));
+        let dj = j
+            .try_inverse()
+            .map(|ji| norm2(&(m.d_matrix() * ji)))
+            .unwrap_or(f64::INFINITY);
+        let k_t = jd * p.f_plus + p.mismatch * p.a_max + p.rho0;
+        let worst = dj * (p.a_max + k_t);
+        if limit < worst {
+            out.push(format!(
+                "simulation.torque_limit = {limit}: below the {worst:.3} N m asg-ism-safe may \
+                 ask, ‖D J⁻¹‖(a_max + k_t) with k_t = {k_t:.3} m/s²: the band ‖w‖ ≤ W < k_t \
+                 of its Proposition 1 holds only while the clipped torque suffices (the \
+                 anti-windup keeps s in its layer; docs/safe-variant.md, saturated actuators)"
+            ));
+        }
+        out
+    }
+}
+
+/// The spectral norm of a 2×2 matrix.
+fn norm2(a: &nalgebra::Matrix2<f64>) -> f64 {
+    let g = a.transpose() * a;
+    let (tr, det) = (g.trace(), g.determinant());
+    (0.5 * tr + (0.25 * tr * tr - det).max(0.0).sqrt()).sqrt()
 }
 
 fn gain_and_disturbance<const N: usize>(
