@@ -237,6 +237,30 @@ fn bad_effect_parameters_are_one_line_errors_naming_field_value_and_range() {
             "sensors.encoder.pose = \"gps\": must be one of dead-reckoning, exact",
         ),
         (
+            "[sensors.estimator]\nkind = \"levant\"\n",
+            "sensors.estimator.kind = \"levant\": needs [sensors.encoder]",
+        ),
+        (
+            "[sensors.encoder]\n[sensors.estimator]\nbandwidth = 0\n",
+            "sensors.estimator.bandwidth = 0: must be positive and finite",
+        ),
+        (
+            "[sensors.encoder]\n[sensors.estimator]\nbandwidth = 1500\n",
+            "sensors.estimator.bandwidth = 1500: must satisfy bandwidth * control_period <= 1",
+        ),
+        (
+            "[sensors.encoder]\n[sensors.estimator]\nkind = \"levant\"\nlipschitz = -3\n",
+            "sensors.estimator.lipschitz = -3: must be positive and finite",
+        ),
+        (
+            "[sensors.encoder]\n[sensors.estimator]\nkind = \"kalman\"\n",
+            "sensors.estimator.kind = \"kalman\": must be one of observer, levant, backward-difference",
+        ),
+        (
+            "[sensors.noise]\nwheel_rate = -0.05\n",
+            "sensors.noise.wheel_rate = -0.05: must be a finite number ≥ 0",
+        ),
+        (
             "[plant.hysteresis]\nbeta = -5\ngamma = -5\n",
             "plant.hysteresis.beta = -5: must satisfy β + γ > 0 with γ = -5",
         ),
@@ -300,4 +324,61 @@ fn bad_effect_parameters_are_one_line_errors_naming_field_value_and_range() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("u.toml:") && e.contains("tau"), "{e}");
+}
+
+/// Issue 24's targets for asg-ism-safe through encoders (paper scene, footprint 0.2 m,
+/// 60 s at 1 kHz, only the counts changed; then with a 5 ms actuator and wheel-rate
+/// noise): chattering, peak torque, time to goal, collisions, body clearance. With the
+/// estimator bypassed (`kind = "backward-difference"`) the 4096-count chattering is
+/// above 20,000 N m/s: the test fails without the estimator (break-check).
+#[test]
+fn asg_ism_safe_meets_the_encoder_targets_through_the_default_estimator() {
+    let go = |pairs: &[(&str, &str)]| {
+        let mut sets: Vec<(String, String)> = vec![
+            ("controller.kind".into(), "asg-ism-safe".into()),
+            ("simulation.footprint_radius".into(), "0.2".into()),
+        ];
+        sets.extend(pairs.iter().map(|(a, b)| (a.to_string(), b.to_string())));
+        let sc = scenario::from_str(scenario::PAPER_TOML, "paper", &sets).unwrap();
+        run(
+            &sc,
+            RunOptions {
+                record: false,
+                ..RunOptions::default()
+            },
+        )
+        .summary
+    };
+    let lag = [
+        ("plant.actuator.time_constant", "0.005"),
+        ("sensors.noise.wheel_rate", "0.05"),
+    ];
+    // (counts, chattering ≤, peak ≤)
+    for (counts, chat, peak) in [("4096", 100.0, 8.0), ("1024", 300.0, 10.0), ("500", 1000.0, f64::INFINITY)] {
+        for noisy in [false, true] {
+            let mut pairs = vec![("sensors.encoder.counts", counts)];
+            if noisy {
+                pairs.extend_from_slice(&lag);
+            }
+            let s = go(&pairs);
+            let chat = if noisy { 2.0 * chat } else { chat };
+            println!(
+                "{counts} noisy={noisy}: reached {} ttg {:?} chattering {:.1} peak {:.2} collisions {} clearance {:.3}",
+                s.reached, s.time_to_goal, s.chattering, s.max_abs_torque, s.collisions, s.min_clearance
+            );
+            assert!(s.reached && s.collisions == 0, "{counts}/{noisy}");
+            assert!(s.chattering <= chat, "{counts}/{noisy}: chattering {}", s.chattering);
+            if !noisy {
+                assert!(s.max_abs_torque <= peak, "{counts}: peak {}", s.max_abs_torque);
+            }
+            if counts == "4096" && !noisy {
+                assert!(s.time_to_goal.unwrap() <= 29.0 && s.min_clearance >= 0.3);
+            }
+        }
+    }
+    let s = go(&[
+        ("sensors.encoder.counts", "4096"),
+        ("sensors.estimator.kind", "backward-difference"),
+    ]);
+    assert!(s.chattering > 20_000.0, "bypassed: {}", s.chattering);
 }

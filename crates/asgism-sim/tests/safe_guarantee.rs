@@ -16,8 +16,10 @@
 
 mod safe_common;
 
-use asgism_core::control::asg_ism_safe::AsgIsmSafe;
+use asgism_core::control::asg_ism_safe::{AsgIsmSafe, AsgIsmSafeParams};
+use asgism_core::output::SlidingOutput;
 use asgism_core::Obstacle;
+use asgism_nav::SafeController;
 use nalgebra::Vector2;
 use safe_common::*;
 
@@ -223,5 +225,151 @@ fn nominal_alone_keeps_the_body_barrier() {
                  {worst:.4} m, {filtered} filtered steps, {arrived}/{n} arrived"
             );
         }
+    }
+}
+
+/// One closed-loop run through the scenario's own measurement chain and plant (with its
+/// effects): every update of the law and every true state.
+fn run_measured(sc: &asgism_sim::Scenario, law: AsgIsmSafeParams) -> Outcome {
+    use asgism_sim::metrics::Metrics;
+    use asgism_sim::simulation::{simulate, Timing};
+    let plan = plan_with_margin(sc, &[], PLAN_MARGIN);
+    let mut probe = Probe {
+        inner: SafeController::with_plan(law, sc.nominal, obstacles(sc), plan),
+        steps: Vec::new(),
+    };
+    let mut metrics = Metrics::new(&sc.scene);
+    let mut states = States::default();
+    let mut chain = sc.sensor().expect("a measurement chain");
+    let x0 = sc.initial_state();
+    let mut obs = (&mut metrics, &mut states);
+    let status = match sc.plant_with_effects() {
+        Some(p) => simulate(&p, &mut probe, &mut chain, &x0, &sc.sim, Timing::Off, &mut obs),
+        None => simulate(&sc.plant(), &mut probe, &mut chain, &x0, &sc.sim, Timing::Off, &mut obs),
+    };
+    Outcome {
+        summary: metrics.summary(&status),
+        status,
+        steps: probe.steps,
+        states: states.0,
+    }
+}
+
+/// The law's parameters as the scenario's registry builds them (`lambda_encoders` with
+/// encoders, the torque limit, the anti-windup).
+fn registry_params(sc: &asgism_sim::Scenario) -> AsgIsmSafeParams {
+    sc.controller
+        .get::<asgism_sim::controllers::asg_ism_safe::Spec>()
+        .expect("asg-ism-safe")
+        .params_for(sc)
+}
+
+/// Proposition 1 measured through encoders (`docs/safe-variant.md`, "Measured through
+/// encoders"), premise by premise, on the paper scene with 4096, 1024 and 500 counts
+/// (dead-reckoned pose, the default observer) and with 500 counts, a 5 ms actuator and
+/// wheel-rate noise:
+///
+/// * (η) the estimation error `η = sup‖ṗ̂_k − ṗ_k‖` (the true `ṗ` from the plant) and
+///   the pose error `δ = sup‖â_k − a_k‖` are what they are; they enter the bounds;
+/// * (a) the slack `c_i·v_cmd + αh_i ≥ 0` at the *measured* pose;
+/// * (b) `Ŵ = max‖(ṗ̂_{k+1} − ṗ̂_k)/T_c − u_sat,k‖ < k_t` and `‖ŝ_k‖ ≤ ŝ̄ = Ŵ T_c/λ`;
+/// * (c) `‖ṗ̂_k − v_cmd,k‖ ≤ ε̂ = 2ŝ̄ + A/k_v`, so the true `‖ṗ_k − v_cmd,k‖ ≤ ε̂ + η`;
+/// * (d) the true body barrier `≥ −(ε̂ + η)/α − δ` at every integration step;
+/// * (e) the body clearance `> 0`.
+///
+/// Break-check: with the estimator bypassed (`kind = "backward-difference"`), Ŵ exceeds
+/// `k_t` (premise (b) fails: 1.53 rad/s count steps per period are no bounded `w`).
+#[test]
+fn each_premise_holds_measured_through_encoders() {
+    let lag = [
+        ("plant.actuator.time_constant", "0.005"),
+        ("sensors.noise.wheel_rate", "0.05"),
+    ];
+    let cases: [(&str, &[(&str, &str)]); 5] = [
+        ("4096", &[]),
+        ("1024", &[]),
+        ("500", &[]),
+        ("500", &lag),
+        ("4096", &[("sensors.estimator.kind", "backward-difference")]),
+    ];
+    for (counts, extra) in cases {
+        let mut pairs = vec![
+            ("controller.kind", "asg-ism-safe"),
+            ("sensors.encoder.counts", counts),
+        ];
+        pairs.extend_from_slice(extra);
+        let sc = scene("paper", &pairs);
+        let p = registry_params(&sc);
+        let o = run_measured(&sc, p);
+        let bypassed = !extra.is_empty() && extra[0].1 == "backward-difference";
+        let every = sc.sim.steps_per_control;
+        let t_c = p.control_period;
+        let obs = obstacles(&sc);
+        let la = asgism_core::LookAhead { l: p.lookahead };
+        // (η), δ against the true states at the update times.
+        let (mut eta, mut delta): (f64, f64) = (0.0, 0.0);
+        let mut slack = f64::INFINITY;
+        for (k, st) in o.steps.iter().enumerate() {
+            let (t, x) = &o.states[k * every];
+            assert!((t - st.t).abs() < 1e-12);
+            let j = la.jacobian(&sc.nominal, &x.q);
+            eta = eta.max((st.pdot - j * x.dphi).norm());
+            // δ: the error of the measured look-ahead point (the dead-reckoned heading
+            // is exact to one count, so it bounds the axle's); the measured axle is
+            // reconstructed from p̂ with the true heading.
+            let a_true = Vector2::new(x.q[0], x.q[1]);
+            let e_m = Vector2::new(x.q[2].cos(), x.q[2].sin());
+            delta = delta.max((st.p - (a_true + e_m * p.lookahead)).norm());
+            let a_meas = st.p - e_m * p.lookahead;
+            // (a) at the measured pose.
+            for ob in &obs {
+                let (gamma, d) = slope(ob, &a_meas, &e_m);
+                slack = slack.min(gamma * e_m.dot(&st.filtered.v) + p.alpha * (d - p.keep_out()));
+            }
+        }
+        // (b) in measured quantities, with the achieved acceleration u_sat.
+        let mut w: f64 = 0.0;
+        for k in 0..o.steps.len() - 1 {
+            let (a, b) = (&o.steps[k], &o.steps[k + 1]);
+            w = w.max(((b.pdot - a.pdot) / (b.t - a.t) - a.u_sat).norm());
+        }
+        let k_min = o.steps.iter().map(|s| s.gain).fold(f64::INFINITY, f64::min);
+        let s_bar = w * t_c / p.lambda;
+        let s_max = o.steps.iter().map(|s| s.s.norm()).fold(0.0, f64::max);
+        let mut acc = (o.steps[0].filtered.v - o.steps[0].pdot).norm() / t_c;
+        for k in 1..o.steps.len() {
+            acc = acc.max((o.steps[k].filtered.v - o.steps[k - 1].filtered.v).norm() / t_c);
+        }
+        let eps = 2.0 * s_bar + acc / p.k_v;
+        let e_max = o
+            .steps
+            .iter()
+            .map(|s| (s.pdot - s.filtered.v).norm())
+            .fold(0.0, f64::max);
+        let h_min = o
+            .states
+            .iter()
+            .map(|(_, x)| barrier(&obs, x, p.keep_out()))
+            .fold(f64::INFINITY, f64::min);
+        println!(
+            "{counts} counts {extra:?}: η {eta:.4} m/s, δ {delta:.4} m; (a) slack {slack:.3e}; \
+             (b) Ŵ {w:.3} vs k_t {k_min:.3}, sup‖ŝ‖ {s_max:.4} ≤ ŝ̄ {s_bar:.4}; (c) {e_max:.4} ≤ ε̂ {eps:.4}; \
+             (d) min h {h_min:.4} ≥ {:.4}; (e) clearance {:.4}; reached {} chattering {:.1}",
+            -(eps + eta) / p.alpha - delta,
+            h_min + p.margin,
+            o.summary.reached,
+            o.summary.chattering
+        );
+        if bypassed {
+            assert!(w >= k_min, "bypassed estimator: Ŵ {w} < k_t {k_min}");
+            continue;
+        }
+        assert!(o.summary.reached, "{counts}: not reached");
+        assert!(slack >= -1e-7, "{counts}: (a) {slack}");
+        assert!(w < k_min, "{counts}: (b) Ŵ {w} ≥ k_t {k_min}");
+        assert!(s_max <= s_bar, "{counts}: (b) {s_max} > {s_bar}");
+        assert!(e_max <= eps, "{counts}: (c) {e_max} > {eps}");
+        assert!(h_min >= -(eps + eta) / p.alpha - delta, "{counts}: (d) {h_min}");
+        assert!(h_min + p.margin > 0.0, "{counts}: (e)");
     }
 }

@@ -50,3 +50,47 @@ fn safe_update_allocates_nothing() {
     assert!(n > 0);
     drop(v);
 }
+
+/// The control update with the measurement chain in front of it (encoders, noise,
+/// the default observer, told the torque) touches no heap either.
+#[test]
+fn measured_update_allocates_nothing() {
+    use asgism_sim::simulation::Sensor;
+    let sc = scene(
+        "paper",
+        &[
+            ("sensors.encoder.counts", "1024"),
+            ("sensors.noise.wheel_angle", "0.0005"),
+        ],
+    );
+    let plan = plan(&sc, &[]);
+    let mut states = States::default();
+    let mut c = controller(&sc, &plan);
+    simulate(
+        &sc.plant(),
+        &mut c,
+        &mut PerfectSensor,
+        &sc.initial_state(),
+        &sc.sim,
+        Timing::Off,
+        &mut states,
+    );
+    let states: Vec<_> = states.0.iter().step_by(10).map(|(_, s)| *s).collect();
+    let mut chain = sc.sensor().expect("a chain");
+    assert!(chain.estimator.is_some() && chain.noise.is_some());
+    let mut c = controller(&sc, &plan);
+    c.reset(0.0, &chain.measure(0.0, &states[0]));
+    let (n, sum) = heap_events(|| {
+        let mut sum = Vector2::zeros();
+        for (i, st) in states.iter().enumerate() {
+            let t = i as f64 * 1e-2;
+            let m = chain.measure(t, st);
+            let tau = c.update(t, &m).unwrap();
+            chain.command(&tau);
+            sum += tau;
+        }
+        sum
+    });
+    assert_eq!(n, 0, "{n} heap events in {} updates", states.len());
+    assert!(sum.iter().all(|v| v.is_finite()));
+}
