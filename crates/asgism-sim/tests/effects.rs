@@ -354,7 +354,11 @@ fn asg_ism_safe_meets_the_encoder_targets_through_the_default_estimator() {
         ("sensors.noise.wheel_rate", "0.05"),
     ];
     // (counts, chattering ≤, peak ≤)
-    for (counts, chat, peak) in [("4096", 100.0, 8.0), ("1024", 300.0, 10.0), ("500", 1000.0, f64::INFINITY)] {
+    for (counts, chat, peak) in [
+        ("4096", 100.0, 8.0),
+        ("1024", 300.0, 10.0),
+        ("500", 1000.0, f64::INFINITY),
+    ] {
         for noisy in [false, true] {
             let mut pairs = vec![("sensors.encoder.counts", counts)];
             if noisy {
@@ -367,9 +371,17 @@ fn asg_ism_safe_meets_the_encoder_targets_through_the_default_estimator() {
                 s.reached, s.time_to_goal, s.chattering, s.max_abs_torque, s.collisions, s.min_clearance
             );
             assert!(s.reached && s.collisions == 0, "{counts}/{noisy}");
-            assert!(s.chattering <= chat, "{counts}/{noisy}: chattering {}", s.chattering);
+            assert!(
+                s.chattering <= chat,
+                "{counts}/{noisy}: chattering {}",
+                s.chattering
+            );
             if !noisy {
-                assert!(s.max_abs_torque <= peak, "{counts}: peak {}", s.max_abs_torque);
+                assert!(
+                    s.max_abs_torque <= peak,
+                    "{counts}: peak {}",
+                    s.max_abs_torque
+                );
             }
             if counts == "4096" && !noisy {
                 assert!(s.time_to_goal.unwrap() <= 29.0 && s.min_clearance >= 0.3);

@@ -244,8 +244,24 @@ fn run_measured(sc: &asgism_sim::Scenario, law: AsgIsmSafeParams) -> Outcome {
     let x0 = sc.initial_state();
     let mut obs = (&mut metrics, &mut states);
     let status = match sc.plant_with_effects() {
-        Some(p) => simulate(&p, &mut probe, &mut chain, &x0, &sc.sim, Timing::Off, &mut obs),
-        None => simulate(&sc.plant(), &mut probe, &mut chain, &x0, &sc.sim, Timing::Off, &mut obs),
+        Some(p) => simulate(
+            &p,
+            &mut probe,
+            &mut chain,
+            &x0,
+            &sc.sim,
+            Timing::Off,
+            &mut obs,
+        ),
+        None => simulate(
+            &sc.plant(),
+            &mut probe,
+            &mut chain,
+            &x0,
+            &sc.sim,
+            Timing::Off,
+            &mut obs,
+        ),
     };
     Outcome {
         summary: metrics.summary(&status),
@@ -369,7 +385,152 @@ fn each_premise_holds_measured_through_encoders() {
         assert!(w < k_min, "{counts}: (b) Ŵ {w} ≥ k_t {k_min}");
         assert!(s_max <= s_bar, "{counts}: (b) {s_max} > {s_bar}");
         assert!(e_max <= eps, "{counts}: (c) {e_max} > {eps}");
-        assert!(h_min >= -(eps + eta) / p.alpha - delta, "{counts}: (d) {h_min}");
+        assert!(
+            h_min >= -(eps + eta) / p.alpha - delta,
+            "{counts}: (d) {h_min}"
+        );
         assert!(h_min + p.margin > 0.0, "{counts}: (e)");
+    }
+}
+
+/// Saturated actuators (issue 23, item 4; `docs/safe-variant.md`, "Saturated
+/// actuators"): the paper scene with a 3 N m torque limit, the ×2 disturbance with 5 N m,
+/// and a 0.7 m door behind a 5 ms actuator with a 100 N m/s rate limit. Premises:
+///
+/// * (b) with the achieved acceleration: `Ŵ = max‖(ṗ_{k+1} − ṗ_k)/T_c − u_sat,k‖`
+///   is measured, and with the anti-windup `‖s_k‖ ≤ φ` at every update (the layer is
+///   never left, whatever the actuator did);
+/// * the clip is active at some updates (the runs are not vacuous);
+/// * the barrier: body clearance `> 0`, 0 collisions; reached where the torque can hold
+///   the cruise speed against the disturbance, else a warning says it cannot.
+///
+/// Break-check: with `anti_windup = false`, `s` winds up beyond `φ` by orders of
+/// magnitude and the paper scene at 3 N m collides (asserted below).
+#[test]
+fn saturated_actuators_keep_the_barrier() {
+    let door = asgism_sim::scenario::load(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/data/door-0.7-actuator-rate100.toml"),
+        &[],
+    )
+    .unwrap();
+    let paper = |pairs: &[(&str, &str)]| {
+        let mut p = vec![("controller.kind", "asg-ism-safe")];
+        p.extend_from_slice(pairs);
+        scene("paper", &p)
+    };
+    let cases = [
+        ("tl3", paper(&[("simulation.torque_limit", "3")]), true),
+        (
+            "x2-tl5",
+            paper(&[
+                ("simulation.torque_limit", "5"),
+                ("disturbance.gain", "0.2"),
+            ]),
+            false,
+        ),
+        ("door", door, true),
+    ];
+    for (name, sc, reach) in cases {
+        let p = registry_params(&sc);
+        assert!(p.anti_windup);
+        let o = run_measured_or_exact(&sc, p);
+        let obs = obstacles(&sc);
+        let s_over = o
+            .steps
+            .iter()
+            .map(|s| s.s.norm() / s.phi)
+            .fold(0.0, f64::max);
+        let clipped = o
+            .steps
+            .iter()
+            .filter(|s| (s.u_sat - s.u).norm() > 1e-9)
+            .count();
+        let h_min = o
+            .states
+            .iter()
+            .map(|(_, x)| barrier(&obs, x, p.keep_out()))
+            .fold(f64::INFINITY, f64::min);
+        let warned = sc.warnings().iter().any(|w| w.contains("cannot reject"));
+        println!(
+            "{name}: sup‖s‖/φ {s_over:.3}, clipped at {clipped} updates, min h {h_min:.4}, \
+             clearance {:.4}, collisions {}, reached {}, warned {warned}",
+            h_min + p.margin,
+            o.summary.collisions,
+            o.summary.reached
+        );
+        assert!(s_over <= 1.0 + 1e-9, "{name}: s left the layer ({s_over})");
+        assert!(
+            h_min + p.margin > 0.0 && o.summary.collisions == 0,
+            "{name}"
+        );
+        assert_eq!(o.summary.reached, reach, "{name}");
+        assert!(reach || warned, "{name}: neither reached nor warned");
+        if name != "door" {
+            assert!(
+                clipped > 100,
+                "{name}: the clip acted at {clipped} updates only"
+            );
+        }
+        // The break-check: the literal integral winds up.
+        if name == "tl3" {
+            let off = AsgIsmSafeParams {
+                anti_windup: false,
+                ..p
+            };
+            let o = run_measured_or_exact(&sc, off);
+            let s_over = o
+                .steps
+                .iter()
+                .map(|s| s.s.norm() / s.phi)
+                .fold(0.0, f64::max);
+            assert!(s_over > 100.0 && o.summary.collisions > 0, "{s_over}");
+        }
+    }
+}
+
+/// [`run_measured`] when the scenario has a sensor chain, else the exact state through
+/// the scenario's plant with effects.
+fn run_measured_or_exact(sc: &asgism_sim::Scenario, law: AsgIsmSafeParams) -> Outcome {
+    if sc.sensor().is_some() {
+        return run_measured(sc, law);
+    }
+    use asgism_sim::metrics::Metrics;
+    use asgism_sim::simulation::{simulate, PerfectSensor, Timing};
+    let plan = plan_with_margin(sc, &[], PLAN_MARGIN);
+    let mut probe = Probe {
+        inner: SafeController::with_plan(law, sc.nominal, obstacles(sc), plan),
+        steps: Vec::new(),
+    };
+    let mut metrics = Metrics::new(&sc.scene);
+    let mut states = States::default();
+    let x0 = sc.initial_state();
+    let mut obs = (&mut metrics, &mut states);
+    let mut perfect = PerfectSensor;
+    let status = match sc.plant_with_effects() {
+        Some(p) => simulate(
+            &p,
+            &mut probe,
+            &mut perfect,
+            &x0,
+            &sc.sim,
+            Timing::Off,
+            &mut obs,
+        ),
+        None => simulate(
+            &sc.plant(),
+            &mut probe,
+            &mut perfect,
+            &x0,
+            &sc.sim,
+            Timing::Off,
+            &mut obs,
+        ),
+    };
+    Outcome {
+        summary: metrics.summary(&status),
+        status,
+        steps: probe.steps,
+        states: states.0,
     }
 }

@@ -7,9 +7,9 @@
 //! `dt (τ_S/ω_ε + b)/λ_min(D) ≤ 2.5`, and the actuator's `dt/T_a ≤ 2.5`.
 
 use super::file::{ScenarioFile, SensorsFile};
-use asgism_core::EstimatorKind;
 use crate::encoder::{EncoderSpec, PoseSource};
 use crate::input::{Check, InputError};
+use asgism_core::EstimatorKind;
 use asgism_core::{Actuator, BoucWen, DiffDriveParams, DryFriction, Effects};
 
 /// The RK4 stability margin `h λ ≤ 2.5` used by the checks.

@@ -88,7 +88,8 @@ impl Scenario {
             }
         }
         if let (Some(spec), Some(limit)) = (
-            self.controller.get::<crate::controllers::asg_ism_safe::Spec>(),
+            self.controller
+                .get::<crate::controllers::asg_ism_safe::Spec>(),
             self.sim.torque_limit,
         ) {
             out.extend(self.safe_saturation(&spec.params_for(self), limit));
@@ -129,7 +130,10 @@ impl Scenario {
         }
         // The law's largest demand: ‖D J⁻¹‖ (a_max + k_t), k_t = ‖J D⁻¹‖F⁺ + δ_M a_max + ρ₀.
         let j = LookAhead { l: p.lookahead }.jacobian(m, &st.q);
-        let di = m.d_matrix().try_inverse().unwrap_or_else(nalgebra::Matrix2::zeros);
+        let di = m
+            .d_matrix()
+            .try_inverse()
+            .unwrap_or_else(nalgebra::Matrix2::zeros);
         let jd = norm2(&(j * di));
         let dj = j
             .try_inverse()

@@ -36,8 +36,8 @@ pub mod rng;
 pub mod sample;
 pub mod table;
 
+pub use crate::sensing::NoisySensor;
 pub use campaign::{controller_overrides, BaseSource, Campaign, CampaignError, BUILTIN_PAPER};
 pub use report::{markdown, report, CampaignReport};
-pub use crate::sensing::NoisySensor;
 pub use sample::{Sample, SampleDisturbance, SampleRun};
 pub use table::{Table, TableError};

@@ -91,7 +91,6 @@ impl DisturbanceModel for SampleDisturbance {
     }
 }
 
-
 fn draw(f: &Field, seed: u64) -> f64 {
     f.dist.sample(f.base, &mut Rng::stream(seed, &f.name))
 }
