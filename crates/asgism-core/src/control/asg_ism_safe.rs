@@ -20,6 +20,12 @@
 //! torque      τ = D J⁻¹ (u − J̇φ̇) + V̄ φ̇, clipped to ±τ_max
 //! ```
 //!
+//! *Anti-windup* (`anti_windup`, default on): where the clip binds, the integral
+//! advances by `u_nom + (u_sat − u)` with `u_sat = J D⁻¹(τ_clipped − V̄φ̇) + J̇φ̇`, the
+//! acceleration the clipped torque gives on the nominal model (back-calculation), and
+//! whenever `‖s‖ > φ` (an actuator that did not deliver) the integral is shifted so that
+//! `s = φ s/‖s‖`; `docs/safe-variant.md`, Proposition 1″.
+//!
 //! `T` is a geodesic distance to the goal supplied through [`NavField`] (the crate
 //! `asgism-nav` computes it by fast marching over the obstacles inflated by the body
 //! radius and margins); `d_i` is [`Obstacle::signed_distance`], the exact distance of
