@@ -94,6 +94,47 @@ fn update_paper(bencher: Bencher) {
     });
 }
 
+/// One control update with the measurement chain in front of it: 1024-count encoders
+/// (dead-reckoned pose), the default observer told the torque, then the update; the
+/// same states as `update_paper`.
+#[divan::bench(sample_count = 200, sample_size = 1000)]
+fn update_paper_with_estimator(bencher: Bencher) {
+    use asgism_sim::simulation::Sensor;
+    let sc = scenario::from_str(
+        scenario::PAPER_TOML,
+        "paper",
+        &[("sensors.encoder.counts".into(), "1024".into())],
+    )
+    .unwrap();
+    let plan = plan(&sc);
+    let mut obs = Every10ms(Vec::new());
+    let mut c = controller(&sc, &plan);
+    simulate(
+        &sc.plant(),
+        &mut c,
+        &mut PerfectSensor,
+        &sc.initial_state(),
+        &sc.sim,
+        Timing::Off,
+        &mut obs,
+    );
+    let states = obs.0;
+    let mut chain = sc.sensor().unwrap();
+    let mut c = controller(&sc, &plan);
+    c.reset(0.0, &chain.measure(0.0, &states[0]));
+    let mut i = 1usize;
+    bencher.bench_local(move || {
+        let t = i as f64 * 1e-3;
+        let m = chain.measure(t, black_box(&states[i % states.len()]));
+        let tau = c.update(t, &m);
+        if let Ok(tau) = tau {
+            chain.command(&tau);
+        }
+        i += 1;
+        tau
+    });
+}
+
 /// The plan built at reset (0.05 m grid), per scene.
 #[divan::bench(args = ["paper", "narrow-passage", "cluttered", "dead-end"], sample_count = 5, sample_size = 1)]
 fn plan_at_reset(bencher: Bencher, name: &str) {

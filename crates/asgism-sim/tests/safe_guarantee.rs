@@ -32,6 +32,54 @@ fn slope(ob: &Obstacle, a: &Vector2<f64>, e: &Vector2<f64>) -> (f64, f64) {
     )
 }
 
+/// Premises (b)–(d) along a run: `W` (against the achieved acceleration `u_sat`, `u`
+/// where nothing was clipped), the smallest `k_t`, `s̄`, `sup‖s‖`, `ε`, `sup‖ṗ − v_cmd‖`
+/// and the smallest body barrier over every integration step.
+struct Band {
+    w: f64,
+    k_min: f64,
+    s_bar: f64,
+    s_max: f64,
+    eps: f64,
+    e_max: f64,
+    h_min: f64,
+}
+
+fn band(o: &Outcome, p: &AsgIsmSafeParams, obs: &[Obstacle]) -> Band {
+    let t_c = p.control_period;
+    let mut w: f64 = 0.0;
+    for k in 0..o.steps.len() - 1 {
+        let (a, b) = (&o.steps[k], &o.steps[k + 1]);
+        w = w.max(((b.pdot - a.pdot) / (b.t - a.t) - a.u_sat).norm());
+    }
+    let k_min = o.steps.iter().map(|s| s.gain).fold(f64::INFINITY, f64::min);
+    let s_bar = w * t_c / p.lambda;
+    let s_max = o.steps.iter().map(|s| s.s.norm()).fold(0.0, f64::max);
+    let mut acc = (o.steps[0].filtered.v - o.steps[0].pdot).norm() / t_c;
+    for k in 1..o.steps.len() {
+        acc = acc.max((o.steps[k].filtered.v - o.steps[k - 1].filtered.v).norm() / t_c);
+    }
+    let e_max = o
+        .steps
+        .iter()
+        .map(|s| (s.pdot - s.filtered.v).norm())
+        .fold(0.0, f64::max);
+    let h_min = o
+        .states
+        .iter()
+        .map(|(_, x)| barrier(obs, x, p.keep_out()))
+        .fold(f64::INFINITY, f64::min);
+    Band {
+        w,
+        k_min,
+        s_bar,
+        s_max,
+        eps: 2.0 * s_bar + acc / p.k_v,
+        e_max,
+        h_min,
+    }
+}
+
 struct Premises {
     slack: f64,
     binding: usize,
@@ -56,7 +104,6 @@ fn premises(sc: &asgism_sim::Scenario, plan_margin: f64) -> Premises {
     );
     let obs = obstacles(sc);
     let every = sc.sim.steps_per_control;
-    let t_c = p.control_period;
     // (a), recomputed for every obstacle from the measured pose.
     let mut slack = f64::INFINITY;
     let mut binding = 0;
@@ -74,32 +121,15 @@ fn premises(sc: &asgism_sim::Scenario, plan_margin: f64) -> Premises {
             binding += 1;
         }
     }
-    // (b)
-    let mut w: f64 = 0.0;
-    for k in 0..o.steps.len() - 1 {
-        let (a, b) = (&o.steps[k], &o.steps[k + 1]);
-        w = w.max(((b.pdot - a.pdot) / (b.t - a.t) - a.u).norm());
-    }
-    let k_min = o.steps.iter().map(|s| s.gain).fold(f64::INFINITY, f64::min);
-    let s_bar = w * t_c / p.lambda;
-    let s_max = o.steps.iter().map(|s| s.s.norm()).fold(0.0, f64::max);
-    // (c)
-    let mut acc = (o.steps[0].filtered.v - o.steps[0].pdot).norm() / t_c;
-    for k in 1..o.steps.len() {
-        acc = acc.max((o.steps[k].filtered.v - o.steps[k - 1].filtered.v).norm() / t_c);
-    }
-    let eps = 2.0 * s_bar + acc / p.k_v;
-    let e_max = o
-        .steps
-        .iter()
-        .map(|s| (s.pdot - s.filtered.v).norm())
-        .fold(0.0, f64::max);
-    // (d), (e) at every integration step.
-    let h_min = o
-        .states
-        .iter()
-        .map(|(_, x)| barrier(&obs, x, p.keep_out()))
-        .fold(f64::INFINITY, f64::min);
+    let Band {
+        w,
+        k_min,
+        s_bar,
+        s_max,
+        eps,
+        e_max,
+        h_min,
+    } = band(&o, &p, &obs);
     Premises {
         slack,
         binding,
@@ -228,11 +258,11 @@ fn nominal_alone_keeps_the_body_barrier() {
     }
 }
 
-/// One closed-loop run through the scenario's own measurement chain and plant (with its
-/// effects): every update of the law and every true state.
+/// One closed-loop run through the scenario's own measurement chain (exact without
+/// one) and plant (with its effects): every update of the law and every true state.
 fn run_measured(sc: &asgism_sim::Scenario, law: AsgIsmSafeParams) -> Outcome {
     use asgism_sim::metrics::Metrics;
-    use asgism_sim::simulation::{simulate, Timing};
+    use asgism_sim::simulation::{simulate, PerfectSensor, Sensor, Timing};
     let plan = plan_with_margin(sc, &[], PLAN_MARGIN);
     let mut probe = Probe {
         inner: SafeController::with_plan(law, sc.nominal, obstacles(sc), plan),
@@ -240,23 +270,20 @@ fn run_measured(sc: &asgism_sim::Scenario, law: AsgIsmSafeParams) -> Outcome {
     };
     let mut metrics = Metrics::new(&sc.scene);
     let mut states = States::default();
-    let mut chain = sc.sensor().expect("a measurement chain");
+    let mut chain = sc.sensor();
+    let mut perfect = PerfectSensor;
+    let sensor: &mut dyn Sensor = match chain.as_mut() {
+        Some(c) => c,
+        None => &mut perfect,
+    };
     let x0 = sc.initial_state();
     let mut obs = (&mut metrics, &mut states);
     let status = match sc.plant_with_effects() {
-        Some(p) => simulate(
-            &p,
-            &mut probe,
-            &mut chain,
-            &x0,
-            &sc.sim,
-            Timing::Off,
-            &mut obs,
-        ),
+        Some(p) => simulate(&p, &mut probe, sensor, &x0, &sc.sim, Timing::Off, &mut obs),
         None => simulate(
             &sc.plant(),
             &mut probe,
-            &mut chain,
+            sensor,
             &x0,
             &sc.sim,
             Timing::Off,
@@ -319,7 +346,6 @@ fn each_premise_holds_measured_through_encoders() {
         let o = run_measured(&sc, p);
         let bypassed = !extra.is_empty() && extra[0].1 == "backward-difference";
         let every = sc.sim.steps_per_control;
-        let t_c = p.control_period;
         let obs = obstacles(&sc);
         let la = asgism_core::LookAhead { l: p.lookahead };
         // (η), δ against the true states at the update times.
@@ -343,30 +369,16 @@ fn each_premise_holds_measured_through_encoders() {
                 slack = slack.min(gamma * e_m.dot(&st.filtered.v) + p.alpha * (d - p.keep_out()));
             }
         }
-        // (b) in measured quantities, with the achieved acceleration u_sat.
-        let mut w: f64 = 0.0;
-        for k in 0..o.steps.len() - 1 {
-            let (a, b) = (&o.steps[k], &o.steps[k + 1]);
-            w = w.max(((b.pdot - a.pdot) / (b.t - a.t) - a.u_sat).norm());
-        }
-        let k_min = o.steps.iter().map(|s| s.gain).fold(f64::INFINITY, f64::min);
-        let s_bar = w * t_c / p.lambda;
-        let s_max = o.steps.iter().map(|s| s.s.norm()).fold(0.0, f64::max);
-        let mut acc = (o.steps[0].filtered.v - o.steps[0].pdot).norm() / t_c;
-        for k in 1..o.steps.len() {
-            acc = acc.max((o.steps[k].filtered.v - o.steps[k - 1].filtered.v).norm() / t_c);
-        }
-        let eps = 2.0 * s_bar + acc / p.k_v;
-        let e_max = o
-            .steps
-            .iter()
-            .map(|s| (s.pdot - s.filtered.v).norm())
-            .fold(0.0, f64::max);
-        let h_min = o
-            .states
-            .iter()
-            .map(|(_, x)| barrier(&obs, x, p.keep_out()))
-            .fold(f64::INFINITY, f64::min);
+        // (b)–(e) in measured quantities, with the achieved acceleration u_sat.
+        let Band {
+            w,
+            k_min,
+            s_bar,
+            s_max,
+            eps,
+            e_max,
+            h_min,
+        } = band(&o, &p, &obs);
         println!(
             "{counts} counts {extra:?}: η {eta:.4} m/s, δ {delta:.4} m; (a) slack {slack:.3e}; \
              (b) Ŵ {w:.3} vs k_t {k_min:.3}, sup‖ŝ‖ {s_max:.4} ≤ ŝ̄ {s_bar:.4}; (c) {e_max:.4} ≤ ε̂ {eps:.4}; \
@@ -434,7 +446,7 @@ fn saturated_actuators_keep_the_barrier() {
     for (name, sc, reach) in cases {
         let p = registry_params(&sc);
         assert!(p.anti_windup);
-        let o = run_measured_or_exact(&sc, p);
+        let o = run_measured(&sc, p);
         let obs = obstacles(&sc);
         let s_over = o
             .steps
@@ -478,7 +490,7 @@ fn saturated_actuators_keep_the_barrier() {
                 anti_windup: false,
                 ..p
             };
-            let o = run_measured_or_exact(&sc, off);
+            let o = run_measured(&sc, off);
             let s_over = o
                 .steps
                 .iter()
@@ -486,51 +498,5 @@ fn saturated_actuators_keep_the_barrier() {
                 .fold(0.0, f64::max);
             assert!(s_over > 100.0 && o.summary.collisions > 0, "{s_over}");
         }
-    }
-}
-
-/// [`run_measured`] when the scenario has a sensor chain, else the exact state through
-/// the scenario's plant with effects.
-fn run_measured_or_exact(sc: &asgism_sim::Scenario, law: AsgIsmSafeParams) -> Outcome {
-    if sc.sensor().is_some() {
-        return run_measured(sc, law);
-    }
-    use asgism_sim::metrics::Metrics;
-    use asgism_sim::simulation::{simulate, PerfectSensor, Timing};
-    let plan = plan_with_margin(sc, &[], PLAN_MARGIN);
-    let mut probe = Probe {
-        inner: SafeController::with_plan(law, sc.nominal, obstacles(sc), plan),
-        steps: Vec::new(),
-    };
-    let mut metrics = Metrics::new(&sc.scene);
-    let mut states = States::default();
-    let x0 = sc.initial_state();
-    let mut obs = (&mut metrics, &mut states);
-    let mut perfect = PerfectSensor;
-    let status = match sc.plant_with_effects() {
-        Some(p) => simulate(
-            &p,
-            &mut probe,
-            &mut perfect,
-            &x0,
-            &sc.sim,
-            Timing::Off,
-            &mut obs,
-        ),
-        None => simulate(
-            &sc.plant(),
-            &mut probe,
-            &mut perfect,
-            &x0,
-            &sc.sim,
-            Timing::Off,
-            &mut obs,
-        ),
-    };
-    Outcome {
-        summary: metrics.summary(&status),
-        status,
-        steps: probe.steps,
-        states: states.0,
     }
 }

@@ -17,12 +17,10 @@ use asgism_sim::simulation::{simulate, PerfectSensor, Timing};
 use nalgebra::Vector2;
 use safe_common::*;
 
-#[test]
-fn safe_update_allocates_nothing() {
-    let sc = scene("paper", &[]);
-    let plan = plan(&sc, &[]);
+/// Every tenth state of the safe controller's own exact run.
+fn reference_states(sc: &asgism_sim::Scenario, plan: &asgism_nav::Plan) -> Vec<asgism_core::State> {
     let mut states = States::default();
-    let mut c = controller(&sc, &plan);
+    let mut c = controller(sc, plan);
     simulate(
         &sc.plant(),
         &mut c,
@@ -32,7 +30,14 @@ fn safe_update_allocates_nothing() {
         Timing::Off,
         &mut states,
     );
-    let states: Vec<_> = states.0.iter().step_by(10).map(|(_, s)| *s).collect();
+    states.0.iter().step_by(10).map(|(_, s)| *s).collect()
+}
+
+#[test]
+fn safe_update_allocates_nothing() {
+    let sc = scene("paper", &[]);
+    let plan = plan(&sc, &[]);
+    let states = reference_states(&sc, &plan);
     assert!(states.len() > 5000);
     let mut c = controller(&sc, &plan);
     c.reset(0.0, &states[0]);
@@ -64,18 +69,7 @@ fn measured_update_allocates_nothing() {
         ],
     );
     let plan = plan(&sc, &[]);
-    let mut states = States::default();
-    let mut c = controller(&sc, &plan);
-    simulate(
-        &sc.plant(),
-        &mut c,
-        &mut PerfectSensor,
-        &sc.initial_state(),
-        &sc.sim,
-        Timing::Off,
-        &mut states,
-    );
-    let states: Vec<_> = states.0.iter().step_by(10).map(|(_, s)| *s).collect();
+    let states = reference_states(&sc, &plan);
     let mut chain = sc.sensor().expect("a chain");
     assert!(chain.estimator.is_some() && chain.noise.is_some());
     let mut c = controller(&sc, &plan);

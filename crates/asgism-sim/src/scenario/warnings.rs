@@ -37,22 +37,7 @@ impl Scenario {
         if let Some(&AsgIsmSpec { output, params }) = self.controller.get::<AsgIsmSpec>() {
             let m = &self.nominal;
             // The disturbance at the reference speed, straight ahead at the start heading.
-            let w = REFERENCE_SPEED / self.plant.r;
-            let st = State {
-                q: Vector5::new(
-                    self.scene.start.x,
-                    self.scene.start.y,
-                    self.scene.start_heading,
-                    0.0,
-                    0.0,
-                ),
-                dphi: Vector2::new(w, w),
-            };
-            let qd = self.plant.qdot(&st);
-            let fbar = match self.disturbance {
-                Disturbance::Sinusoidal { amplitude, .. } => amplitude.abs(),
-                d => d.force(0.0, &st, &qd).abs(),
-            };
+            let (st, fbar) = self.disturbance_ahead(REFERENCE_SPEED);
             let di = m
                 .d_matrix()
                 .try_inverse()
@@ -97,12 +82,10 @@ impl Scenario {
         out
     }
 
-    /// asg-ism-safe under a torque limit `limit` (N m): whether the premises of its
-    /// Proposition 1 (`docs/safe-variant.md`, "Saturated actuators") can hold.
-    fn safe_saturation(&self, p: &asgism_core::AsgIsmSafeParams, limit: f64) -> Vec<String> {
-        let mut out = Vec::new();
-        let m = &self.nominal;
-        let w = p.v_max / self.plant.r;
+    /// The state moving straight ahead at `speed` (m/s) from the start pose, and the
+    /// magnitudes `|F̄_i|` of the scenario's disturbance there (a sinusoid's amplitude).
+    fn disturbance_ahead(&self, speed: f64) -> (State, Vector2<f64>) {
+        let w = speed / self.plant.r;
         let st = State {
             q: Vector5::new(
                 self.scene.start.x,
@@ -118,6 +101,15 @@ impl Scenario {
             Disturbance::Sinusoidal { amplitude, .. } => amplitude.abs(),
             d => d.force(0.0, &st, &qd).abs(),
         };
+        (st, fbar)
+    }
+
+    /// asg-ism-safe under a torque limit `limit` (N m): whether the premises of its
+    /// Proposition 1 (`docs/safe-variant.md`, "Saturated actuators") can hold.
+    fn safe_saturation(&self, p: &asgism_core::AsgIsmSafeParams, limit: f64) -> Vec<String> {
+        let mut out = Vec::new();
+        let m = &self.nominal;
+        let (st, fbar) = self.disturbance_ahead(p.v_max);
         let hold = fbar.max();
         if hold >= limit {
             out.push(format!(
