@@ -224,3 +224,28 @@ fn noise_is_seeded_and_zero_noise_is_exact() {
         / k as f64;
     assert!((var.sqrt() - 0.5).abs() < 0.01, "{}", var.sqrt());
 }
+
+/// `[sensors.noise]` samples the scenario's noise keys; `[noise]` is its older
+/// spelling (same draws, columns `noise.*`); both at once are refused in one line.
+#[test]
+fn sensors_noise_is_the_new_name_of_noise() {
+    let new = campaign("[sensors.noise]\nwheel_rate = { uniform = [0.0, 0.05] }\n");
+    let old = campaign("[noise]\nwheel_rate = { uniform = [0.0, 0.05] }\n");
+    for i in 0..5 {
+        let (a, b) = (new.sample(i), old.sample(i));
+        let v = value(&a, "sensors.noise.wheel_rate");
+        assert!((0.0..=0.05).contains(&v));
+        assert_eq!(a.noise.unwrap()[3], v);
+        assert!(a.values.iter().all(|(n, _)| n != "noise.wheel_rate"));
+        assert!((0.0..=0.05).contains(&value(&b, "noise.wheel_rate")));
+    }
+    let e = Campaign::from_text(
+        "[noise]\nheading = { value = 0.01 }\n[sensors.noise]\nheading = { value = 0.01 }\n",
+        "test.toml",
+        "test",
+        BaseSource::Text(PAPER_TOML, "paper"),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("given together with [sensors.noise]") && !e.contains('\n'), "{e}");
+}

@@ -518,9 +518,23 @@ fn disturbance(f: &CampaignFile, c: &Check) -> Result<Disturbances, CampaignErro
     Ok((disturbance_scale, piecewise, sinusoidal))
 }
 
-/// `[noise]`.
+/// `[sensors.noise]`, or its older spelling `[noise]` (not both).
 fn noise(f: &CampaignFile, c: &Check) -> Result<[Option<Field>; 4], CampaignError> {
-    let nz = &f.noise;
+    let old = &f.noise;
+    let old_given = [&old.position, &old.heading, &old.wheel_angle, &old.wheel_rate]
+        .iter()
+        .any(|d| d.is_some());
+    let (nz, prefix) = match &f.sensors.noise {
+        Some(_) if old_given => {
+            return Err(c.fail(
+                "noise",
+                "[noise]",
+                "given together with [sensors.noise]: [noise] is its older spelling, give one",
+            ))
+        }
+        Some(n) => (n, "sensors.noise"),
+        None => (old, "noise"),
+    };
     let mut noise: [Option<Field>; 4] = Default::default();
     for (k, (n, d)) in [
         ("position", &nz.position),
@@ -532,7 +546,7 @@ fn noise(f: &CampaignFile, c: &Check) -> Result<[Option<Field>; 4], CampaignErro
     .enumerate()
     {
         if let Some(d) = d {
-            noise[k] = Some(c.absolute(&format!("noise.{n}"), d, Domain::NonNegative)?);
+            noise[k] = Some(c.absolute(&format!("{prefix}.{n}"), d, Domain::NonNegative)?);
         }
     }
     Ok(noise)

@@ -79,7 +79,8 @@ pub struct CampaignFile {
     /// Disturbances acting on the plant.
     #[serde(default)]
     pub disturbance: DisturbanceDist,
-    /// Measurement noise.
+    /// Measurement noise: the older spelling of `[sensors.noise]` (an alias; its
+    /// columns are `noise.*`).
     #[serde(default)]
     pub noise: NoiseDist,
     /// Sampled sensor properties (encoder resolution).
@@ -216,6 +217,11 @@ pub struct SensorsDist {
     /// `[sensors.encoder]`: the sampled encoder resolution.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub encoder: Option<EncoderDist>,
+    /// `[sensors.noise]`: sampled measurement noise, the scenario's `[sensors.noise]`
+    /// keys (the top-level `[noise]` is its older spelling; give one of the two). Its
+    /// `samples.csv` columns are `sensors.noise.*` (`noise.*` under the old spelling).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise: Option<NoiseDist>,
 }
 
 /// `[sensors.encoder]` of a campaign: quantised wheel encoders (the scenario's
