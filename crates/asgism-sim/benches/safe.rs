@@ -65,14 +65,10 @@ impl Observer for Every10ms {
     }
 }
 
-/// One control update of `asg-ism-safe`, paper scene, cycling through the states of
-/// its own run (every 10 ms over 60 s) with the time advancing 1 ms per update.
-#[divan::bench(sample_count = 200, sample_size = 1000)]
-fn update_paper(bencher: Bencher) {
-    let sc = paper();
-    let plan = plan(&sc);
+/// The states of the controller's own exact run, every 10 ms.
+fn reference_states(sc: &Scenario, plan: &Plan) -> Vec<State> {
     let mut obs = Every10ms(Vec::new());
-    let mut c = controller(&sc, &plan);
+    let mut c = controller(sc, plan);
     simulate(
         &sc.plant(),
         &mut c,
@@ -82,7 +78,16 @@ fn update_paper(bencher: Bencher) {
         Timing::Off,
         &mut obs,
     );
-    let states = obs.0;
+    obs.0
+}
+
+/// One control update of `asg-ism-safe`, paper scene, cycling through the states of
+/// its own run (every 10 ms over 60 s) with the time advancing 1 ms per update.
+#[divan::bench(sample_count = 200, sample_size = 1000)]
+fn update_paper(bencher: Bencher) {
+    let sc = paper();
+    let plan = plan(&sc);
+    let states = reference_states(&sc, &plan);
     let mut c = controller(&sc, &plan);
     c.reset(0.0, &states[0]);
     let mut i = 0usize;
@@ -107,18 +112,7 @@ fn update_paper_with_estimator(bencher: Bencher) {
     )
     .unwrap();
     let plan = plan(&sc);
-    let mut obs = Every10ms(Vec::new());
-    let mut c = controller(&sc, &plan);
-    simulate(
-        &sc.plant(),
-        &mut c,
-        &mut PerfectSensor,
-        &sc.initial_state(),
-        &sc.sim,
-        Timing::Off,
-        &mut obs,
-    );
-    let states = obs.0;
+    let states = reference_states(&sc, &plan);
     let mut chain = sc.sensor().unwrap();
     let mut c = controller(&sc, &plan);
     c.reset(0.0, &chain.measure(0.0, &states[0]));

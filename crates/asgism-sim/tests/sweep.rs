@@ -247,5 +247,8 @@ fn sensors_noise_is_the_new_name_of_noise() {
     )
     .unwrap_err()
     .to_string();
-    assert!(e.contains("given together with [sensors.noise]") && !e.contains('\n'), "{e}");
+    assert!(
+        e.contains("given together with [sensors.noise]") && !e.contains('\n'),
+        "{e}"
+    );
 }

@@ -521,9 +521,14 @@ fn disturbance(f: &CampaignFile, c: &Check) -> Result<Disturbances, CampaignErro
 /// `[sensors.noise]`, or its older spelling `[noise]` (not both).
 fn noise(f: &CampaignFile, c: &Check) -> Result<[Option<Field>; 4], CampaignError> {
     let old = &f.noise;
-    let old_given = [&old.position, &old.heading, &old.wheel_angle, &old.wheel_rate]
-        .iter()
-        .any(|d| d.is_some());
+    let old_given = [
+        &old.position,
+        &old.heading,
+        &old.wheel_angle,
+        &old.wheel_rate,
+    ]
+    .iter()
+    .any(|d| d.is_some());
     let (nz, prefix) = match &f.sensors.noise {
         Some(_) if old_given => {
             return Err(c.fail(
