@@ -65,14 +65,10 @@ impl Observer for Every10ms {
     }
 }
 
-/// One control update of `asg-ism-safe`, paper scene, cycling through the states of
-/// its own run (every 10 ms over 60 s) with the time advancing 1 ms per update.
-#[divan::bench(sample_count = 200, sample_size = 1000)]
-fn update_paper(bencher: Bencher) {
-    let sc = paper();
-    let plan = plan(&sc);
+/// The states of the controller's own exact run, every 10 ms.
+fn reference_states(sc: &Scenario, plan: &Plan) -> Vec<State> {
     let mut obs = Every10ms(Vec::new());
-    let mut c = controller(&sc, &plan);
+    let mut c = controller(sc, plan);
     simulate(
         &sc.plant(),
         &mut c,
@@ -82,13 +78,52 @@ fn update_paper(bencher: Bencher) {
         Timing::Off,
         &mut obs,
     );
-    let states = obs.0;
+    obs.0
+}
+
+/// One control update of `asg-ism-safe`, paper scene, cycling through the states of
+/// its own run (every 10 ms over 60 s) with the time advancing 1 ms per update.
+#[divan::bench(sample_count = 200, sample_size = 1000)]
+fn update_paper(bencher: Bencher) {
+    let sc = paper();
+    let plan = plan(&sc);
+    let states = reference_states(&sc, &plan);
     let mut c = controller(&sc, &plan);
     c.reset(0.0, &states[0]);
     let mut i = 0usize;
     bencher.bench_local(move || {
         let st = &states[i % states.len()];
         let tau = c.update(i as f64 * 1e-3, black_box(st));
+        i += 1;
+        tau
+    });
+}
+
+/// One control update with the measurement chain in front of it: 1024-count encoders
+/// (dead-reckoned pose), the default observer told the torque, then the update; the
+/// same states as `update_paper`.
+#[divan::bench(sample_count = 200, sample_size = 1000)]
+fn update_paper_with_estimator(bencher: Bencher) {
+    use asgism_sim::simulation::Sensor;
+    let sc = scenario::from_str(
+        scenario::PAPER_TOML,
+        "paper",
+        &[("sensors.encoder.counts".into(), "1024".into())],
+    )
+    .unwrap();
+    let plan = plan(&sc);
+    let states = reference_states(&sc, &plan);
+    let mut chain = sc.sensor().unwrap();
+    let mut c = controller(&sc, &plan);
+    c.reset(0.0, &chain.measure(0.0, &states[0]));
+    let mut i = 1usize;
+    bencher.bench_local(move || {
+        let t = i as f64 * 1e-3;
+        let m = chain.measure(t, black_box(&states[i % states.len()]));
+        let tau = c.update(t, &m);
+        if let Ok(tau) = tau {
+            chain.command(&tau);
+        }
         i += 1;
         tau
     });

@@ -17,12 +17,10 @@ use asgism_sim::simulation::{simulate, PerfectSensor, Timing};
 use nalgebra::Vector2;
 use safe_common::*;
 
-#[test]
-fn safe_update_allocates_nothing() {
-    let sc = scene("paper", &[]);
-    let plan = plan(&sc, &[]);
+/// Every tenth state of the safe controller's own exact run.
+fn reference_states(sc: &asgism_sim::Scenario, plan: &asgism_nav::Plan) -> Vec<asgism_core::State> {
     let mut states = States::default();
-    let mut c = controller(&sc, &plan);
+    let mut c = controller(sc, plan);
     simulate(
         &sc.plant(),
         &mut c,
@@ -32,7 +30,14 @@ fn safe_update_allocates_nothing() {
         Timing::Off,
         &mut states,
     );
-    let states: Vec<_> = states.0.iter().step_by(10).map(|(_, s)| *s).collect();
+    states.0.iter().step_by(10).map(|(_, s)| *s).collect()
+}
+
+#[test]
+fn safe_update_allocates_nothing() {
+    let sc = scene("paper", &[]);
+    let plan = plan(&sc, &[]);
+    let states = reference_states(&sc, &plan);
     assert!(states.len() > 5000);
     let mut c = controller(&sc, &plan);
     c.reset(0.0, &states[0]);
@@ -49,4 +54,37 @@ fn safe_update_allocates_nothing() {
     let (n, v) = heap_events(|| vec![1.0f64; 16]);
     assert!(n > 0);
     drop(v);
+}
+
+/// The control update with the measurement chain in front of it (encoders, noise,
+/// the default observer, told the torque) touches no heap either.
+#[test]
+fn measured_update_allocates_nothing() {
+    use asgism_sim::simulation::Sensor;
+    let sc = scene(
+        "paper",
+        &[
+            ("sensors.encoder.counts", "1024"),
+            ("sensors.noise.wheel_angle", "0.0005"),
+        ],
+    );
+    let plan = plan(&sc, &[]);
+    let states = reference_states(&sc, &plan);
+    let mut chain = sc.sensor().expect("a chain");
+    assert!(chain.estimator.is_some() && chain.noise.is_some());
+    let mut c = controller(&sc, &plan);
+    c.reset(0.0, &chain.measure(0.0, &states[0]));
+    let (n, sum) = heap_events(|| {
+        let mut sum = Vector2::zeros();
+        for (i, st) in states.iter().enumerate() {
+            let t = i as f64 * 1e-2;
+            let m = chain.measure(t, st);
+            let tau = c.update(t, &m).unwrap();
+            chain.command(&tau);
+            sum += tau;
+        }
+        sum
+    });
+    assert_eq!(n, 0, "{n} heap events in {} updates", states.len());
+    assert!(sum.iter().all(|v| v.is_finite()));
 }

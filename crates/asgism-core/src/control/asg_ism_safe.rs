@@ -20,6 +20,12 @@
 //! torque      τ = D J⁻¹ (u − J̇φ̇) + V̄ φ̇, clipped to ±τ_max
 //! ```
 //!
+//! *Anti-windup* (`anti_windup`, default on): where the clip binds, the integral
+//! advances by `u_nom + (u_sat − u)` with `u_sat = J D⁻¹(τ_clipped − V̄φ̇) + J̇φ̇`, the
+//! acceleration the clipped torque gives on the nominal model (back-calculation), and
+//! whenever `‖s‖ > φ` (an actuator that did not deliver) the integral is shifted so that
+//! `s = φ s/‖s‖`; `docs/safe-variant.md`, Proposition 1″.
+//!
 //! `T` is a geodesic distance to the goal supplied through [`NavField`] (the crate
 //! `asgism-nav` computes it by fast marching over the obstacles inflated by the body
 //! radius and margins); `d_i` is [`Obstacle::signed_distance`], the exact distance of
@@ -161,6 +167,12 @@ pub struct AsgIsmSafeParams {
     pub control_period: f64,
     /// Torque limit `|τ_i| ≤ τ_max` (N m); 0 = none. Default 0.
     pub torque_limit: f64,
+    /// Anti-windup of the integral sliding variable under the torque limit: when the
+    /// torque is clipped, the integral advances by what the clipped torque achieves on
+    /// the nominal model, `u_nom + (u_sat − u)`, instead of `u_nom` (back-calculation),
+    /// so `s` keeps the unsaturated recursion and cannot wind up against the limit.
+    /// `false` = the literal integral `∫u_nom` (the behaviour before). Default true.
+    pub anti_windup: bool,
 }
 
 impl Default for AsgIsmSafeParams {
@@ -183,6 +195,7 @@ impl Default for AsgIsmSafeParams {
             lambda: 0.5,
             control_period: 0.001,
             torque_limit: 0.0,
+            anti_windup: true,
         }
     }
 }
@@ -439,6 +452,9 @@ pub struct SafeStep {
     pub phi: f64,
     /// Torque sent (after the controller's own clip) (N m).
     pub tau: Vector2<f64>,
+    /// The look-ahead acceleration the sent torque gives on the nominal model (m/s²):
+    /// `u` when the torque was not clipped.
+    pub u_sat: Vector2<f64>,
 }
 
 /// The `asg-ism-safe` controller over a navigation field `F` and obstacles stored in
@@ -591,7 +607,7 @@ impl<F: NavField, S: AsRef<[Obstacle]>> Controller for AsgIsmSafe<F, S> {
             }
             None => prm.control_period,
         };
-        let s = pdot - self.pdot0 - self.integral;
+        let mut s = pdot - self.pdot0 - self.integral;
         let a = Vector2::new(meas.q[0], meas.q[1]);
         let (cost, v_des, v_ref, filtered) = self.nominal_command(dt, &a, meas.q[2]);
         if self.stop
@@ -603,13 +619,38 @@ impl<F: NavField, S: AsRef<[Obstacle]>> Controller for AsgIsmSafe<F, S> {
         let u_nom = sat_norm(-(pdot - filtered.v) * prm.k_v, prm.a_max);
         let gain = self.jd_norm * prm.f_plus + prm.mismatch * sqrt(u_nom.norm_squared()) + prm.rho0;
         let phi = gain * prm.control_period / prm.lambda;
+        if prm.anti_windup {
+            // Outside the layer the premise ‖w‖ < k_t has failed (an actuator that did
+            // not deliver: a rate limit or lag the law does not know): re-anchor the
+            // integral so that s stays on the layer's edge instead of winding up.
+            let n = sqrt(s.norm_squared());
+            if n > phi {
+                let edge = s * (phi / n);
+                self.integral += s - edge;
+                s = edge;
+            }
+        }
         let u = u_nom - sat_norm(s / phi, 1.0) * gain;
-        self.last = Some((t, u_nom));
         let mut tau = torque(&self.model, &self.output, meas, &u)?;
+        let mut u_sat = u;
         if prm.torque_limit > 0.0 {
             let l = prm.torque_limit;
-            tau = tau.map(|v| v.clamp(-l, l));
+            let clipped = tau.map(|v| v.clamp(-l, l));
+            if clipped != tau {
+                // ṗ̈ = J D⁻¹(τ − V̄φ̇) + J̇φ̇ on the nominal model, for the clipped τ.
+                let rhs = clipped - self.model.v_bar(&meas.dphi) * meas.dphi;
+                let ddphi = crate::vehicle::solve2(&self.model.d_matrix(), &rhs);
+                u_sat = j * ddphi + self.output.drift(&self.model, &meas.q, &meas.dphi);
+            }
+            tau = clipped;
         }
+        // ∫ of what the nominal asks, less what the actuator could not deliver.
+        let advance = if prm.anti_windup {
+            u_nom + (u_sat - u)
+        } else {
+            u_nom
+        };
+        self.last = Some((t, advance));
         self.step = SafeStep {
             t,
             p,
@@ -624,6 +665,7 @@ impl<F: NavField, S: AsRef<[Obstacle]>> Controller for AsgIsmSafe<F, S> {
             gain,
             phi,
             tau,
+            u_sat,
         };
         let mut sd = [0.0; 5];
         sd[0] = s.x;
