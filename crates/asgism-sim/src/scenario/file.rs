@@ -51,6 +51,10 @@ pub struct ScenarioFile {
     /// What the controller measures: absent = the exact state (assumption 1).
     #[serde(default, skip_serializing_if = "SensorsFile::is_exact")]
     pub sensors: SensorsFile,
+    /// `[map]`: an occupancy-grid map (ROS `map_server` YAML) whose occupied cells are
+    /// obstacles too. Absent = none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub map: Option<MapFile>,
 }
 
 fn default_name() -> String {
@@ -72,6 +76,7 @@ impl Default for ScenarioFile {
             controller: ControllerFile::default(),
             simulation: SimulationFile::default(),
             sensors: SensorsFile::default(),
+            map: None,
         }
     }
 }
@@ -466,4 +471,30 @@ impl Default for SimulationFile {
             stop_at_goal: false,
         }
     }
+}
+
+/// `[map]`: an occupancy grid in the ROS `map_server` format (see `docs/maps.md` and
+/// [`asgism_map`]). Its blocked cells become exact axis-aligned (or, with the map's
+/// yaw, rotated) rectangles added to `[[obstacles]]`, each a polygon penalty term.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MapFile {
+    /// The `map_server` YAML, relative to the scenario file (or absolute). A loaded
+    /// scenario keeps it absolute, so the effective file written with the results
+    /// runs from anywhere.
+    pub yaml: String,
+    /// What an unknown cell is: `occupied` (default) or `free`.
+    #[serde(default = "default_unknown")]
+    pub unknown: String,
+    /// Penalty weight `μ` of each map rectangle in the cost (33) (an extension: the
+    /// paper has analytic obstacles only). Default `cost.mu`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mu: Option<f64>,
+    /// Penalty offset `ε` of each map rectangle. Default `cost.eps`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub eps: Option<f64>,
+}
+
+fn default_unknown() -> String {
+    "occupied".into()
 }

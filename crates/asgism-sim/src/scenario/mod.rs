@@ -4,6 +4,7 @@
 
 pub mod effects;
 pub mod file;
+pub mod map;
 pub mod warnings;
 
 pub use crate::controllers::{asg_ism::OutputSpec, ControllerSpec};
@@ -102,7 +103,7 @@ pub fn load(
     overrides: &[(String, String)],
 ) -> Result<Scenario, ScenarioError> {
     let src = input::read(path)?;
-    from_str(&src, &path.display().to_string(), overrides)
+    from_str_in(&src, &path.display().to_string(), overrides, path.parent())
 }
 
 /// Parses, overrides and validates scenario text; `file` names it in messages.
@@ -111,12 +112,25 @@ pub fn from_str(
     file: &str,
     overrides: &[(String, String)],
 ) -> Result<Scenario, ScenarioError> {
+    from_str_in(src, file, overrides, None)
+}
+
+/// [`from_str`] for text read from a file in `dir`: a relative `map.yaml` is taken
+/// relative to `dir` (and made absolute); without `dir`, relative to the working
+/// directory.
+fn from_str_in(
+    src: &str,
+    file: &str,
+    overrides: &[(String, String)],
+    dir: Option<&std::path::Path>,
+) -> Result<Scenario, ScenarioError> {
     let parsed = parse_file(src, file)?;
-    let effective = if overrides.is_empty() {
+    let mut effective = if overrides.is_empty() {
         parsed
     } else {
         apply_overrides(src, file, overrides)?
     };
+    map::resolve(&mut effective, dir);
     let origin = if overrides.is_empty() {
         file.to_string()
     } else {
@@ -150,7 +164,7 @@ pub fn from_str(
 }
 
 /// The top-level tables and keys of a scenario file.
-const TOP_LEVEL: [&str; 11] = [
+const TOP_LEVEL: [&str; 12] = [
     "name",
     "description",
     "vehicle",
@@ -162,6 +176,7 @@ const TOP_LEVEL: [&str; 11] = [
     "obstacles",
     "controller",
     "simulation",
+    "map",
 ];
 
 /// The override at fault for an error on `field`: the last one whose key is a prefix
@@ -604,6 +619,10 @@ pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> 
         .enumerate()
         .map(|(i, o)| obstacle(&c, i, o, &f.cost))
         .collect::<Result<Vec<_>, _>>()?;
+    let mut penalties = penalties;
+    if let Some(m) = &f.map {
+        penalties.extend(map::penalties(&c, m, &f.cost)?);
+    }
 
     let controller = controllers::validate(&c, &f)?;
 
