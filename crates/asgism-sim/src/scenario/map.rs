@@ -24,16 +24,19 @@ use std::path::Path;
 /// visit): 200,000.
 pub const MAX_RECTANGLES: usize = 200_000;
 
-/// Makes a relative `map.yaml` relative to `dir` and absolute (so that the effective
-/// file written next to the results runs from anywhere).
+/// Makes a relative `map.yaml` relative to `dir`, the scenario file's directory, and
+/// absolute (so that the effective file written next to the results runs from
+/// anywhere). Without `dir` (text not read from a file) the path is left as it is:
+/// relative to the working directory.
 pub(super) fn resolve(f: &mut ScenarioFile, dir: Option<&Path>) {
-    let Some(m) = f.map.as_mut() else { return };
+    let (Some(m), Some(dir)) = (f.map.as_mut(), dir) else {
+        return;
+    };
     let p = Path::new(&m.yaml);
     if m.yaml.is_empty() || p.is_absolute() {
         return;
     }
-    let joined = dir.map_or_else(|| p.to_path_buf(), |d| d.join(p));
-    if let Ok(abs) = std::path::absolute(&joined) {
+    if let Ok(abs) = std::path::absolute(dir.join(p)) {
         m.yaml = abs.display().to_string();
     }
 }
@@ -54,8 +57,15 @@ pub fn load(c: &Check, m: &MapFile) -> Result<asgism_map::OccupancyMap, crate::i
     if m.yaml.is_empty() {
         return Err(c.fail("map.yaml", "\"\"", "must name a map_server YAML file"));
     }
-    asgism_map::load(Path::new(&m.yaml))
-        .map_err(|e| c.fail("map.yaml", format!("\"{}\"", m.yaml), &e.to_string()))
+    asgism_map::load(Path::new(&m.yaml)).map_err(|e| {
+        // The YAML itself unreadable: its reason alone; else the map's file and field.
+        let why = if e.field == "yaml" && Path::new(&e.file) == Path::new(&m.yaml) {
+            e.message
+        } else {
+            e.to_string()
+        };
+        c.fail("map.yaml", format!("\"{}\"", m.yaml), &why)
+    })
 }
 
 /// The world-frame polygon of a rectangle of cells of `map`.
