@@ -108,21 +108,100 @@ impl GridSpec {
 /// ([`Obstacle::signed_distance`]) to an obstacle, capped at `cap` (m). Values below
 /// `cap` are exact; an obstacle whose bounding circle is farther than `cap` is not
 /// evaluated. `+cap` everywhere when there is no obstacle.
+///
+/// The nodes are visited in tiles of [`TILE`] × [`TILE`]; each tile first keeps the
+/// obstacles whose bounding circle comes within `cap` of the tile (its centre's
+/// distance less the tile's half-diagonal), so that a scene of thousands of obstacles
+/// (an occupancy map's rectangles, `docs/maps.md`) costs per node only the obstacles
+/// near it. An obstacle left out of a tile is one every node of the tile would skip,
+/// so the values are those of the plain loop over all obstacles, bit for bit.
 pub fn clearance(obstacles: &[Obstacle], spec: &GridSpec, cap: f64) -> Vec<f64> {
     let bounds: Vec<(Vector2<f64>, f64)> = obstacles.iter().map(bounding_circle).collect();
     let mut out = vec![cap; spec.len()];
-    for j in 0..spec.ny {
-        for i in 0..spec.nx {
-            let x = spec.node(i, j);
-            let mut c = cap;
-            for (ob, (centre, r)) in obstacles.iter().zip(&bounds) {
-                if (x - centre).norm() - r >= c {
-                    continue;
+    let mut near: Vec<usize> = Vec::with_capacity(obstacles.len());
+    for tj in (0..spec.ny).step_by(TILE) {
+        for ti in (0..spec.nx).step_by(TILE) {
+            let (i1, j1) = ((ti + TILE).min(spec.nx), (tj + TILE).min(spec.ny));
+            let (lo, hi) = (spec.node(ti, tj), spec.node(i1 - 1, j1 - 1));
+            let (centre, half) = ((lo + hi) / 2.0, (hi - lo).norm() / 2.0);
+            near.clear();
+            near.extend(
+                (0..obstacles.len())
+                    .filter(|&k| (centre - bounds[k].0).norm() - bounds[k].1 - half < cap + 1e-6),
+            );
+            for j in tj..j1 {
+                for i in ti..i1 {
+                    let x = spec.node(i, j);
+                    let mut c = cap;
+                    for &k in &near {
+                        let (centre, r) = bounds[k];
+                        if (x - centre).norm() - r >= c {
+                            continue;
+                        }
+                        c = c.min(obstacles[k].signed_distance(&x));
+                    }
+                    out[j * spec.nx + i] = c;
                 }
-                c = c.min(ob.signed_distance(&x));
             }
-            out[j * spec.nx + i] = c;
         }
     }
     out
+}
+
+/// Side of the tiles of [`clearance`] (nodes).
+pub const TILE: usize = 16;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use asgism_core::obstacle::Polygon;
+
+    /// The tiled clearance equals the plain loop over every obstacle, bit for bit, on
+    /// a scene of many small squares and circles (tiles cut by the grid's edges too).
+    #[test]
+    fn tiled_clearance_is_the_plain_loop() {
+        let mut state = 3u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut obstacles = Vec::new();
+        for k in 0..300 {
+            let (x, y, s) = (next() * 20.0, next() * 15.0, 0.05 + next() * 0.5);
+            obstacles.push(if k % 2 == 0 {
+                Obstacle::Polygon(
+                    Polygon::from_half_planes(
+                        &[
+                            (Vector2::new(1.0, 0.0), x + s),
+                            (Vector2::new(-1.0, 0.0), -x),
+                            (Vector2::new(0.0, 1.0), y + s),
+                            (Vector2::new(0.0, -1.0), -y),
+                        ],
+                        0.0,
+                    )
+                    .unwrap(),
+                )
+            } else {
+                Obstacle::Circle {
+                    center: Vector2::new(x, y),
+                    radius: s,
+                    chi: 0.0,
+                }
+            });
+        }
+        let spec = GridSpec::covering(&obstacles, &[], 1.0, 0.07, 1_000_000);
+        for cap in [0.3, 1.0, 4.0] {
+            let tiled = clearance(&obstacles, &spec, cap);
+            for (k, &v) in tiled.iter().enumerate() {
+                let x = spec.node_at(k);
+                let plain = obstacles
+                    .iter()
+                    .map(|o| o.signed_distance(&x))
+                    .fold(cap, f64::min);
+                assert_eq!(v, plain, "node {k}, cap {cap}");
+            }
+        }
+    }
 }

@@ -18,18 +18,25 @@ impl Scenario {
     pub fn warnings(&self) -> Vec<String> {
         let mut out = Vec::new();
         let r = self.scene.footprint_radius;
+        // Penalties past the file's `[[obstacles]]` are the map's rectangles.
+        let analytic = self.file.obstacles.len();
         for (k, pen) in self.scene.penalties.iter().enumerate() {
+            let what = if k < analytic {
+                format!("obstacles[{k}]")
+            } else {
+                format!("the map (its rectangle {})", k - analytic)
+            };
             let d = pen.obstacle.signed_distance(&self.scene.start) - r;
             if d < 0.0 {
                 out.push(format!(
-                    "start = ({}, {}) is inside obstacles[{k}] (signed clearance {d:.3} m)",
+                    "start = ({}, {}) is inside {what} (signed clearance {d:.3} m)",
                     self.scene.start.x, self.scene.start.y
                 ));
             }
             let d = pen.obstacle.signed_distance(&self.scene.goal) - r;
             if d < 0.0 {
                 out.push(format!(
-                    "goal = ({}, {}) is inside obstacles[{k}] (signed clearance {d:.3} m)",
+                    "goal = ({}, {}) is inside {what} (signed clearance {d:.3} m)",
                     self.scene.goal.x, self.scene.goal.y
                 ));
             }
