@@ -24,6 +24,9 @@
 //! ([`mod@distance`]); [`rectangles`] merges the squares into few axis-aligned
 //! rectangles whose union is exactly the occupied set ([`mod@rects`]).
 
+// `!(x > 0.0)` is deliberate: it rejects NaN, which `x <= 0.0` would let through.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod distance;
 pub mod image;
 pub mod rects;
