@@ -186,3 +186,131 @@ fn bad_maps_are_one_line_errors_naming_file_and_field() {
     }
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// 50 random start/goal pairs per shipped map, drawn in the free space (the body disc
+/// plus asg-ism-safe's margin, 0.3 m, clears every blocked square; the goal at least
+/// 2 m from the start): a path exists when an independent 4-connected flood fill over
+/// the cell centres with that clearance (exact, `asgism_map::Distance`) joins them.
+/// asg-ism-safe must reach the goal in ≥ 99 % of the pairs with a path, report
+/// `no_path` for the others, and never collide. About a minute of CPU:
+/// `cargo test --release -p asgism-sim --test maps -- --ignored`.
+#[test]
+#[ignore]
+fn random_pairs_on_maps() {
+    use rayon::prelude::*;
+    let keep_out = 0.3;
+    let mut lines = Vec::new();
+    let (mut with_path, mut reached, mut no_path_ok, mut none, mut collisions) = (0, 0, 0, 0, 0);
+    for name in ["office", "maze", "warehouse"] {
+        let base = scenario::load(&maps_dir().join(format!("{name}.toml")), &[]).unwrap();
+        let map = asgism_map::load(&maps_dir().join(format!("{name}.yaml"))).unwrap();
+        let dist = Distance::new(&map, Unknown::Occupied);
+        let (w, h) = (map.width, map.height);
+        let ok: Vec<bool> = (0..w * h)
+            .map(|k| {
+                dist.query(map.centre(k % w, k / w), keep_out + 0.1)
+                    .distance
+                    >= keep_out
+            })
+            .collect();
+        // Flood-fill components over the cell centres that clear keep_out.
+        let mut comp = vec![usize::MAX; w * h];
+        let mut n_comp = 0;
+        for s in 0..w * h {
+            if !ok[s] || comp[s] != usize::MAX {
+                continue;
+            }
+            let mut stack = vec![s];
+            comp[s] = n_comp;
+            while let Some(k) = stack.pop() {
+                let (i, j) = (k % w, k / w);
+                let mut push = |n: usize| {
+                    if ok[n] && comp[n] == usize::MAX {
+                        comp[n] = n_comp;
+                        stack.push(n);
+                    }
+                };
+                if i > 0 {
+                    push(k - 1)
+                }
+                if i + 1 < w {
+                    push(k + 1)
+                }
+                if j > 0 {
+                    push(k - w)
+                }
+                if j + 1 < h {
+                    push(k + w)
+                }
+            }
+            n_comp += 1;
+        }
+        // Cells whose centre clears keep_out + 0.05 m (a start must clear keep_out).
+        let cand: Vec<usize> = (0..w * h)
+            .filter(|&k| dist.query(map.centre(k % w, k / w), 1.0).distance >= keep_out + 0.05)
+            .collect();
+        let mut state = 0x26u64 ^ name.len() as u64;
+        let mut pick = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            cand[((state >> 11) as usize) % cand.len()]
+        };
+        let mut pairs = Vec::new();
+        while pairs.len() < 50 {
+            let (a, b) = (pick(), pick());
+            let (pa, pb) = (map.centre(a % w, a / w), map.centre(b % w, b / w));
+            if (pa[0] - pb[0]).hypot(pa[1] - pb[1]) >= 2.0 {
+                pairs.push((pa, pb, comp[a] == comp[b]));
+            }
+        }
+        let results: Vec<_> = pairs
+            .par_iter()
+            .map(|&(pa, pb, path)| {
+                let mut f = base.file.clone();
+                f.start.x = pa[0];
+                f.start.y = pa[1];
+                f.goal.x = pb[0];
+                f.goal.y = pb[1];
+                f.simulation.duration = 200.0;
+                let sc = scenario::validate(f, name).unwrap();
+                let s = run(
+                    &sc,
+                    RunOptions {
+                        record: false,
+                        ..RunOptions::default()
+                    },
+                )
+                .summary;
+                (path, s.reached, s.status, s.collisions, pa, pb)
+            })
+            .collect();
+        for (path, r, status, c, pa, pb) in results {
+            collisions += c;
+            if path {
+                with_path += 1;
+                reached += usize::from(r);
+                if !r {
+                    lines.push(format!("{name}: not reached {pa:?} -> {pb:?}: {status:?}"));
+                }
+            } else {
+                none += 1;
+                if status == asgism_sim::Status::NoPath {
+                    no_path_ok += 1;
+                } else {
+                    lines.push(format!("{name}: no path but {status:?} {pa:?} -> {pb:?}"));
+                }
+            }
+        }
+    }
+    eprintln!(
+        "pairs with a path {with_path}, reached {reached}; without {none}, no_path {no_path_ok}; collisions {collisions}\n{}",
+        lines.join("\n")
+    );
+    assert_eq!(collisions, 0);
+    assert!(
+        reached as f64 >= 0.99 * with_path as f64,
+        "{reached} of {with_path}"
+    );
+    assert_eq!(no_path_ok, none);
+}
