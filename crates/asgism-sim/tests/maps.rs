@@ -314,3 +314,24 @@ fn random_pairs_on_maps() {
     );
     assert_eq!(no_path_ok, none);
 }
+
+/// A campaign whose base scenario has a map: `map.yaml` is relative to the scenario's
+/// file, not to the campaign's or the working directory.
+#[test]
+fn a_campaign_may_use_a_map_scene() {
+    let d = std::env::temp_dir().join(format!("asgism-maps-sweep-{}", std::process::id()));
+    let scene = maps_dir().join("maze.toml");
+    let f = write(
+        &d,
+        "c.toml",
+        &format!(
+            "scenario = \"{}\"\ncontrollers = [\"asg-ism-safe\"]\nsamples = 2\n[plant]\nm_c = {{ rel = 0.3 }}\n",
+            scene.display()
+        ),
+    );
+    let c = asgism_sim::sweep::Campaign::load(&f).unwrap_or_else(|e| panic!("{e}"));
+    let direct = scenario::load(&scene, &[]).unwrap();
+    assert_eq!(c.base.scene, direct.scene);
+    assert!(c.base.scene.penalties.len() > 10);
+    let _ = std::fs::remove_dir_all(&d);
+}

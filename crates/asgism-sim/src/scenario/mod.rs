@@ -103,7 +103,7 @@ pub fn load(
     overrides: &[(String, String)],
 ) -> Result<Scenario, ScenarioError> {
     let src = input::read(path)?;
-    from_str_in(&src, &path.display().to_string(), overrides, path.parent())
+    from_str_at(&src, &path.display().to_string(), overrides, path.parent())
 }
 
 /// Parses, overrides and validates scenario text; `file` names it in messages.
@@ -112,13 +112,13 @@ pub fn from_str(
     file: &str,
     overrides: &[(String, String)],
 ) -> Result<Scenario, ScenarioError> {
-    from_str_in(src, file, overrides, None)
+    from_str_at(src, file, overrides, None)
 }
 
 /// [`from_str`] for text read from a file in `dir`: a relative `map.yaml` is taken
 /// relative to `dir` (and made absolute); without `dir`, relative to the working
 /// directory.
-fn from_str_in(
+pub fn from_str_at(
     src: &str,
     file: &str,
     overrides: &[(String, String)],

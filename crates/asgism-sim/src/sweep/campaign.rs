@@ -244,13 +244,16 @@ impl Campaign {
         // The sections in the order their errors are reported.
         let (base_text, base_file) = base_text(&f, &c, base)?;
         let sets = sets(&f, &c)?;
-        let base_sc = scenario::from_str(&base_text, &base_file, &sets).map_err(|e| {
-            if f.set.is_empty() {
-                c.scenario_err("scenario", &f.scenario, e)
-            } else {
-                c.scenario_err("set", &f.set.join(", "), e)
-            }
-        })?;
+        // A map of the base scenario is relative to the scenario's file.
+        let base_dir = std::path::Path::new(&base_file).parent();
+        let base_sc =
+            scenario::from_str_at(&base_text, &base_file, &sets, base_dir).map_err(|e| {
+                if f.set.is_empty() {
+                    c.scenario_err("scenario", &f.scenario, e)
+                } else {
+                    c.scenario_err("set", &f.set.join(", "), e)
+                }
+            })?;
         let controllers = controllers(&f, &c, &sets, &base_text, &base_file)?;
         let success = run_settings(&f, &c)?;
         let (plant, uncertainty_bound) = plant(&f, &c, &base_sc)?;
@@ -400,8 +403,13 @@ fn controllers(
                 &format!("must be base or one of {}", controllers::names().join(", ")),
             )
         })?);
-        let sc = scenario::from_str(base_text, base_file, &o)
-            .map_err(|e| c.scenario_err(&field, name, e))?;
+        let sc = scenario::from_str_at(
+            base_text,
+            base_file,
+            &o,
+            std::path::Path::new(base_file).parent(),
+        )
+        .map_err(|e| c.scenario_err(&field, name, e))?;
         controllers.push(ControllerEntry {
             name: name.clone(),
             scenario: sc,
