@@ -1,6 +1,6 @@
 //! A control update of `asg-ism-safe` (the boxed controller of `asgism-nav`, which
 //! owns its plan and obstacles) touches no heap, along the states of its own run on the
-//! paper scene. Its own test binary, for its counting `#[global_allocator]`; the
+//! paper scene and on a map scene (`scenarios/maps/maze.toml`, its cells as rectangles). Its own test binary, for its counting `#[global_allocator]`; the
 //! counter is per thread.
 
 // The counting global allocator is an `unsafe impl`; it only forwards to `System`.
@@ -19,7 +19,13 @@ use safe_common::*;
 
 #[test]
 fn safe_update_allocates_nothing() {
-    let sc = scene("paper", &[]);
+    for name in ["paper", "maps/maze"] {
+        update_allocates_nothing(name);
+    }
+}
+
+fn update_allocates_nothing(name: &str) {
+    let sc = scene(name, &[]);
     let plan = plan(&sc, &[]);
     let mut states = States::default();
     let mut c = controller(&sc, &plan);
@@ -33,7 +39,7 @@ fn safe_update_allocates_nothing() {
         &mut states,
     );
     let states: Vec<_> = states.0.iter().step_by(10).map(|(_, s)| *s).collect();
-    assert!(states.len() > 5000);
+    assert!(states.len() > 2000, "{name}: {}", states.len());
     let mut c = controller(&sc, &plan);
     c.reset(0.0, &states[0]);
     let (n, sum) = heap_events(|| {
@@ -43,7 +49,7 @@ fn safe_update_allocates_nothing() {
         }
         sum
     });
-    assert_eq!(n, 0, "{n} heap events in {} updates", states.len());
+    assert_eq!(n, 0, "{name}: {n} heap events in {} updates", states.len());
     assert!(sum.iter().all(|v| v.is_finite()));
     // The counter works.
     let (n, v) = heap_events(|| vec![1.0f64; 16]);
