@@ -4,6 +4,7 @@
 
 pub mod effects;
 pub mod file;
+pub mod map;
 pub mod warnings;
 
 pub use crate::controllers::{asg_ism::OutputSpec, ControllerSpec};
@@ -108,7 +109,7 @@ pub fn load(
     overrides: &[(String, String)],
 ) -> Result<Scenario, ScenarioError> {
     let src = input::read(path)?;
-    from_str(&src, &path.display().to_string(), overrides)
+    from_str_at(&src, &path.display().to_string(), overrides, path.parent())
 }
 
 /// Parses, overrides and validates scenario text; `file` names it in messages.
@@ -117,12 +118,25 @@ pub fn from_str(
     file: &str,
     overrides: &[(String, String)],
 ) -> Result<Scenario, ScenarioError> {
+    from_str_at(src, file, overrides, None)
+}
+
+/// [`from_str`] for text read from a file in `dir`: a relative `map.yaml` is taken
+/// relative to `dir` (and made absolute); without `dir`, relative to the working
+/// directory.
+pub fn from_str_at(
+    src: &str,
+    file: &str,
+    overrides: &[(String, String)],
+    dir: Option<&std::path::Path>,
+) -> Result<Scenario, ScenarioError> {
     let parsed = parse_file(src, file)?;
-    let effective = if overrides.is_empty() {
+    let mut effective = if overrides.is_empty() {
         parsed
     } else {
         apply_overrides(src, file, overrides)?
     };
+    map::resolve(&mut effective, dir);
     let origin = if overrides.is_empty() {
         file.to_string()
     } else {
@@ -156,7 +170,7 @@ pub fn from_str(
 }
 
 /// The top-level tables and keys of a scenario file.
-const TOP_LEVEL: [&str; 11] = [
+const TOP_LEVEL: [&str; 12] = [
     "name",
     "description",
     "vehicle",
@@ -168,6 +182,7 @@ const TOP_LEVEL: [&str; 11] = [
     "obstacles",
     "controller",
     "simulation",
+    "map",
 ];
 
 /// The override at fault for an error on `field`: the last one whose key is a prefix
@@ -610,6 +625,10 @@ pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> 
         .enumerate()
         .map(|(i, o)| obstacle(&c, i, o, &f.cost))
         .collect::<Result<Vec<_>, _>>()?;
+    let mut penalties = penalties;
+    if let Some(m) = &f.map {
+        penalties.extend(map::penalties(&c, m, &f.cost)?);
+    }
 
     let controller = controllers::validate(&c, &f)?;
 
