@@ -3,10 +3,10 @@
 //! `T` solves the eikonal equation `|∇T| = S(x)` with `T(goal) = 0` by Sethian's fast
 //! marching method (first-order upwind, a binary heap; J. A. Sethian, "A fast marching
 //! level set method for monotonically advancing fronts", PNAS 93(4), 1996). The
-//! slowness `S` is 1 in the free space of the obstacles inflated by `inflate`, and high
-//! in the inflated band (`band_slowness`) and inside the obstacles
-//! (`obstacle_slowness`): the field is defined everywhere, and in the band it points
-//! out of it. `T` is the value function of a minimum-time problem, so it has no local
+//! slowness `S` ([`crate::PlanParams::slowness`]) is between 1 and `1 + clearance_cost`
+//! in the free space of the keep-out, and high in the keep-out band (`band_slowness`)
+//! and in the obstacles and the grid cells they touch (`obstacle_slowness`): the field
+//! is defined everywhere, and in the band it points out of it. `T` is the value function of a minimum-time problem, so it has no local
 //! minimum but the goal (on a connected grid); its descent cannot deadlock in front of
 //! a face or inside a bay.
 //!

@@ -19,9 +19,20 @@ pub struct GridSpec {
 }
 
 impl GridSpec {
-    /// The grid covering the bounding circles of `obstacles` and the points `include`,
-    /// plus `padding` (m) on every side, at spacing `resolution` (m), coarsened if
-    /// needed so that it has at most `max_nodes` nodes.
+    /// The grid covering the points `include` and every obstacle that matters for a
+    /// path between them, plus `padding` (m) on every side, at spacing `resolution` (m).
+    ///
+    /// The box starts at the bounding box of `include` and grows by the bounding box of
+    /// every obstacle whose bounding circle comes within `padding` of it, until no
+    /// more does; an obstacle farther than `padding` from the final box is left out (it
+    /// cannot change a path inside the box: the ring of width `padding` inside the box's
+    /// edge is free of obstacles, so a path that leaves the box can be rerouted along
+    /// it whenever `padding` exceeds the disc's diameter). Far, isolated obstacles
+    /// therefore no longer coarsen the grid.
+    ///
+    /// If the grid would still have more than `max_nodes` nodes, the spacing is
+    /// multiplied by 1.25 until it fits ([`GridSpec::h`] then exceeds `resolution`;
+    /// [`crate::Plan::new`] warns about it on stderr).
     pub fn covering(
         obstacles: &[Obstacle],
         include: &[Vector2<f64>],
@@ -31,18 +42,49 @@ impl GridSpec {
     ) -> Self {
         let mut lo = Vector2::new(f64::INFINITY, f64::INFINITY);
         let mut hi = -lo;
-        for ob in obstacles {
-            let (c, r) = bounding_circle(ob);
-            lo = lo.inf(&(c - Vector2::new(r, r)));
-            hi = hi.sup(&(c + Vector2::new(r, r)));
-        }
         for p in include {
             lo = lo.inf(p);
             hi = hi.sup(p);
         }
+        let boxes: Vec<(Vector2<f64>, Vector2<f64>)> = obstacles
+            .iter()
+            .map(|ob| {
+                let (c, r) = bounding_circle(ob);
+                (c - Vector2::new(r, r), c + Vector2::new(r, r))
+            })
+            .collect();
+        if !(lo.x <= hi.x) {
+            // No point to cover: the obstacles' box (or the origin).
+            for (a, b) in &boxes {
+                lo = lo.inf(a);
+                hi = hi.sup(b);
+            }
+        }
         if !(lo.x <= hi.x) {
             lo = Vector2::zeros();
             hi = Vector2::zeros();
+        }
+        let mut taken = vec![false; boxes.len()];
+        loop {
+            let mut grew = false;
+            for (k, (a, b)) in boxes.iter().enumerate() {
+                if taken[k] {
+                    continue;
+                }
+                let near = a.x <= hi.x + padding
+                    && b.x >= lo.x - padding
+                    && a.y <= hi.y + padding
+                    && b.y >= lo.y - padding;
+                if near {
+                    taken[k] = true;
+                    lo = lo.inf(a);
+                    hi = hi.sup(b);
+                    grew = true;
+                }
+            }
+            if !grew {
+                break;
+            }
         }
         lo -= Vector2::new(padding, padding);
         hi += Vector2::new(padding, padding);
@@ -125,4 +167,55 @@ pub fn clearance(obstacles: &[Obstacle], spec: &GridSpec, cap: f64) -> Vec<f64> 
         }
     }
     out
+}
+
+/// Whether the disc of radius `r` centred anywhere on the segment `a b` clears every
+/// obstacle: `min_i min_{s ∈ [0, 1]} d_i(a + s(b − a)) ≥ r`, decided without sampling.
+///
+/// Every obstacle of asgism is convex, so its signed distance `d_i` is a convex
+/// function along the segment and lies above its supporting lines at both ends; a
+/// backward difference at `a` (a forward one at `b`) is a slope between the one-sided
+/// derivatives' bounds, so `d_i(s) ≥ max(d_a + g_a s, d_b − g_b (L − s))` on the whole
+/// segment, and the smallest value of that maximum is a rigorous lower bound. It is
+/// exact when `d_i` is affine along the segment (a segment parallel to a face), which
+/// is what lets a disc through a passage exactly one grid step wider than its
+/// diameter. Obstacles whose bounding circle is `≥ r` from the segment are skipped.
+pub fn segment_clears(obstacles: &[Obstacle], a: &Vector2<f64>, b: &Vector2<f64>, r: f64) -> bool {
+    let ab = b - a;
+    let len = ab.norm();
+    if !(len > 0.0) {
+        return obstacles.iter().all(|o| o.signed_distance(a) >= r);
+    }
+    let u = ab / len;
+    // A step small against the grid, large against rounding.
+    let step = 1e-6 * len.max(1e-3);
+    for ob in obstacles {
+        let (c, rad) = bounding_circle(ob);
+        let s = (c - a).dot(&u).clamp(0.0, len);
+        if (a + u * s - c).norm() - rad >= r {
+            continue;
+        }
+        let da = ob.signed_distance(a);
+        let db = ob.signed_distance(b);
+        if da < r || db < r {
+            return false;
+        }
+        let ga = (da - ob.signed_distance(&(a - u * step))) / step;
+        let gb = (ob.signed_distance(&(b + u * step)) - db) / step;
+        // Lines l1(s) = da + ga s (increasing in s when ga > 0) and l2(s) = db − gb (len − s).
+        let l1 = |s: f64| da + ga * s;
+        let l2 = |s: f64| db - gb * (len - s);
+        let mut m = l1(0.0).max(l2(0.0)).min(l1(len).max(l2(len)));
+        if (ga - gb).abs() > 1e-12 {
+            let s = (db - gb * len - da) / (ga - gb);
+            if (0.0..=len).contains(&s) {
+                m = m.min(l1(s));
+            }
+        }
+        // Rounding of the differences: demand a hair more than r.
+        if m < r + 1e-9 {
+            return false;
+        }
+    }
+    true
 }

@@ -6,9 +6,10 @@
 //!
 //! * [`grid`] — a regular grid over the scene and the exact clearance of its nodes
 //!   (from [`Obstacle::signed_distance`]);
-//! * [`field`] — the geodesic distance `T` to the goal by fast marching over the
-//!   obstacles inflated by the body radius and margins, with a high cost in the band and
-//!   inside the obstacles;
+//! * [`field`] — the geodesic distance `T` to the goal by fast marching, with a smooth
+//!   clearance cost above the keep-out (body radius + margin), a high cost in the
+//!   keep-out band and a higher one in every grid cell an obstacle touches
+//!   ([`PlanParams`]);
 //! * [`reach`] — a flood-fill path-existence check for a disc, independent of the field;
 //! * [`Plan`] — the field and the connectivity, built once, shared cheaply (`Arc`),
 //!   evaluated by bilinear interpolation as a [`NavField`];
@@ -34,22 +35,50 @@ use reach::{Connectivity, Reach};
 use std::sync::{Arc, Mutex};
 
 /// How the plan is built (SI units).
+///
+/// The slowness `S` of the eikonal equation at a node of exact clearance `c` (grid
+/// spacing `h`, keep-out `k = connect_radius`, decay `L = clearance_decay`):
+///
+/// * `obstacle_slowness` where `c < h/√2`: inside an obstacle, and at every node whose
+///   grid cell (the square of side `h` around it) an obstacle touches — a conservative
+///   rasterisation, so that an obstacle of any thickness, even one lying between two
+///   rows of nodes, is a barrier of marked nodes that the 4-neighbour front cannot
+///   cross cheaply;
+/// * `band_slowness` where `h/√2 ≤ c < k`: the keep-out band, where the body disc plus
+///   margin would touch (the field is defined there and points out of it);
+/// * `1 + clearance_cost · (e^{−(c−k)/L} − e^{−3}) / (1 − e^{−3})` where
+///   `k ≤ c < k + 3L`, and 1 beyond: a smooth preference for clearance in the style
+///   of Nav2's exponential inflation (costmap_2d's inflation layer), which never closes
+///   a passage the disc fits through (the cost is finite and at most
+///   `1 + clearance_cost` down to the keep-out itself).
+///
+/// A free path of length `ℓ` costs at most `(1 + clearance_cost) ℓ`; crossing the band
+/// costs `band_slowness` per metre, an obstacle `obstacle_slowness` per metre.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlanParams {
-    /// Grid spacing (m), `> 0`. Default 0.05.
+    /// Grid spacing (m), `> 0`. Default 0.05. Above `max_nodes` it is coarsened, with a
+    /// warning on stderr.
     pub resolution: f64,
     /// Free border around the scene (m), `≥ 0`. Default 3.
     pub padding: f64,
-    /// Inflation of the obstacles for the free space of `T` (m): body radius + barrier
-    /// margin + plan margin. Default 0.5.
-    pub inflate: f64,
-    /// Radius of the disc whose path existence decides [`ControlError::NoPath`] (m):
-    /// body radius + barrier margin. Default 0.3.
+    /// Keep-out `k` (m): the radius of the disc whose path existence decides
+    /// [`ControlError::NoPath`], and the inner edge of the free space of `T`: body
+    /// radius + barrier margin. Default 0.3.
     pub connect_radius: f64,
-    /// Slowness (cost per metre) in the inflated band. Default 50.
+    /// Decay length `L` of the clearance cost (m), `≥ 0` (0: no clearance cost, the
+    /// shortest path at the keep-out). Default 0.2 (the law's plan margin).
+    pub clearance_decay: f64,
+    /// Extra slowness of the clearance cost at the keep-out, `≥ 0`. Default 2.
+    pub clearance_cost: f64,
+    /// Slowness (cost per metre) in the keep-out band. Default 1000.
     pub band_slowness: f64,
-    /// Slowness inside the obstacles. Default 1000.
+    /// Slowness inside the obstacles and in the grid cells they touch. Default 10⁶.
     pub obstacle_slowness: f64,
+    /// Radius around the requested goal within which the plan may move its goal (m),
+    /// `≥ 0`: a goal whose clearance is below the keep-out is replaced by the nearest
+    /// node of clearance `≥ k + h/2` within this radius ("as near as the barrier
+    /// allows"); 0 keeps the goal. Default 0.
+    pub goal_slack: f64,
     /// Largest number of grid nodes (the spacing grows beyond it). Default 4,000,000.
     pub max_nodes: usize,
 }
@@ -59,22 +88,41 @@ impl Default for PlanParams {
         PlanParams {
             resolution: 0.05,
             padding: 3.0,
-            inflate: 0.5,
             connect_radius: 0.3,
-            band_slowness: 50.0,
-            obstacle_slowness: 1000.0,
+            clearance_decay: 0.2,
+            clearance_cost: 2.0,
+            band_slowness: 1000.0,
+            obstacle_slowness: 1e6,
+            goal_slack: 0.0,
             max_nodes: 4_000_000,
         }
     }
 }
 
 impl PlanParams {
-    /// The plan for a law: `inflate = r + m + plan_margin`, `connect_radius = r + m`.
+    /// The plan for a law: keep-out `r + m`, clearance decay `plan_margin`.
     pub fn for_law(law: &AsgIsmSafeParams, plan_margin: f64) -> Self {
         PlanParams {
-            inflate: law.keep_out() + plan_margin,
             connect_radius: law.keep_out(),
+            clearance_decay: plan_margin,
             ..PlanParams::default()
+        }
+    }
+
+    /// The slowness at a node of clearance `c` on a grid of spacing `h` (see the
+    /// type's documentation).
+    pub fn slowness(&self, c: f64, h: f64) -> f64 {
+        let k = self.connect_radius;
+        if c < h * std::f64::consts::FRAC_1_SQRT_2 {
+            self.obstacle_slowness
+        } else if c < k {
+            self.band_slowness
+        } else if self.clearance_decay > 0.0 && c < k + 3.0 * self.clearance_decay {
+            let floor = (-3.0f64).exp();
+            let x = ((-(c - k) / self.clearance_decay).exp() - floor) / (1.0 - floor);
+            1.0 + self.clearance_cost * x
+        } else {
+            1.0
         }
     }
 }
@@ -120,7 +168,12 @@ struct PlanData {
     spec: GridSpec,
     /// `(T, ∂T/∂x, ∂T/∂y)` per node.
     nodes: Vec<[f64; 3]>,
+    /// The goal the field leads to (the requested one, or moved within `goal_slack`).
     goal: Vector2<f64>,
+    /// The goal asked for.
+    requested_goal: Vector2<f64>,
+    /// The obstacles (for the exact joins of [`Plan::reach`]).
+    obstacles: Vec<Obstacle>,
     connectivity: Connectivity,
     params: PlanParams,
 }
@@ -185,31 +238,76 @@ impl Plan {
         spec: GridSpec,
         params: &PlanParams,
     ) -> PlanData {
-        let cap = params.inflate.max(params.connect_radius + 4.0 * spec.h) + spec.h;
+        if spec.h > params.resolution * (1.0 + 1e-9) {
+            eprintln!(
+                "warning: asgism-nav: the plan's grid at {} m would exceed {} nodes; its spacing is coarsened to {:.4} m, so passages narrower than {:.3} m may be reported as no path",
+                params.resolution,
+                params.max_nodes,
+                spec.h,
+                2.0 * params.connect_radius + spec.h
+            );
+        }
+        let k = params.connect_radius;
+        let cap = (k + 3.0 * params.clearance_decay).max(k + 4.0 * spec.h) + spec.h;
         let clear = clearance(obstacles, &spec, cap);
-        let slow: Vec<f64> = clear
-            .iter()
-            .map(|&c| {
-                if c >= params.inflate {
-                    1.0
-                } else if c >= 0.0 {
-                    params.band_slowness
-                } else {
-                    params.obstacle_slowness
-                }
-            })
-            .collect();
-        let t = field::fast_march(&spec, &slow, goal);
+        let slow: Vec<f64> = clear.iter().map(|&c| params.slowness(c, spec.h)).collect();
+        let connectivity = Connectivity::with_exact_edges(spec, clear, k, obstacles);
+        let requested_goal = *goal;
+        let goal = Self::settle_goal(obstacles, goal, &spec, &connectivity, params);
+        let t = field::fast_march(&spec, &slow, &goal);
         let g = field::upwind_gradient(&spec, &t);
         let nodes = t.iter().zip(&g).map(|(&t, g)| [t, g[0], g[1]]).collect();
-        let connectivity = Connectivity::new(spec, clear, params.connect_radius);
         PlanData {
             spec,
             nodes,
-            goal: *goal,
+            goal,
+            requested_goal,
+            obstacles: obstacles.to_vec(),
             connectivity,
             params: *params,
         }
+    }
+
+    /// The goal the plan leads to: `goal` itself when its clearance is at least the
+    /// keep-out or `goal_slack` is 0, else the nearest node within `goal_slack` whose
+    /// clearance is `≥ k + h/2` (if there is none, `goal`: the reach check then says
+    /// `goal_blocked`).
+    fn settle_goal(
+        obstacles: &[Obstacle],
+        goal: &Vector2<f64>,
+        spec: &GridSpec,
+        conn: &Connectivity,
+        params: &PlanParams,
+    ) -> Vector2<f64> {
+        let k = params.connect_radius;
+        let c = obstacles
+            .iter()
+            .map(|o| o.signed_distance(goal))
+            .fold(f64::INFINITY, f64::min);
+        if c >= k || !(params.goal_slack > 0.0) {
+            return *goal;
+        }
+        let n = (params.goal_slack / spec.h).ceil() as isize + 1;
+        let (ci, cj, _, _) = spec.cell(goal);
+        let mut best: Option<(f64, Vector2<f64>)> = None;
+        for dj in -n..=n + 1 {
+            for di in -n..=n + 1 {
+                let (i, j) = (ci as isize + di, cj as isize + dj);
+                if i < 0 || j < 0 || i as usize >= spec.nx || j as usize >= spec.ny {
+                    continue;
+                }
+                let (i, j) = (i as usize, j as usize);
+                let x = spec.node(i, j);
+                let d = (x - goal).norm();
+                if d > params.goal_slack || conn.clearance(j * spec.nx + i) < k + 0.5 * spec.h {
+                    continue;
+                }
+                if best.is_none_or(|(b, _)| d < b) {
+                    best = Some((d, x));
+                }
+            }
+        }
+        best.map_or(*goal, |(_, x)| x)
     }
 
     /// Whether `self` and `other` are the same kept plan (not a copy).
@@ -234,9 +332,16 @@ impl Plan {
         &self.0.spec
     }
 
-    /// The goal (m).
+    /// The goal the field leads to (m): the requested goal, or, when that is closer
+    /// to an obstacle than the keep-out, the nearest node within
+    /// [`PlanParams::goal_slack`] that is not.
     pub fn goal(&self) -> Vector2<f64> {
         self.0.goal
+    }
+
+    /// The goal asked for (m).
+    pub fn requested_goal(&self) -> Vector2<f64> {
+        self.0.requested_goal
     }
 
     /// The parameters it was built with.
@@ -250,9 +355,14 @@ impl Plan {
         self.1
     }
 
-    /// Whether the disc of radius `connect_radius` can move from `start` to the goal.
+    /// Whether the disc of radius `connect_radius` can move from `start` to the goal
+    /// ([`Plan::goal`]); the two points are joined to the grid by the exact segment
+    /// test ([`reach::Connectivity::reach_among`]), so a start whose disc just clears
+    /// the obstacles is joined.
     pub fn reach(&self, start: &Vector2<f64>) -> Reach {
-        self.0.connectivity.reach(start, &self.0.goal)
+        self.0
+            .connectivity
+            .reach_among(start, &self.0.goal, &self.0.obstacles)
     }
 
     /// `T` at a node.
@@ -313,6 +423,13 @@ impl NavField for Plan {
         } else {
             (t, Vector2::new(mix(1), mix(2)))
         }
+    }
+
+    /// The straight-line distance to the plan's goal: a lower bound of the remaining
+    /// path, for the nominal's arrival.
+    #[inline]
+    fn remaining(&self, p: &Vector2<f64>) -> f64 {
+        (p - self.0.goal).norm()
     }
 }
 

@@ -2,15 +2,19 @@
 //! a flood fill over grid nodes, written independently of the distance field so that
 //! a campaign can report "a path exists" without trusting the controller's planner.
 //!
-//! A node is *free* when its exact clearance is at least `r + h/2`. Every point of the
-//! segment between two 4-neighbour nodes (length `h`) lies within `h/2` of one of them,
-//! and the clearance is 1-Lipschitz, so a chain of free nodes is a polyline along
-//! which the disc's clearance is `≥ 0`. A point `x` is joined to a node `n` of its
-//! neighbourhood when `c(n) ≥ r + |x − n|` (then the segment `x n` has clearance `≥ r`).
-//! The answer "a path exists" is therefore sound; "no path" can be wrong only for a
-//! passage whose width is within about `h` of the disc's diameter.
+//! Two 4-neighbour nodes `n, n'` (distance `h`) are *joined* when the disc clears the
+//! whole segment between them. The clearance `c` is 1-Lipschitz, so
+//! `c(n) + c(n') − h ≥ 2r` suffices (every node of clearance `≥ r + h/2` is joined to
+//! every such neighbour); [`Connectivity::with_exact_edges`] also joins nodes of
+//! clearance `≥ r` whose segment passes the exact test [`segment_clears`] (convex
+//! obstacles), so that a passage of width `≥ 2r + h` is open whatever its offset to the
+//! grid. A point `x` is joined to a node `n` of its neighbourhood when
+//! `c(n) ≥ r + |x − n|` (then the segment `x n` has clearance `≥ r`), or, with the
+//! obstacles at hand, when the segment passes the exact test. The answer "a path
+//! exists" is therefore sound; "no path" can be wrong only for a passage narrower than
+//! `2r + h` (the plain test: `2r + 2h`).
 
-use crate::grid::{clearance, GridSpec};
+use crate::grid::{clearance, segment_clears, GridSpec};
 use asgism_core::Obstacle;
 use nalgebra::Vector2;
 use std::collections::VecDeque;
@@ -62,16 +66,43 @@ impl Connectivity {
         &self.label
     }
 
-    /// Labels the free nodes (`clearance ≥ radius + h/2`) of `spec` by 4-connected
-    /// flood fill; `clear` holds the exact clearance of every node (capped above
-    /// `radius + 2h` at least).
+    /// Labels the nodes of clearance `≥ radius` of `spec` by 4-connected flood fill
+    /// over the joined pairs (the Lipschitz test only); `clear` holds the exact
+    /// clearance of every node (capped above `radius + 2h` at least).
     pub fn new(spec: GridSpec, clear: Vec<f64>, radius: f64) -> Self {
-        let thr = radius + 0.5 * spec.h;
+        Self::build(spec, clear, radius, &[])
+    }
+
+    /// As [`Connectivity::new`], and joins two neighbours of clearance `≥ radius` that
+    /// the Lipschitz test does not join when the segment between them passes the exact
+    /// test among `obstacles` ([`segment_clears`]; only nodes within `h/2` of the
+    /// threshold need it).
+    pub fn with_exact_edges(
+        spec: GridSpec,
+        clear: Vec<f64>,
+        radius: f64,
+        obstacles: &[Obstacle],
+    ) -> Self {
+        Self::build(spec, clear, radius, obstacles)
+    }
+
+    fn build(spec: GridSpec, clear: Vec<f64>, radius: f64, obstacles: &[Obstacle]) -> Self {
+        let h = spec.h;
+        let joined = |k: usize, m: usize| {
+            if clear[m] < radius {
+                return false;
+            }
+            if clear[k] + clear[m] - h >= 2.0 * radius {
+                return true;
+            }
+            !obstacles.is_empty()
+                && segment_clears(obstacles, &spec.node_at(k), &spec.node_at(m), radius)
+        };
         let mut label = vec![u32::MAX; spec.len()];
         let mut next = 0u32;
         let mut queue = VecDeque::new();
         for start in 0..spec.len() {
-            if label[start] != u32::MAX || clear[start] < thr {
+            if label[start] != u32::MAX || clear[start] < radius {
                 continue;
             }
             label[start] = next;
@@ -79,7 +110,7 @@ impl Connectivity {
             while let Some(k) = queue.pop_front() {
                 let (i, j) = (k % spec.nx, k / spec.nx);
                 let mut visit = |m: usize| {
-                    if label[m] == u32::MAX && clear[m] >= thr {
+                    if label[m] == u32::MAX && joined(k, m) {
                         label[m] = next;
                         queue.push_back(m);
                     }
@@ -117,23 +148,28 @@ impl Connectivity {
             .unwrap_or(0)
     }
 
-    /// The components the point `x` joins: labels of the nodes `n` of the 4×4 block
-    /// around its cell with `c(n) ≥ r + |x − n|` (at most 16, duplicates removed).
-    /// Empty when `x` lies outside the grid.
-    fn joined(&self, x: &Vector2<f64>) -> Vec<u32> {
+    /// The components the point `x` joins: labels of the nodes `n` of the block
+    /// around its cell with `c(n) ≥ r + |x − n|`, or, when `obstacles` is not empty,
+    /// whose segment to `x` passes the exact test (duplicates removed). Empty when `x`
+    /// lies outside the grid.
+    fn joined(&self, x: &Vector2<f64>, obstacles: &[Obstacle]) -> Vec<u32> {
         let s = &self.spec;
         if (s.clamp(x) - x).norm() > 0.0 {
             return Vec::new();
         }
         let (ci, cj, _, _) = s.cell(x);
+        let reach = if obstacles.is_empty() { 1 } else { 2 };
         let mut out = Vec::new();
-        for j in cj.saturating_sub(1)..(cj + 3).min(s.ny) {
-            for i in ci.saturating_sub(1)..(ci + 3).min(s.nx) {
+        for j in cj.saturating_sub(reach)..(cj + 2 + reach).min(s.ny) {
+            for i in ci.saturating_sub(reach)..(ci + 2 + reach).min(s.nx) {
                 let k = j * s.nx + i;
                 let l = self.label[k];
-                if l != u32::MAX
-                    && self.clear[k] >= self.radius + (s.node(i, j) - x).norm()
-                    && !out.contains(&l)
+                if l == u32::MAX || out.contains(&l) {
+                    continue;
+                }
+                let n = s.node(i, j);
+                if self.clear[k] >= self.radius + (n - x).norm()
+                    || (!obstacles.is_empty() && segment_clears(obstacles, x, &n, self.radius))
                 {
                     out.push(l);
                 }
@@ -145,11 +181,23 @@ impl Connectivity {
     /// Whether the disc can move from `start` to `goal` (both must have clearance
     /// `≥ radius` to be joined to the grid at all).
     pub fn reach(&self, start: &Vector2<f64>, goal: &Vector2<f64>) -> Reach {
-        let a = self.joined(start);
+        self.reach_among(start, goal, &[])
+    }
+
+    /// [`Connectivity::reach`], joining the two points to the grid by the exact
+    /// segment test among `obstacles` too (a point on the edge of the free set, e.g.
+    /// a start whose body disc plus margin just clears an obstacle, is then joined).
+    pub fn reach_among(
+        &self,
+        start: &Vector2<f64>,
+        goal: &Vector2<f64>,
+        obstacles: &[Obstacle],
+    ) -> Reach {
+        let a = self.joined(start, obstacles);
         if a.is_empty() {
             return Reach::StartBlocked;
         }
-        let b = self.joined(goal);
+        let b = self.joined(goal, obstacles);
         if b.is_empty() {
             return Reach::GoalBlocked;
         }
@@ -158,6 +206,11 @@ impl Connectivity {
         } else {
             Reach::Enclosed
         }
+    }
+
+    /// The clearance of node `k` (capped).
+    pub fn clearance(&self, k: usize) -> f64 {
+        self.clear[k]
     }
 
     /// The grid.

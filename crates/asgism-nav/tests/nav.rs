@@ -144,7 +144,7 @@ fn descent_leaves_the_dead_end() {
             .map(|o| o.signed_distance(p))
             .fold(f64::INFINITY, f64::min);
         assert!(
-            c >= params.inflate - 2.0 * plan.spec().h,
+            c >= params.connect_radius - 2.0 * plan.spec().h,
             "{p:?}: clearance {c}"
         );
     }

@@ -107,11 +107,24 @@ const REST_SPEED: f64 = 1e-3;
 pub trait NavField {
     /// `(T(p), ∇T(p))` at `p` (m, dimensionless).
     fn eval(&self, p: &Vector2<f64>) -> (f64, Vector2<f64>);
+
+    /// A lower bound (m) of the length of the remaining path from `p` to the goal,
+    /// e.g. the straight-line distance; the nominal's speed is
+    /// `min(v_max, k_g · min(T, remaining))`, so that it slows down to the goal even
+    /// where `T` (a weighted cost) is much larger than the distance. Default: no
+    /// bound (`+∞`; the speed then follows `T` alone).
+    fn remaining(&self, p: &Vector2<f64>) -> f64 {
+        let _ = p;
+        f64::INFINITY
+    }
 }
 
 impl<F: NavField + ?Sized> NavField for &F {
     fn eval(&self, p: &Vector2<f64>) -> (f64, Vector2<f64>) {
         (**self).eval(p)
+    }
+    fn remaining(&self, p: &Vector2<f64>) -> f64 {
+        (**self).remaining(p)
     }
 }
 
@@ -360,10 +373,33 @@ pub fn safety_filter(
     // along τ_i e⊥, turning the heading so that its |γ_i| shrinks. The constraints
     // involve σ only, so this changes no constraint's satisfaction; each term is
     // continuous in the state.
-    if circulation > 0.0 && evaluated <= KEEP {
+    //
+    // With many constraints at once (dense clutter) the sum is capped at κ·max_i Δσ_i
+    // (≤ 2κ·cap): a sum over ten touching cylinders would otherwise ask for a lateral
+    // speed ten times the cruise speed, saturate the nominal acceleration and break
+    // the tracking premise (A2) the barrier's guarantee rests on. Past KEEP
+    // constraints the slopes are evaluated again in a second pass.
+    if circulation > 0.0 {
         let en = Vector2::new(-e.y, e.x);
         let mut lateral = 0.0;
-        for &(idx, gamma, h) in &kept[..evaluated] {
+        let mut widest: f64 = 0.0;
+        let second = evaluated > KEEP;
+        let n = if second { obstacles.len() } else { evaluated };
+        for q in 0..n {
+            let (idx, gamma, h) = if second {
+                let ob = &obstacles[q];
+                let (c, rad) = bounding_circle(ob);
+                if (a - c).norm() - rad - keep_out > influence {
+                    continue;
+                }
+                let (d, gamma) = distance_and_slope(ob, a, e);
+                if d - keep_out > influence {
+                    continue;
+                }
+                (q, gamma, d - keep_out)
+            } else {
+                kept[q]
+            };
             if gamma == 0.0 {
                 continue;
             }
@@ -382,8 +418,10 @@ pub fn safety_filter(
             // Left when x ≥ 0 or head-on, right when x ≤ −δ, linear in between.
             let turn = (1.0 + 2.0 * x / CIRCULATION_BLEND).clamp(-1.0, 1.0);
             lateral += circulation * clamp * turn;
+            widest = widest.max(clamp);
         }
-        v += en * lateral;
+        let bound = circulation * widest;
+        v += en * lateral.clamp(-bound, bound);
     }
     let mut slack = f64::INFINITY;
     for &(_, gamma, h) in &kept[..evaluated.min(KEEP)] {
@@ -524,7 +562,11 @@ impl<F: NavField, S: AsRef<[Obstacle]>> AsgIsmSafe<F, S> {
         if self.stop {
             return (t, Vector2::zeros());
         }
-        let speed = (self.params.k_goal * t).min(self.params.v_max).max(0.0);
+        // Arrival: the speed follows the smaller of T and the remaining distance, so it
+        // brakes at k_g·(remaining) ≤ k_g² · remaining (≤ A_ref for the defaults) and
+        // settles at the goal instead of overshooting where T is steep.
+        let to_go = t.min(self.field.remaining(p));
+        let speed = (self.params.k_goal * to_go).min(self.params.v_max).max(0.0);
         let n = sqrt(g.norm_squared()).max(self.params.grad_floor);
         (t, -g * (speed / n))
     }

@@ -123,6 +123,23 @@ impl Spec {
     }
 }
 
+impl Spec {
+    /// The plan for a scenario: [`PlanParams::for_law`] at the configured spacing,
+    /// with a goal slack of `goal.tolerance − |ℓ| − h` (≥ 0): a goal closer to an
+    /// obstacle than `r + m` is replaced by the nearest node that is not, close enough
+    /// that the axle midpoint, `|ℓ|` behind the look-ahead point, ends within the
+    /// tolerance.
+    pub fn plan_params(&self, sc: &Scenario) -> PlanParams {
+        let params = self.params_for(sc);
+        PlanParams {
+            resolution: self.resolution,
+            goal_slack: (sc.scene.goal_tolerance - params.lookahead.abs() - self.resolution)
+                .max(0.0),
+            ..PlanParams::for_law(&params, self.plan_margin)
+        }
+    }
+}
+
 impl ControllerConfig for Spec {
     fn name(&self) -> &'static str {
         "asg-ism-safe"
@@ -140,10 +157,7 @@ impl ControllerConfig for Spec {
             &obs,
             &sc.scene.goal,
             &[sc.scene.start],
-            &PlanParams {
-                resolution: self.resolution,
-                ..PlanParams::for_law(&params, self.plan_margin)
-            },
+            &self.plan_params(sc),
         );
         Box::new(SafeController::with_plan(params, sc.nominal, obs, plan))
     }

@@ -110,15 +110,25 @@ pub struct Spec {
 }
 
 impl Spec {
-    /// The plan's parameters: free space of the obstacles inflated by
-    /// `body_radius + margin`, connectivity for the same disc.
+    /// The plan's parameters: keep-out `body_radius + margin` (the free space of the
+    /// field and the disc of the connectivity), the default clearance cost above it,
+    /// and no goal slack.
     pub fn plan_params(&self) -> PlanParams {
         PlanParams {
             resolution: self.grid_step,
             padding: self.padding,
-            inflate: self.body_radius + self.margin,
             connect_radius: self.body_radius + self.margin,
             ..PlanParams::default()
+        }
+    }
+
+    /// [`Spec::plan_params`] for a scenario: the plan may move a goal that is closer to
+    /// an obstacle than the keep-out by up to 0.9 × the goal tolerance (the tracked
+    /// axle midpoint ends at the moved goal, inside the tolerance).
+    pub fn plan_params_for(&self, sc: &Scenario) -> PlanParams {
+        PlanParams {
+            goal_slack: 0.9 * sc.scene.goal_tolerance,
+            ..self.plan_params()
         }
     }
 }
@@ -141,7 +151,7 @@ impl ControllerConfig for Spec {
             &obs,
             sc.scene.goal,
             &[sc.scene.start],
-            &self.plan_params(),
+            &self.plan_params_for(sc),
         ))
     }
 }
