@@ -47,7 +47,7 @@ fn a_kept_plan_is_the_uncached_plan_and_only_for_the_same_scene() {
     assert!(!Plan::new(&moved, &goal, &[start], &params).shares(&c));
     assert!(!Plan::new(&obs, &Vector2::new(6.0, 3.5), &[start], &params).shares(&c));
     let wider = PlanParams {
-        inflate: 0.6,
+        clearance_decay: 0.3,
         ..params
     };
     assert!(!Plan::new(&obs, &goal, &[start], &wider).shares(&c));
