@@ -44,8 +44,12 @@ use std::sync::{Arc, Mutex};
 ///   rasterisation, so that an obstacle of any thickness, even one lying between two
 ///   rows of nodes, is a barrier of marked nodes that the 4-neighbour front cannot
 ///   cross cheaply;
-/// * `band_slowness` where `h/√2 ≤ c < k`: the keep-out band, where the body disc plus
-///   margin would touch (the field is defined there and points out of it);
+/// * `band_slowness` where `h/√2 ≤ c < k − band_ramp`: the keep-out band, where the
+///   body disc plus margin would touch (the field is defined there and points out of
+///   it); in `k − band_ramp ≤ c < k` the slowness rises geometrically from
+///   `1 + clearance_cost` at `c = k` to `band_slowness` (a look-ahead point `|ℓ|` ahead
+///   of an axle that keeps `c ≥ k` may lie there, and must still see the way along
+///   the wall, not only the way out of the band);
 /// * `1 + clearance_cost · (e^{−(c−k)/L} − e^{−3}) / (1 − e^{−3})` where
 ///   `k ≤ c < k + 3L`, and 1 beyond: a smooth preference for clearance in the style
 ///   of Nav2's exponential inflation (costmap_2d's inflation layer), which never closes
@@ -72,6 +76,9 @@ pub struct PlanParams {
     pub clearance_cost: f64,
     /// Slowness (cost per metre) in the keep-out band. Default 1000.
     pub band_slowness: f64,
+    /// Width of the ramp of the slowness inside the keep-out (m), `≥ 0`. Default 0;
+    /// the law's plan uses its look-ahead distance `|ℓ|`.
+    pub band_ramp: f64,
     /// Slowness inside the obstacles and in the grid cells they touch. Default 10⁶.
     pub obstacle_slowness: f64,
     /// Radius around the requested goal within which the plan may move its goal (m),
@@ -92,6 +99,7 @@ impl Default for PlanParams {
             clearance_decay: 0.2,
             clearance_cost: 2.0,
             band_slowness: 1000.0,
+            band_ramp: 0.0,
             obstacle_slowness: 1e6,
             goal_slack: 0.0,
             max_nodes: 4_000_000,
@@ -100,11 +108,13 @@ impl Default for PlanParams {
 }
 
 impl PlanParams {
-    /// The plan for a law: keep-out `r + m`, clearance decay `plan_margin`.
+    /// The plan for a law: keep-out `r + m`, clearance decay `plan_margin`, band ramp
+    /// `|ℓ|`.
     pub fn for_law(law: &AsgIsmSafeParams, plan_margin: f64) -> Self {
         PlanParams {
             connect_radius: law.keep_out(),
             clearance_decay: plan_margin,
+            band_ramp: law.lookahead.abs().min(law.keep_out()),
             ..PlanParams::default()
         }
     }
@@ -115,8 +125,11 @@ impl PlanParams {
         let k = self.connect_radius;
         if c < h * std::f64::consts::FRAC_1_SQRT_2 {
             self.obstacle_slowness
-        } else if c < k {
+        } else if c < k - self.band_ramp {
             self.band_slowness
+        } else if c < k {
+            let edge = 1.0 + self.clearance_cost;
+            edge * (self.band_slowness / edge).powf((k - c) / self.band_ramp)
         } else if self.clearance_decay > 0.0 && c < k + 3.0 * self.clearance_decay {
             let floor = (-3.0f64).exp();
             let x = ((-(c - k) / self.clearance_decay).exp() - floor) / (1.0 - floor);

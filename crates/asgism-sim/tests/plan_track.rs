@@ -66,7 +66,7 @@ fn planned(sc: &Scenario) -> PlanTrackController {
         &obs,
         sc.scene.goal,
         &[sc.scene.start],
-        &s.plan_params(),
+        &s.plan_params_for(sc),
     );
     let st = sc.initial_state();
     c.reset(0.0, &st);
@@ -162,10 +162,11 @@ fn reaches_the_goal_on_four_scenes_without_collision() {
 
 /// A margin that closes every path: status `no_path` at the first update, the vehicle
 /// has not moved. The paper's goal (8, 13) is 5.66 m from the triangle's corner (4, 9),
-/// so a disc of radius 0.2 + 5.5 m cannot stand on it.
+/// so a disc of radius 0.2 + 6.5 m cannot stand on it, nor anywhere within the plan's
+/// goal slack (0.9 × the 0.5 m tolerance) of it.
 #[test]
 fn a_margin_that_closes_every_path_ends_with_no_path() {
-    let sc = scene("paper", &[("controller.plan_track.margin", "5.5")]);
+    let sc = scene("paper", &[("controller.plan_track.margin", "6.5")]);
     let c = planned(&sc);
     assert!(!c.reach().unwrap().exists());
     assert!(c.path().is_empty());

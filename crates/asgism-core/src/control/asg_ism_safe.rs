@@ -383,6 +383,15 @@ pub fn safety_filter(
         let en = Vector2::new(-e.y, e.x);
         let mut lateral = 0.0;
         let mut widest: f64 = 0.0;
+        let lat_ref = en.dot(v_ref);
+        let ref_speed = sqrt(v_ref.norm_squared());
+        // follow ∈ [0, 1]: 1 once |e⊥·v_ref| ≥ δ‖v_ref‖; lat_sign · follow is continuous.
+        let (follow, lat_sign) = if ref_speed > 0.0 {
+            let f = (lat_ref / (CIRCULATION_BLEND * ref_speed)).clamp(-1.0, 1.0);
+            (f.abs(), f.signum())
+        } else {
+            (0.0, 0.0)
+        };
         let second = evaluated > KEEP;
         let n = if second { obstacles.len() } else { evaluated };
         for q in 0..n {
@@ -416,7 +425,13 @@ pub fn safety_filter(
                 / (2.0 * GRADIENT_STEP);
             let x = -gamma.signum() * lat;
             // Left when x ≥ 0 or head-on, right when x ≤ −δ, linear in between.
-            let turn = (1.0 + 2.0 * x / CIRCULATION_BLEND).clamp(-1.0, 1.0);
+            let shrink = (1.0 + 2.0 * x / CIRCULATION_BLEND).clamp(-1.0, 1.0);
+            // Where the reference itself turns the heading (its lateral part is not
+            // small), turn its way: the vehicle then rotates towards v_ref, which ends
+            // the clamp (blocked behind: the reference comes ahead; blocked ahead: it
+            // comes along the face) instead of balancing the reference's own turn — an
+            // equilibrium the random mazes showed, backed against a corridor wall.
+            let turn = follow * lat_sign + (1.0 - follow) * shrink;
             lateral += circulation * clamp * turn;
             widest = widest.max(clamp);
         }
