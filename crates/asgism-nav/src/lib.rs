@@ -47,9 +47,11 @@ use std::sync::{Arc, Mutex};
 /// * `band_slowness` where `h/√2 ≤ c < k − band_ramp`: the keep-out band, where the
 ///   body disc plus margin would touch (the field is defined there and points out of
 ///   it); in `k − band_ramp ≤ c < k` the slowness rises geometrically from
-///   `1 + clearance_cost` at `c = k` to `band_slowness` (a look-ahead point `|ℓ|` ahead
-///   of an axle that keeps `c ≥ k` may lie there, and must still see the way along
-///   the wall, not only the way out of the band);
+///   `1 + clearance_cost` at `c = k` to `band_slowness`: the axle enters the band
+///   only by the tracking error, and there the normalised gradient must not turn by
+///   up to 90° within one cell (a jump of the slowness from 3 to 1000 does; in a door
+///   0.65 m wide, one grid step wider than the disc, the jumping direction made the
+///   tracking error large enough for the body to touch the jamb);
 /// * `1 + clearance_cost · (e^{−(c−k)/L} − e^{−3}) / (1 − e^{−3})` where
 ///   `k ≤ c < k + 3L`, and 1 beyond: a smooth preference for clearance in the style
 ///   of Nav2's exponential inflation (costmap_2d's inflation layer), which never closes
@@ -77,7 +79,7 @@ pub struct PlanParams {
     /// Slowness (cost per metre) in the keep-out band. Default 1000.
     pub band_slowness: f64,
     /// Width of the ramp of the slowness inside the keep-out (m), `≥ 0`. Default 0;
-    /// the law's plan uses its look-ahead distance `|ℓ|`.
+    /// the law's plan uses `min(|ℓ|, r + m)` (0.25 m by default).
     pub band_ramp: f64,
     /// Slowness inside the obstacles and in the grid cells they touch. Default 10⁶.
     pub obstacle_slowness: f64,

@@ -26,7 +26,8 @@ const SATURATION: [&str; 3] = [
 /// margin 0.15 m) plus the plan's slack of one grid step (0.75 m): plan-track ends
 /// `no_path` at `t = 0` there, which is right for its disc (asg-ism-safe's disc is
 /// 0.3 m, and it reaches).
-const NARROWER_THAN_PLAN_TRACK: [&str; 2] = ["gap0.65-no-path", "gap0.7-actuator5ms-rate100-collision"];
+const NARROWER_THAN_PLAN_TRACK: [&str; 2] =
+    ["gap0.65-no-path", "gap0.7-actuator5ms-rate100-collision"];
 
 fn scenes() -> Vec<PathBuf> {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/scenes/hard");

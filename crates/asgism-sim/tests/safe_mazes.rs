@@ -157,7 +157,11 @@ fn maze(rng: &mut Lcg, spiral: bool) -> Layout {
         )
     };
     let s = centre(0, 0);
-    let g = if spiral { centre(n / 2 - (1 - n % 2), n / 2) } else { centre(n - 1, n - 1) };
+    let g = if spiral {
+        centre(n / 2 - (1 - n % 2), n / 2)
+    } else {
+        centre(n - 1, n - 1)
+    };
     Layout {
         label: format!(
             "{} n={n} corridor={c:.3} wall={w:.3} offset=({:.3},{:.3})",
@@ -177,9 +181,17 @@ fn maze(rng: &mut Lcg, spiral: bool) -> Layout {
 /// right one.
 fn door(rng: &mut Lcg) -> Layout {
     let g = rng.uniform(0.65, 1.0);
-    let t = if rng.uniform(0.0, 1.0) < 0.5 { rng.uniform(0.02, 0.5) } else { rng.uniform(0.5, 3.0) };
+    let t = if rng.uniform(0.0, 1.0) < 0.5 {
+        rng.uniform(0.02, 0.5)
+    } else {
+        rng.uniform(0.5, 3.0)
+    };
     let o = (rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5));
-    let (wl, wr, hgt) = (rng.uniform(2.0, 4.0), rng.uniform(2.0, 4.0), rng.uniform(3.0, 5.0));
+    let (wl, wr, hgt) = (
+        rng.uniform(2.0, 4.0),
+        rng.uniform(2.0, 4.0),
+        rng.uniform(3.0, 5.0),
+    );
     let b = 0.2;
     let (x0, y0) = o;
     let xd = x0 + wl;
@@ -194,8 +206,14 @@ fn door(rng: &mut Lcg) -> Layout {
         [xd, xd + t, y0, yd],
         [xd, xd + t, yd + g, y1],
     ];
-    let s = (rng.uniform(x0 + 0.5, xd - 0.5), rng.uniform(y0 + 0.5, y1 - 0.5));
-    let gl = (rng.uniform(xd + t + 0.5, x1 - 0.5), rng.uniform(y0 + 0.5, y1 - 0.5));
+    let s = (
+        rng.uniform(x0 + 0.5, xd - 0.5),
+        rng.uniform(y0 + 0.5, y1 - 0.5),
+    );
+    let gl = (
+        rng.uniform(xd + t + 0.5, x1 - 0.5),
+        rng.uniform(y0 + 0.5, y1 - 0.5),
+    );
     Layout {
         label: format!(
             "door width={g:.3} depth={t:.3} at y={yd:.3} offset=({:.3},{:.3})",
@@ -272,7 +290,10 @@ fn campaign(per_kind: usize, seed: u64) {
             .into_iter()
             .map(|c| sc.spawn(move || c.iter().map(check).collect::<Vec<_>>()))
             .collect();
-        handles.into_iter().flat_map(|h| h.join().unwrap()).collect()
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap())
+            .collect()
     });
     let with_path = results.iter().filter(|r| r.0).count();
     let mut bad = Vec::new();
@@ -316,7 +337,13 @@ fn debug_one() {
     println!("{}", l.label);
     std::fs::write("/tmp/safe/layout.toml", toml(l, "asg-ism-safe")).unwrap();
     let sc = scenario::from_str(&toml(l, "asg-ism-safe"), "layout", &[]).unwrap();
-    let r = run(&sc, RunOptions { record: true, ..RunOptions::default() });
+    let r = run(
+        &sc,
+        RunOptions {
+            record: true,
+            ..RunOptions::default()
+        },
+    );
     for (k, s) in r.recording.samples.iter().enumerate() {
         if k % 200 == 0 {
             println!("t={:.1} q=({:.3},{:.3},{:.2})", s.t, s.q[0], s.q[1], s.q[2]);

@@ -598,8 +598,15 @@ impl<F: NavField, S: AsRef<[Obstacle]>> AsgIsmSafe<F, S> {
     ) -> (f64, Vector2<f64>, Vector2<f64>, Filtered) {
         let (s, c) = sincos(theta);
         let e = Vector2::new(c, s);
-        let p = a + e * self.params.lookahead;
-        let (t, v_des) = self.desired_velocity(&p);
+        // The field is evaluated at the axle midpoint: its free space is the set of
+        // axle positions whose body disc plus margin clears every obstacle, so its
+        // descent direction is the way the axle can go (around a corner it leads the
+        // axle out of the corner's keep-out first); the look-ahead point, |ℓ| ahead,
+        // may lie in the keep-out band, where the field only points out of the band —
+        // evaluating it there held the vehicle at inner corners of narrow spirals.
+        // The look-ahead point then takes the velocity v_des: the heading turns to it
+        // and the axle follows (ȧ = (e·ṗ)e).
+        let (t, v_des) = self.desired_velocity(a);
         self.v_ref += sat_norm(v_des - self.v_ref, self.params.ref_accel * dt);
         let f = safety_filter(
             self.obstacles.as_ref(),
