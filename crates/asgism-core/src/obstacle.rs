@@ -75,6 +75,10 @@ pub enum PolygonError {
     BadNormal,
     /// The half-planes do not bound a polygon with non-empty interior.
     Unbounded,
+    /// The half-planes bound a polygon, but it is too thin for the margin: shrunk by
+    /// `χ` (every face moved in by `χ/|n_i|`, the forbidden area `{g_i ≤ 0}` of
+    /// section 8.1) it has no interior — e.g. a wall thinner than `2χ` for unit normals.
+    ThinnerThanMargin,
 }
 
 impl core::fmt::Display for PolygonError {
@@ -85,6 +89,10 @@ impl core::fmt::Display for PolygonError {
             PolygonError::Unbounded => {
                 f.write_str("the half-planes must bound a convex polygon with an interior")
             }
+            PolygonError::ThinnerThanMargin => f.write_str(
+                "the polygon is thinner than twice the penalty margin chi (cost.chi): shrunk by \
+                 chi it has no interior; lower cost.chi or make the polygon thicker",
+            ),
         }
     }
 }
@@ -142,7 +150,7 @@ impl Polygon {
             }
         }
         if !(3..=MAX_HALF_PLANES).contains(&n_cand) {
-            return Err(PolygonError::Unbounded);
+            return Err(Self::without_interior(planes, chi));
         }
         // Order counter-clockwise around the centroid (insertion sort by angle).
         let mut centroid = Vector2::zeros();
@@ -171,7 +179,7 @@ impl Polygon {
             area2 += a.x * b.y - a.y * b.x;
         }
         if !(area2 > 1e-12) {
-            return Err(PolygonError::Unbounded);
+            return Err(Self::without_interior(planes, chi));
         }
         vertices[..n_cand].copy_from_slice(&candidates[..n_cand]);
         n_vertices = n_vertices.max(n_cand);
@@ -183,6 +191,16 @@ impl Polygon {
             vertices,
             n_vertices,
         })
+    }
+
+    /// Why the planes with margin `chi` bound no polygon: [`PolygonError::ThinnerThanMargin`]
+    /// when they do with no margin, else [`PolygonError::Unbounded`].
+    fn without_interior(planes: &[(Vector2<f64>, f64)], chi: f64) -> PolygonError {
+        if chi != 0.0 && Self::from_half_planes(planes, 0.0).is_ok() {
+            PolygonError::ThinnerThanMargin
+        } else {
+            PolygonError::Unbounded
+        }
     }
 
     /// Half-planes in use, as `(n_i, b_i)`.
@@ -789,5 +807,33 @@ mod tests {
             0.0,
         );
         assert_eq!(r, Err(PolygonError::Unbounded));
+    }
+
+    /// A 2 cm wall at χ = 0.01 (thinner than 2χ) is refused with a message that names
+    /// the margin; the same wall at χ = 0 is a polygon.
+    #[test]
+    fn a_wall_thinner_than_twice_the_margin_names_the_margin() {
+        let wall = [
+            (Vector2::new(1.0, 0.0), 1.0),
+            (Vector2::new(-1.0, 0.0), 1.0),
+            (Vector2::new(0.0, 1.0), 0.01),
+            (Vector2::new(0.0, -1.0), 0.01),
+        ];
+        let e = Polygon::from_half_planes(&wall, 0.01).unwrap_err();
+        assert_eq!(e, PolygonError::ThinnerThanMargin);
+        extern crate std;
+        let text = std::format!("{e}");
+        assert!(text.contains("cost.chi"), "{text}");
+        assert!(Polygon::from_half_planes(&wall, 0.0).is_ok());
+        // Parallel planes facing apart bound nothing, margin or not.
+        let open = [
+            (Vector2::new(1.0, 0.0), 1.0),
+            (Vector2::new(-1.0, 0.0), 1.0),
+            (Vector2::new(1.0, 0.0), 2.0),
+        ];
+        assert_eq!(
+            Polygon::from_half_planes(&open, 0.01).unwrap_err(),
+            PolygonError::Unbounded
+        );
     }
 }

@@ -8,11 +8,13 @@
 //! Each control update (period `T_c`, index `k`) computes, in this order:
 //!
 //! ```text
-//! nominal     v_des = −min(v_max, k_g T(p)) ∇T(p) / max(|∇T(p)|, g₀)     (navigation field)
+//! nominal     v_des = −min(v_max, k_g min(T(a), ρ(a))) ∇T(a) / max(|∇T(a)|, g₀)
+//!             (navigation field at the axle; ρ = NavField::remaining, a lower bound
+//!             of the remaining path, e.g. the distance to the goal: arrival)
 //! rate limit  v_ref,k = v_ref,k−1 + clip(v_des − v_ref,k−1, A_ref T_c)   (‖v̇_ref‖ ≤ A_ref)
 //! filter      v_qp = argmin ‖v − v_ref‖²  s.t.  c_i·v ≥ −α h_i  ∀i        (reduced-order CBF)
 //!             h_i = d_i(a) − r − m,   c_i = (∇d_i(a)·e) e
-//!             v_cmd = v_qp + κ Σ_i Δσ_i τ_i e⊥                                 (circulation)
+//!             v_cmd = v_qp + clip(κ Σ_i Δσ_i τ_i, κ max_i Δσ_i) e⊥              (circulation)
 //! nominal u   u_nom = sat_{a_max}(−k_v (ṗ − v_cmd))
 //! ISM         s_k = ṗ_k − ṗ_{t0} − Σ_{j<k} u_nom,j (t_{j+1} − t_j)        (s_{t0} = 0)
 //!             k_t = ‖J D⁻¹‖ F⁺ + δ_M ‖u_nom‖ + ρ₀,   φ = k_t T_c / λ
@@ -42,7 +44,13 @@
 //! it, `τ_i ∈ [−1, 1]` turning the heading to shrink `|γ_i|` (`τ_i = 1` when
 //! `−sign(γ_i)(∇d_i·e⊥) ≥ 0` or head-on, `−1` below `−δ`, linear in between, so that
 //! `v_cmd` is continuous): safety is unchanged, and the clamped axle turns along the
-//! obstacle.
+//! obstacle. Where the reference itself has a lateral part (`|e⊥·v_ref| ≥ ½‖v_ref‖`,
+//! blended linearly below), `τ_i` is its sign instead: the heading turns towards
+//! `v_ref`, which ends the clamp, rather than balancing the reference's own turn (an
+//! equilibrium found backed against a corridor wall). The sum is clipped to
+//! `κ max_i Δσ_i`, so that many simultaneous constraints (dense clutter) cannot ask
+//! for a lateral speed that saturates the nominal (premise (A2)); past 16 constraints
+//! the slopes are evaluated in a second pass, so circulation never switches off.
 //!
 //! *The sliding band.* With `w_k = (ṗ_{k+1} − ṗ_k)/T_c − u_k` (everything the nominal
 //! double integrator `p̈ = u` does not know: `J D⁻¹F̄`, the model mismatch, the hold),
@@ -97,6 +105,10 @@ const GRADIENT_STEP: f64 = 1e-6;
 /// Width `δ` of the blend of the circulation's turn direction in `∇d·e⊥` (between
 /// "away from the obstacle" and "left" for a head-on block).
 const CIRCULATION_BLEND: f64 = 0.2;
+/// Lateral share `|e⊥·v_ref|/‖v_ref‖` of the reference above which the circulation
+/// turns the way the reference turns (linear blend below it).
+const FOLLOW_BLEND: f64 = 0.5;
+
 /// Speed (m/s) below which a vehicle told to stop counts as at rest.
 const REST_SPEED: f64 = 1e-3;
 
@@ -387,7 +399,7 @@ pub fn safety_filter(
         let ref_speed = sqrt(v_ref.norm_squared());
         // follow ∈ [0, 1]: 1 once |e⊥·v_ref| ≥ δ‖v_ref‖; lat_sign · follow is continuous.
         let (follow, lat_sign) = if ref_speed > 0.0 {
-            let f = (lat_ref / (CIRCULATION_BLEND * ref_speed)).clamp(-1.0, 1.0);
+            let f = (lat_ref / (FOLLOW_BLEND * ref_speed)).clamp(-1.0, 1.0);
             (f.abs(), f.signum())
         } else {
             (0.0, 0.0)
