@@ -56,7 +56,7 @@ fn maze_walls(n: usize, c: f64, w: f64, o: (f64, f64), rng: &mut Lcg, spiral: bo
     // open_v[j][i]: no wall at x = i·pitch between cells (i−1, j) and (i, j).
     let mut open_v = vec![vec![false; n + 1]; n];
     let mut open_h = vec![vec![false; n]; n + 1];
-    let mut join = |a: usize, b: usize, ov: &mut Vec<Vec<bool>>, oh: &mut Vec<Vec<bool>>| {
+    let join = |a: usize, b: usize, ov: &mut Vec<Vec<bool>>, oh: &mut Vec<Vec<bool>>| {
         let (ai, aj, bi, bj) = (a % n, a / n, b % n, b / n);
         if aj == bj {
             ov[aj][ai.max(bi)] = true;

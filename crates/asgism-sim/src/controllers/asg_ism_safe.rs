@@ -63,8 +63,9 @@ pub struct AsgIsmSafeFile {
     pub rho0: f64,
     /// Boundary-layer ratio `λ` in (0, 1]: `φ = k_t · control_period / λ`. Default 0.5.
     pub lambda: f64,
-    /// Plan margin added to `r + m` for the free space of the distance field (m), ≥ 0.
-    /// Default 0.2.
+    /// Plan margin (m), ≥ 0: the decay length of the plan's clearance cost above the
+    /// keep-out `r + m` (`asgism_nav::PlanParams::clearance_decay`; 0: the shortest
+    /// path at the keep-out). Default 0.2.
     pub plan_margin: f64,
     /// Grid spacing of the plan (m), > 0. Default 0.05.
     pub resolution: f64,
