@@ -20,6 +20,11 @@ use asgism_sim::scenario;
 use nalgebra::Vector2;
 use std::fmt::Write;
 
+/// Half-range of the random start headings (rad): 3.14, the range the numbers in
+/// `docs/safe-variant.md` were drawn with (not π, which would redraw every layout).
+#[allow(clippy::approx_constant)]
+const HEADING: f64 = 3.14;
+
 /// A small deterministic generator (64-bit LCG, top 53 bits).
 struct Lcg(u64);
 
@@ -170,7 +175,7 @@ fn maze(rng: &mut Lcg, spiral: bool) -> Layout {
             o.1
         ),
         walls,
-        start: (s.0, s.1, rng.uniform(-3.14, 3.14)),
+        start: (s.0, s.1, rng.uniform(-HEADING, HEADING)),
         goal: g,
         duration: 40.0 + 4.0 * (n * n) as f64,
     }
@@ -220,7 +225,7 @@ fn door(rng: &mut Lcg) -> Layout {
             o.0, o.1
         ),
         walls,
-        start: (s.0, s.1, rng.uniform(-3.14, 3.14)),
+        start: (s.0, s.1, rng.uniform(-HEADING, HEADING)),
         goal: gl,
         duration: 90.0,
     }
