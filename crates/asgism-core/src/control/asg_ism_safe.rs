@@ -8,11 +8,13 @@
 //! Each control update (period `T_c`, index `k`) computes, in this order:
 //!
 //! ```text
-//! nominal     v_des = −min(v_max, k_g T(p)) ∇T(p) / max(|∇T(p)|, g₀)     (navigation field)
+//! nominal     v_des = −min(v_max, k_g min(T(a), ρ(a))) ∇T(a) / max(|∇T(a)|, g₀)
+//!             (navigation field at the axle; ρ = NavField::remaining, a lower bound
+//!             of the remaining path, e.g. the distance to the goal: arrival)
 //! rate limit  v_ref,k = v_ref,k−1 + clip(v_des − v_ref,k−1, A_ref T_c)   (‖v̇_ref‖ ≤ A_ref)
 //! filter      v_qp = argmin ‖v − v_ref‖²  s.t.  c_i·v ≥ −α h_i  ∀i        (reduced-order CBF)
 //!             h_i = d_i(a) − r − m,   c_i = (∇d_i(a)·e) e
-//!             v_cmd = v_qp + κ Σ_i Δσ_i τ_i e⊥                                 (circulation)
+//!             v_cmd = v_qp + clip(κ Σ_i Δσ_i τ_i, κ max_i Δσ_i) e⊥              (circulation)
 //! nominal u   u_nom = sat_{a_max}(−k_v (ṗ − v_cmd))
 //! ISM         s_k = ṗ_k − ṗ_{t0} − Σ_{j<k} u_nom,j (t_{j+1} − t_j)        (s_{t0} = 0)
 //!             k_t = ‖J D⁻¹‖ F⁺ + δ_M ‖u_nom‖ + ρ₀,   φ = k_t T_c / λ
@@ -48,7 +50,13 @@
 //! it, `τ_i ∈ [−1, 1]` turning the heading to shrink `|γ_i|` (`τ_i = 1` when
 //! `−sign(γ_i)(∇d_i·e⊥) ≥ 0` or head-on, `−1` below `−δ`, linear in between, so that
 //! `v_cmd` is continuous): safety is unchanged, and the clamped axle turns along the
-//! obstacle.
+//! obstacle. Where the reference itself has a lateral part (`|e⊥·v_ref| ≥ ½‖v_ref‖`,
+//! blended linearly below), `τ_i` is its sign instead: the heading turns towards
+//! `v_ref`, which ends the clamp, rather than balancing the reference's own turn (an
+//! equilibrium found backed against a corridor wall). The sum is clipped to
+//! `κ max_i Δσ_i`, so that many simultaneous constraints (dense clutter) cannot ask
+//! for a lateral speed that saturates the nominal (premise (A2)); past 16 constraints
+//! the slopes are evaluated in a second pass, so circulation never switches off.
 //!
 //! *The sliding band.* With `w_k = (ṗ_{k+1} − ṗ_k)/T_c − u_k` (everything the nominal
 //! double integrator `p̈ = u` does not know: `J D⁻¹F̄`, the model mismatch, the hold),
@@ -103,6 +111,10 @@ const GRADIENT_STEP: f64 = 1e-6;
 /// Width `δ` of the blend of the circulation's turn direction in `∇d·e⊥` (between
 /// "away from the obstacle" and "left" for a head-on block).
 const CIRCULATION_BLEND: f64 = 0.2;
+/// Lateral share `|e⊥·v_ref|/‖v_ref‖` of the reference above which the circulation
+/// turns the way the reference turns (linear blend below it).
+const FOLLOW_BLEND: f64 = 0.5;
+
 /// Speed (m/s) below which a vehicle told to stop counts as at rest.
 const REST_SPEED: f64 = 1e-3;
 
@@ -113,11 +125,24 @@ const REST_SPEED: f64 = 1e-3;
 pub trait NavField {
     /// `(T(p), ∇T(p))` at `p` (m, dimensionless).
     fn eval(&self, p: &Vector2<f64>) -> (f64, Vector2<f64>);
+
+    /// A lower bound (m) of the length of the remaining path from `p` to the goal,
+    /// e.g. the straight-line distance; the nominal's speed is
+    /// `min(v_max, k_g · min(T, remaining))`, so that it slows down to the goal even
+    /// where `T` (a weighted cost) is much larger than the distance. Default: no
+    /// bound (`+∞`; the speed then follows `T` alone).
+    fn remaining(&self, p: &Vector2<f64>) -> f64 {
+        let _ = p;
+        f64::INFINITY
+    }
 }
 
 impl<F: NavField + ?Sized> NavField for &F {
     fn eval(&self, p: &Vector2<f64>) -> (f64, Vector2<f64>) {
         (**self).eval(p)
+    }
+    fn remaining(&self, p: &Vector2<f64>) -> f64 {
+        (**self).remaining(p)
     }
 }
 
@@ -373,10 +398,42 @@ pub fn safety_filter(
     // along τ_i e⊥, turning the heading so that its |γ_i| shrinks. The constraints
     // involve σ only, so this changes no constraint's satisfaction; each term is
     // continuous in the state.
-    if circulation > 0.0 && evaluated <= KEEP {
+    //
+    // With many constraints at once (dense clutter) the sum is capped at κ·max_i Δσ_i
+    // (≤ 2κ·cap): a sum over ten touching cylinders would otherwise ask for a lateral
+    // speed ten times the cruise speed, saturate the nominal acceleration and break
+    // the tracking premise (A2) the barrier's guarantee rests on. Past KEEP
+    // constraints the slopes are evaluated again in a second pass.
+    if circulation > 0.0 {
         let en = Vector2::new(-e.y, e.x);
         let mut lateral = 0.0;
-        for &(idx, gamma, h) in &kept[..evaluated] {
+        let mut widest: f64 = 0.0;
+        let lat_ref = en.dot(v_ref);
+        let ref_speed = sqrt(v_ref.norm_squared());
+        // follow ∈ [0, 1]: 1 once |e⊥·v_ref| ≥ δ‖v_ref‖; lat_sign · follow is continuous.
+        let (follow, lat_sign) = if ref_speed > 0.0 {
+            let f = (lat_ref / (FOLLOW_BLEND * ref_speed)).clamp(-1.0, 1.0);
+            (f.abs(), f.signum())
+        } else {
+            (0.0, 0.0)
+        };
+        let second = evaluated > KEEP;
+        let n = if second { obstacles.len() } else { evaluated };
+        for q in 0..n {
+            let (idx, gamma, h) = if second {
+                let ob = &obstacles[q];
+                let (c, rad) = bounding_circle(ob);
+                if (a - c).norm() - rad - keep_out > influence {
+                    continue;
+                }
+                let (d, gamma) = distance_and_slope(ob, a, e);
+                if d - keep_out > influence {
+                    continue;
+                }
+                (q, gamma, d - keep_out)
+            } else {
+                kept[q]
+            };
             if gamma == 0.0 {
                 continue;
             }
@@ -393,10 +450,18 @@ pub fn safety_filter(
                 / (2.0 * GRADIENT_STEP);
             let x = -gamma.signum() * lat;
             // Left when x ≥ 0 or head-on, right when x ≤ −δ, linear in between.
-            let turn = (1.0 + 2.0 * x / CIRCULATION_BLEND).clamp(-1.0, 1.0);
+            let shrink = (1.0 + 2.0 * x / CIRCULATION_BLEND).clamp(-1.0, 1.0);
+            // Where the reference itself turns the heading (its lateral part is not
+            // small), turn its way: the vehicle then rotates towards v_ref, which ends
+            // the clamp (blocked behind: the reference comes ahead; blocked ahead: it
+            // comes along the face) instead of balancing the reference's own turn — an
+            // equilibrium the random mazes showed, backed against a corridor wall.
+            let turn = follow * lat_sign + (1.0 - follow) * shrink;
             lateral += circulation * clamp * turn;
+            widest = widest.max(clamp);
         }
-        v += en * lateral;
+        let bound = circulation * widest;
+        v += en * lateral.clamp(-bound, bound);
     }
     let mut slack = f64::INFINITY;
     for &(_, gamma, h) in &kept[..evaluated.min(KEEP)] {
@@ -540,7 +605,11 @@ impl<F: NavField, S: AsRef<[Obstacle]>> AsgIsmSafe<F, S> {
         if self.stop {
             return (t, Vector2::zeros());
         }
-        let speed = (self.params.k_goal * t).min(self.params.v_max).max(0.0);
+        // Arrival: the speed follows the smaller of T and the remaining distance, so it
+        // brakes at k_g·(remaining) ≤ k_g² · remaining (≤ A_ref for the defaults) and
+        // settles at the goal instead of overshooting where T is steep.
+        let to_go = t.min(self.field.remaining(p));
+        let speed = (self.params.k_goal * to_go).min(self.params.v_max).max(0.0);
         let n = sqrt(g.norm_squared()).max(self.params.grad_floor);
         (t, -g * (speed / n))
     }
@@ -557,8 +626,15 @@ impl<F: NavField, S: AsRef<[Obstacle]>> AsgIsmSafe<F, S> {
     ) -> (f64, Vector2<f64>, Vector2<f64>, Filtered) {
         let (s, c) = sincos(theta);
         let e = Vector2::new(c, s);
-        let p = a + e * self.params.lookahead;
-        let (t, v_des) = self.desired_velocity(&p);
+        // The field is evaluated at the axle midpoint: its free space is the set of
+        // axle positions whose body disc plus margin clears every obstacle, so its
+        // descent direction is the way the axle can go (around a corner it leads the
+        // axle out of the corner's keep-out first); the look-ahead point, |ℓ| ahead,
+        // may lie in the keep-out band, where the field only points out of the band —
+        // evaluating it there held the vehicle at inner corners of narrow spirals.
+        // The look-ahead point then takes the velocity v_des: the heading turns to it
+        // and the axle follows (ȧ = (e·ṗ)e).
+        let (t, v_des) = self.desired_velocity(a);
         self.v_ref += sat_norm(v_des - self.v_ref, self.params.ref_accel * dt);
         let f = safety_filter(
             self.obstacles.as_ref(),

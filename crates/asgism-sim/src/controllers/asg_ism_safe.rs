@@ -71,8 +71,9 @@ pub struct AsgIsmSafeFile {
     /// Anti-windup of the integral sliding variable under `simulation.torque_limit`
     /// (see `AsgIsmSafeParams::anti_windup`). Default true.
     pub anti_windup: bool,
-    /// Plan margin added to `r + m` for the free space of the distance field (m), ≥ 0.
-    /// Default 0.2.
+    /// Plan margin (m), ≥ 0: the decay length of the plan's clearance cost above the
+    /// keep-out `r + m` (`asgism_nav::PlanParams::clearance_decay`; 0: the shortest
+    /// path at the keep-out). Default 0.2.
     pub plan_margin: f64,
     /// Grid spacing of the plan (m), > 0. Default 0.05.
     pub resolution: f64,
@@ -144,6 +145,23 @@ impl Spec {
     }
 }
 
+impl Spec {
+    /// The plan for a scenario: [`PlanParams::for_law`] at the configured spacing,
+    /// with a goal slack of `goal.tolerance − |ℓ| − h` (≥ 0): a goal closer to an
+    /// obstacle than `r + m` is replaced by the nearest node that is not, close enough
+    /// that the axle midpoint, `|ℓ|` behind the look-ahead point, ends within the
+    /// tolerance.
+    pub fn plan_params(&self, sc: &Scenario) -> PlanParams {
+        let params = self.params_for(sc);
+        PlanParams {
+            resolution: self.resolution,
+            goal_slack: (sc.scene.goal_tolerance - params.lookahead.abs() - self.resolution)
+                .max(0.0),
+            ..PlanParams::for_law(&params, self.plan_margin)
+        }
+    }
+}
+
 impl ControllerConfig for Spec {
     fn name(&self) -> &'static str {
         "asg-ism-safe"
@@ -161,10 +179,7 @@ impl ControllerConfig for Spec {
             &obs,
             &sc.scene.goal,
             &[sc.scene.start],
-            &PlanParams {
-                resolution: self.resolution,
-                ..PlanParams::for_law(&params, self.plan_margin)
-            },
+            &self.plan_params(sc),
         );
         Box::new(SafeController::with_plan(params, sc.nominal, obs, plan))
     }
