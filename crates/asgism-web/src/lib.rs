@@ -22,7 +22,14 @@
 //! "trajectories": bool}`. Runs answer `{"name", "controllers", "footprint",
 //! "elapsed_ms", "runs": [{"controller", "summary"}], "replay"}`, where `summary` is
 //! `summary.json`'s content and `replay` the data `compare.html` draws
-//! ([`asgism_plot::replay::replay_value`]; omitted with `"trajectories": false`).
+//! ([`asgism_plot::replay::replay_value`]; omitted with `"trajectories": false`),
+//! `"refused": [{"controller", "error"}]` for the controllers that refuse the scenario
+//! (e.g. `asg-ism-safe` with an obstacle over the start: a one-line message; the other
+//! controllers still run, and only when every one refuses is the answer a 400), and
+//! `"warnings": [text]`, the warnings `asgism compare` prints for the scenario and each
+//! controller ([`asgism_sim::Scenario::warnings`]: start or goal inside an obstacle, a
+//! too-long control period for the switching gain, …). `controllers` and `runs` list
+//! the controllers that ran.
 //!
 //! ## Progress and cancel
 //!
@@ -30,7 +37,8 @@
 //! request is still an HTTP error before anything runs) and then answer `200` with
 //! `application/x-ndjson`, one JSON object per line:
 //!
-//! * `{"event": "start", "name", "controllers", "steps": [steps per run]}`;
+//! * `{"event": "start", "name", "controllers", "steps": [steps per run], "refused",
+//!   "warnings"}`;
 //! * `{"event": "progress", "done": [steps done per run], "steps", "elapsed_ms"}`
 //!   every 100 ms;
 //! * `{"event": "run", "index", "controller", "summary", "replay_run"}` as each run
@@ -564,8 +572,15 @@ impl Drop for CancelOnDrop {
 /// [`Limits::max_concurrent`] simulating requests.
 pub(crate) struct Job {
     sc: Scenario,
+    /// The controllers that run, in the request's order.
     names: Vec<String>,
     scenarios: Vec<Scenario>,
+    /// The controllers that refused the scenario (e.g. `asg-ism-safe` with the start
+    /// inside its keep-out distance): `(name, one-line message)`; the others still run.
+    refused: Vec<(String, String)>,
+    /// The scenario's warnings ([`Scenario::warnings`] of the scenario and of each
+    /// controller's), as `asgism compare` prints them, without repeats.
+    warnings: Vec<String>,
     trajectories: bool,
     permit: OwnedSemaphorePermit,
 }
@@ -583,11 +598,13 @@ impl Job {
             sc,
             names,
             scenarios,
+            refused,
+            warnings,
             trajectories,
             permit,
         } = self;
         let _permit = permit;
-        sim::run_all(
+        let mut out = sim::run_all(
             &sc,
             &names,
             &scenarios,
@@ -595,8 +612,21 @@ impl Job {
             deadline,
             trajectories,
             watch,
-        )
+        )?;
+        out["refused"] = refused_value(&refused);
+        out["warnings"] = json!(warnings);
+        Some(out)
     }
+}
+
+/// The `refused` list of an answer: `[{"controller", "error"}]`.
+pub(crate) fn refused_value(refused: &[(String, String)]) -> Value {
+    Value::Array(
+        refused
+            .iter()
+            .map(|(n, e)| json!({ "controller": n, "error": e }))
+            .collect(),
+    )
 }
 
 /// The checks every simulating request passes before anything runs: the controllers
@@ -608,11 +638,31 @@ fn prepare(
     trajectories: bool,
 ) -> Result<Job, ApiError> {
     let lim = st.limits;
-    let scenarios = names
-        .iter()
-        .map(|n| sc.with_controller(n))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| ApiError::bad(e.to_string()))?;
+    // A controller that refuses the scenario gets a refused row; the others run. Only
+    // when every one refuses is the request refused (with the first message).
+    let mut ran = Vec::new();
+    let mut scenarios = Vec::new();
+    let mut refused = Vec::new();
+    let mut warnings = sc.warnings();
+    for n in names {
+        match sc.with_controller(&n) {
+            Ok(one) => {
+                for w in one.warnings() {
+                    if !warnings.contains(&w) {
+                        warnings.push(w);
+                    }
+                }
+                ran.push(n);
+                scenarios.push(one);
+            }
+            Err(e) => refused.push((n, one_line(&format!("{e}")))),
+        }
+    }
+    if ran.is_empty() {
+        let first = refused.first().map(|(_, e)| e.clone()).unwrap_or_default();
+        return Err(ApiError::bad(first));
+    }
+    let names = ran;
     // The work is known before anything runs.
     let steps: u64 = scenarios.iter().map(|s| s.sim.n_steps() as u64).sum();
     let rows: u64 = scenarios
@@ -649,6 +699,8 @@ fn prepare(
         sc,
         names,
         scenarios,
+        refused,
+        warnings,
         trajectories,
         permit,
     })

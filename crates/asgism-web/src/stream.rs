@@ -67,6 +67,8 @@ async fn produce(lim: Limits, job: Job, tx: mpsc::Sender<Bytes>) {
         "name": job.sc.name,
         "controllers": job.names,
         "steps": steps,
+        "refused": crate::refused_value(&job.refused),
+        "warnings": job.warnings,
     });
     if tx.send(line(&start)).await.is_err() {
         return;

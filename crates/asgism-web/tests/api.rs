@@ -847,3 +847,57 @@ async fn closing_a_stream_cancels_its_runs() {
     }
     assert!(freed, "the runs of the closed stream were not stopped");
 }
+
+/// An obstacle over the start: `asg-ism-safe` (which must start outside its keep-out
+/// distance) gets a refused row with its one-line message, the other controllers run,
+/// and the CLI's warning (start inside an obstacle) comes with the answer, in the plain
+/// and the streamed forms; a request whose every controller refuses is a 400.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_refusing_controller_gets_a_row_and_the_warnings_come_along() {
+    let a = start(Limits::default()).await;
+    let src = format!(
+        "{PAPER_TOML}\n[[obstacles]]\nkind = \"circle\"\ncenter = [-8.0, -5.0]\nradius = 0.5\n"
+    );
+    let body = json!({ "scenario": src, "controllers": ["smc", "asg-ism-safe", "apf"],
+                       "overrides": { "simulation.duration": 1 } });
+    let (st, v) = post(a, "/api/compare", &body).await;
+    assert_eq!(st, 200, "{v}");
+    assert_eq!(v["controllers"], json!(["smc", "apf"]));
+    assert_eq!(v["runs"].as_array().unwrap().len(), 2);
+    let refused = v["refused"].as_array().unwrap();
+    assert_eq!(refused.len(), 1, "{v}");
+    assert_eq!(refused[0]["controller"], "asg-ism-safe");
+    let msg = refused[0]["error"].as_str().unwrap();
+    assert!(msg.contains("asg-ism-safe") && !msg.contains('\n'), "{msg}");
+    let warnings: Vec<&str> = v["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w.as_str().unwrap())
+        .collect();
+    // As `asgism compare` warns: with its footprint.
+    let mut sc = scenario::from_str(&src, "scenario", &[]).unwrap();
+    sc.scene.footprint_radius = asgism_web::DEFAULT_FOOTPRINT;
+    assert!(
+        warnings.iter().any(|w| w.starts_with("start = (-8, -5) is inside obstacles[3]")),
+        "{warnings:?}"
+    );
+    for w in sc.warnings() {
+        assert!(warnings.contains(&w.as_str()), "{w} in {warnings:?}");
+    }
+    let (st, events) = stream_events(a, "/api/compare/stream", &body).await;
+    assert_eq!(st, 200);
+    assert_eq!(events[0]["refused"], v["refused"]);
+    assert_eq!(events[0]["warnings"], v["warnings"]);
+    let last = events.last().unwrap();
+    assert_eq!(last["event"], "done", "{last}");
+    assert_eq!(last["refused"], v["refused"]);
+    let (st, v) = post(
+        a,
+        "/api/compare",
+        &json!({ "scenario": src, "controllers": ["asg-ism-safe"] }),
+    )
+    .await;
+    assert_eq!(st, 400, "{v}");
+    assert!(error_of(&v).contains("asg-ism-safe"));
+}
