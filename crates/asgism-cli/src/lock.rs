@@ -7,8 +7,14 @@
 //! process ends, however it ends (a SIGKILL, a lost node), so a lock file left by a
 //! dead process never blocks: the next process locks it and writes its own PID into
 //! it. The PID in the file (and the command, `PID COMMAND`) is only for the message of a second process ("in use by
-//! PID N"); the lock itself is the kernel's. The file is never removed (removing it
-//! would let a third process lock a new file while a second still holds the old one).
+//! PID N"); the lock itself is the kernel's.
+//!
+//! The holder removes the file when it lets go ([`DirLock`]'s `Drop`), while it still
+//! holds the lock, so a command that ends normally leaves no `.asgism.lock` behind. A
+//! process that opened the old file just before it was removed may then lock that
+//! unlinked file; so after taking the lock, a process checks that the path still names
+//! the file it locked (same device and inode) and otherwise starts over on the new path.
+//! Two processes thus never both hold "the" lock of a directory.
 //!
 //! On NFS, Linux emulates `flock` with byte-range (`fcntl`) locks held by the server,
 //! which is why the file is opened for writing: a shard directory on a cluster's
@@ -28,11 +34,53 @@ pub const LOCK_FILE: &str = ".asgism.lock";
 pub struct DirLock {
     // Held for its lock; closing the file releases it.
     _file: File,
+    /// The lock file, removed on drop.
+    path: std::path::PathBuf,
+}
+
+impl Drop for DirLock {
+    /// Removes the lock file while the lock is still held (then the file closes and
+    /// the lock goes with it). A removal that fails leaves the file, which never blocks.
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.path);
+    }
+}
+
+/// Whether `path` still names the open `file` (same device and inode).
+#[cfg(unix)]
+fn same_file(path: &Path, file: &File) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (std::fs::metadata(path), file.metadata()) {
+        (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+        _ => false,
+    }
+}
+
+/// Elsewhere: whether the path still exists.
+#[cfg(not(unix))]
+fn same_file(path: &Path, _file: &File) -> bool {
+    path.exists()
 }
 
 /// Takes the exclusive lock on `dir` (which must exist) for `what` (e.g. "sweep"), or
 /// fails at once with a one-line [`UserError`] naming the process that holds it.
 pub fn lock_dir(dir: &Path, what: &str) -> Result<DirLock, UserError> {
+    // The file may be removed by its holder between our open and our lock; then
+    // start over (a few times: each round needs another process to let go).
+    for _ in 0..16 {
+        if let Some(lock) = try_lock_dir(dir, what)? {
+            return Ok(lock);
+        }
+    }
+    Err(UserError(format!(
+        "{}: cannot lock the output directory: its lock file keeps being replaced",
+        dir.join(LOCK_FILE).display()
+    )))
+}
+
+/// One attempt of [`lock_dir`]: `None` when the locked file was no longer the one at
+/// the path.
+fn try_lock_dir(dir: &Path, what: &str) -> Result<Option<DirLock>, UserError> {
     let path = dir.join(LOCK_FILE);
     let io = |e: std::io::Error| {
         UserError(format!(
@@ -72,6 +120,9 @@ pub fn lock_dir(dir: &Path, what: &str) -> Result<DirLock, UserError> {
         }
         Err(TryLockError::Error(e)) => return Err(io(e)),
     }
+    if !same_file(&path, &file) {
+        return Ok(None);
+    }
     // Ours now: record our PID for the message of a second process.
     let pid = std::process::id();
     (|| -> std::io::Result<()> {
@@ -81,5 +132,5 @@ pub fn lock_dir(dir: &Path, what: &str) -> Result<DirLock, UserError> {
         file.flush()
     })()
     .map_err(io)?;
-    Ok(DirLock { _file: file })
+    Ok(Some(DirLock { _file: file, path }))
 }
