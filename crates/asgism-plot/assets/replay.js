@@ -3,8 +3,14 @@
  * AsgReplay.create(container, data, {keyboard: true}) returns the viewer. */
 (function (global) {
   "use strict";
-  var COLORS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
-    "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"];
+  /* Colour-blind-safe colours (Okabe & Ito 2008, without its yellow, then Tol's muted
+   * indigo, olive, wine and teal), one per controller slot (its place in the server's
+   * registry, `slot` of a run; else its place on the page), so a controller keeps its
+   * colour whichever others are shown. None is the collision red: apf's old #d62728
+   * was. Each slot also has a dash pattern, so runs differ by more than colour. */
+  var COLORS = ["#0072B2", "#E69F00", "#009E73", "#CC79A7", "#56B4E9",
+    "#332288", "#999933", "#882255", "#44AA99", "#D55E00"];
+  var DASHES = [[], [9, 4], [2, 3], [10, 3, 2, 3], [5, 5], [14, 4], [2, 7], [7, 2, 2, 2, 2, 2], [12, 3, 4, 3], [3, 3, 9, 3]];
   var SPEEDS = [1, 2, 4, 8, 16];
   var PANELS = [
     { key: "tau_r", title: "right wheel torque τ_R", unit: "N m" },
@@ -17,6 +23,30 @@
   var MIN_VEHICLE_PX = 11;
 
   function color(i) { return COLORS[i % COLORS.length]; }
+  function dash(i) { return DASHES[i % DASHES.length]; }
+  /* Device pixels per CSS pixel, at least 1. */
+  function dpr() { return Math.max(1, global.devicePixelRatio || 1); }
+  /* A canvas of w × h CSS pixels with a backing store of dpr() times as many pixels,
+   * its context scaled so that drawing is in CSS pixels. */
+  function sized(cv, w, h) {
+    var r = dpr();
+    cv.width = Math.round(w * r); cv.height = Math.round(h * r);
+    cv.style.width = w + "px";
+    cv.w = w; cv.h = h; cv.ratio = r;
+    var g = cv.getContext("2d");
+    g.setTransform(r, 0, 0, r, 0, 0);
+    return cv;
+  }
+  /* Draws the offscreen canvas bg (made by sized()) onto g at CSS size. */
+  function blit(g, bg) { g.drawImage(bg, 0, 0, bg.w, bg.h); }
+  /* The legend's sample of a run's line: its colour and dash. */
+  function swatch(parent, slot) {
+    var cv = sized(el("canvas", "sw-line", parent), 26, 10), g = cv.getContext("2d");
+    g.strokeStyle = color(slot); g.lineWidth = 2.5; g.setLineDash(dash(slot));
+    g.beginPath(); g.moveTo(1, 5); g.lineTo(25, 5); g.stroke();
+    cv.setAttribute("aria-hidden", "true");
+    return cv;
+  }
 
   function el(tag, cls, parent, text) {
     var e = document.createElement(tag);
@@ -88,22 +118,23 @@
       var t = r.frames.t;
       if (t.length && finite(t[t.length - 1])) { tEnd = Math.max(tEnd, t[t.length - 1]); }
     });
-    var state = { t: 0, playing: false, speed: 1, last: null, raf: 0, draws: 0 };
+    var state = { t: 0, playing: false, speed: 1, last: null, raf: 0, draws: 0, hidden: runs.map(function () { return false; }), hoverT: null };
+    /* The colour/dash slot of run k: its controller's place in the registry when given. */
+    function slotOf(k) { var s = runs[k] && runs[k].slot; return typeof s === "number" && s >= 0 ? s : k; }
+    function shown(k) { return !state.hidden[k]; }
 
     container.innerHTML = "";
     container.classList.add("asg-replay");
     var main = el("div", "asg-main", container);
-    var sceneCv = el("canvas", "asg-scene", main);
-    sceneCv.width = opts.sceneWidth || 640;
-    sceneCv.height = opts.sceneHeight || 560;
-    sceneCv.setAttribute("aria-label", "scene");
+    var sceneCv = sized(el("canvas", "asg-scene", main), opts.sceneWidth || 640, opts.sceneHeight || 560);
+    sceneCv.setAttribute("role", "img");
+    sceneCv.setAttribute("aria-label", "scene: obstacles, start, goal and each run's path and vehicle at the cursor time");
     var panelsDiv = el("div", "asg-panels", main);
     var panelH = Math.floor(((opts.sceneHeight || 560) - 12) / PANELS.length);
     var panels = PANELS.map(function (p) {
-      var cv = el("canvas", "asg-panel", panelsDiv);
-      cv.width = opts.panelWidth || 560;
-      cv.height = panelH;
-      cv.setAttribute("aria-label", p.title);
+      var cv = sized(el("canvas", "asg-panel", panelsDiv), opts.panelWidth || 560, panelH);
+      cv.setAttribute("role", "img");
+      cv.setAttribute("aria-label", p.title + " (" + p.unit + ") against time; values at the cursor in the readout below");
       return { spec: p, cv: cv, bg: null, map: null };
     });
     var controls = el("div", "asg-controls", container);
@@ -123,11 +154,15 @@
     });
     speedSel.setAttribute("aria-label", "speed");
     var timeLbl = el("span", "asg-time", controls);
+    timeLbl.setAttribute("aria-live", "off");
     var legend = el("div", "asg-legend", container);
+    var readout = el("table", "asg-readout", container);
+    readout.setAttribute("aria-label", "every run's values at the cursor");
     var info = el("div", "asg-runinfo", container);
     el("div", "asg-help", container,
       "Keys: space play/pause · ←/→ −/+1 s (Shift: 0.1 s) · ↑/↓ faster/slower · Home/End. " +
-      "Red crosses and ticks: the footprint enters an obstacle; red trail: inside.");
+      "Red crosses and ticks: the footprint enters an obstacle; red trail: inside. " +
+      "Untick a run to hide it, solo to show it alone (the panels rescale); hover a panel to read every run at that time.");
 
     /* ---------- scene geometry ---------- */
     var bodyTrue = sc.footprint_radius > 0 ? sc.footprint_radius : 1.25 * (veh.half_track || 0.17);
@@ -147,7 +182,7 @@
     if (!(bounds.x1 >= bounds.x0)) { bounds = { x0: -1, x1: 1, y0: -1, y1: 1 }; }
     var M = { l: 52, r: 12, t: 12, b: 40 };
     var view = (function () {
-      var w = sceneCv.width - M.l - M.r, h = sceneCv.height - M.t - M.b;
+      var w = sceneCv.w - M.l - M.r, h = sceneCv.h - M.t - M.b;
       var dx = Math.max(bounds.x1 - bounds.x0, 1e-3), dy = Math.max(bounds.y1 - bounds.y0, 1e-3);
       var pad = 0.05 * Math.max(dx, dy) + bodyTrue;
       var x0 = bounds.x0 - pad, x1 = bounds.x1 + pad, y0 = bounds.y0 - pad, y1 = bounds.y1 + pad;
@@ -163,11 +198,9 @@
     var vehScale = Math.max(1, MIN_VEHICLE_PX / (bodyTrue * view.s));
 
     /* Static background of the scene: axes, obstacles, start, goal. */
-    var sceneBg = document.createElement("canvas");
-    sceneBg.width = sceneCv.width;
-    sceneBg.height = sceneCv.height;
+    var sceneBg = sized(document.createElement("canvas"), sceneCv.w, sceneCv.h);
     (function drawSceneBg() {
-      var g = sceneBg.getContext("2d"), W = sceneBg.width, H = sceneBg.height;
+      var g = sceneBg.getContext("2d"), W = sceneBg.w, H = sceneBg.h;
       g.fillStyle = "#fff"; g.fillRect(0, 0, W, H);
       g.font = "12px sans-serif"; g.strokeStyle = "#eee"; g.fillStyle = "#333"; g.lineWidth = 1;
       var step = niceStep(Math.max(view.x1 - view.x0, view.y1 - view.y0), 8), v;
@@ -213,7 +246,7 @@
     })();
 
     function drawVehicle(g, run, k, p) {
-      var c = color(k), X = view.X(p.x), Y = view.Y(p.y);
+      var c = color(slotOf(k)), X = view.X(p.x), Y = view.Y(p.y);
       var s = view.s * vehScale, R = bodyTrue * s, L = (veh.half_track || bodyTrue * 0.8) * s;
       var wr = Math.max((veh.wheel_radius || bodyTrue * 0.5) * s, 2), ww = Math.max(wr * 0.45, 2);
       g.save();
@@ -244,19 +277,19 @@
 
     function drawScene() {
       var g = sceneCv.getContext("2d"), t = state.t;
-      g.drawImage(sceneBg, 0, 0);
+      blit(g, sceneBg);
       runs.forEach(function (run, k) {
         var f = run.frames, p = poseAt(run, t);
-        if (!p) { return; }
+        if (!p || !shown(k)) { return; }
         // Trail up to now.
-        g.strokeStyle = color(k); g.lineWidth = 2; g.beginPath();
+        g.strokeStyle = color(slotOf(k)); g.setLineDash(dash(slotOf(k))); g.lineWidth = 2; g.beginPath();
         var started = false;
         for (var i = 0; i <= p.i; i++) {
           if (!finite(f.x[i]) || !finite(f.y[i])) { started = false; continue; }
           if (!started) { g.moveTo(view.X(f.x[i]), view.Y(f.y[i])); started = true; } else { g.lineTo(view.X(f.x[i]), view.Y(f.y[i])); }
         }
         if (started && finite(p.x)) { g.lineTo(view.X(p.x), view.Y(p.y)); }
-        g.stroke();
+        g.stroke(); g.setLineDash([]);
         // Inside an obstacle: red over the trail.
         g.strokeStyle = COLLISION; g.lineWidth = 3.5;
         for (var j = 0; j < p.i; j++) {
@@ -271,17 +304,17 @@
         if (finite(p.x) && finite(p.y)) { drawVehicle(g, run, k, p); }
       });
       g.fillStyle = "#333"; g.font = "13px sans-serif"; g.textAlign = "right"; g.textBaseline = "top";
-      g.fillText("t = " + state.t.toFixed(2) + " s", sceneCv.width - M.r - 6, M.t + 4);
+      g.fillText("t = " + state.t.toFixed(2) + " s", sceneCv.w - M.r - 6, M.t + 4);
     }
 
     /* ---------- time panels ---------- */
     function panelBackground(P) {
-      var cv = document.createElement("canvas"), key = P.spec.key;
-      cv.width = P.cv.width; cv.height = P.cv.height;
-      var g = cv.getContext("2d"), W = cv.width, H = cv.height;
+      var cv = sized(document.createElement("canvas"), P.cv.w, P.cv.h), key = P.spec.key;
+      var g = cv.getContext("2d"), W = cv.w, H = cv.h;
       var m = { l: 58, r: 10, t: 18, b: 22 };
       var lo = Infinity, hi = -Infinity;
-      runs.forEach(function (r) {
+      runs.forEach(function (r, k) {
+        if (!shown(k) || (key === "s" && r.n_sliding === 0)) { return; }
         var f = r.frames, a = f[key + "_lo"] || f[key], b = f[key + "_hi"] || f[key];
         for (var i = 0; i < a.length; i++) {
           if (finite(a[i]) && Math.abs(a[i]) < 1e12) { lo = Math.min(lo, a[i]); }
@@ -294,6 +327,7 @@
       var T = tEnd > 0 ? tEnd : 1;
       var map = {
         X: function (t) { return m.l + (W - m.l - m.r) * t / T; },
+        T: function (x) { return (x - m.l) / (W - m.l - m.r) * T; },
         Y: function (v) { return m.t + (H - m.t - m.b) * (hi - v) / (hi - lo); },
         m: m, lo: lo, hi: hi
       };
@@ -320,21 +354,22 @@
       g.beginPath(); g.rect(m.l, m.t, W - m.l - m.r, H - m.t - m.b); g.clip();
       runs.forEach(function (r, k) {
         var f = r.frames, ys0 = f[key], lo0 = f[key + "_lo"], hi0 = f[key + "_hi"], n = f.t.length, i;
-        if (key === "s" && r.n_sliding === 0) { return; }
+        if (!shown(k) || (key === "s" && r.n_sliding === 0)) { return; }
+        var c = color(slotOf(k));
         if (lo0 && hi0) {
           // Bucket extremes as a band: chattering stays visible.
-          g.fillStyle = color(k); g.globalAlpha = 0.25; g.beginPath();
+          g.fillStyle = c; g.globalAlpha = 0.25; g.beginPath();
           for (i = 0; i < n; i++) { g.lineTo(map.X(f.t[i]), map.Y(finite(hi0[i]) ? hi0[i] : 0)); }
           for (i = n - 1; i >= 0; i--) { g.lineTo(map.X(f.t[i]), map.Y(finite(lo0[i]) ? lo0[i] : 0)); }
           g.closePath(); g.fill(); g.globalAlpha = 1;
         }
-        g.strokeStyle = color(k); g.lineWidth = 1.25; g.beginPath();
+        g.strokeStyle = c; g.setLineDash(dash(slotOf(k))); g.lineWidth = 1.25; g.beginPath();
         var started = false;
         for (i = 0; i < n; i++) {
           if (!finite(ys0[i])) { started = false; continue; }
           if (!started) { g.moveTo(map.X(f.t[i]), map.Y(ys0[i])); started = true; } else { g.lineTo(map.X(f.t[i]), map.Y(ys0[i])); }
         }
-        g.stroke();
+        g.stroke(); g.setLineDash([]);
         g.fillStyle = COLLISION;
         r.collisions.forEach(function (c) {
           var x = map.X(c.t);
@@ -350,15 +385,20 @@
     function drawPanels() {
       panels.forEach(function (P) {
         var g = P.cv.getContext("2d"), map = P.map, x = map.X(state.t);
-        g.drawImage(P.bg, 0, 0);
+        blit(g, P.bg);
         g.strokeStyle = "#000"; g.lineWidth = 1;
-        g.beginPath(); g.moveTo(x, map.m.t); g.lineTo(x, P.cv.height - map.m.b); g.stroke();
+        g.beginPath(); g.moveTo(x, map.m.t); g.lineTo(x, P.cv.h - map.m.b); g.stroke();
+        if (state.hoverT !== null) {
+          var hx = map.X(state.hoverT);
+          g.strokeStyle = "#555"; g.setLineDash([3, 3]);
+          g.beginPath(); g.moveTo(hx, map.m.t); g.lineTo(hx, P.cv.h - map.m.b); g.stroke(); g.setLineDash([]);
+        }
         g.font = "11px sans-serif"; g.textAlign = "right"; g.textBaseline = "top";
-        var shown = runs.slice(0, 6), y = 3;
-        if (shown.length === 1) {
-          var v = valueAt(shown[0], P.spec.key, state.t);
+        var vis = runs.filter(function (r, k) { return shown(k); }), y = 3;
+        if (vis.length === 1) {
+          var v = valueAt(vis[0], P.spec.key, state.t);
           g.fillStyle = "#000";
-          g.fillText(fmt(v, 3) + " " + P.spec.unit, P.cv.width - map.m.r - 40, y);
+          g.fillText(fmt(v, 3) + " " + P.spec.unit, P.cv.w - map.m.r - 40, y);
         }
       });
     }
@@ -366,9 +406,16 @@
     /* ---------- legend ---------- */
     (function buildLegend() {
       runs.forEach(function (r, k) {
-        var s = el("span", null, legend);
-        var sw = el("span", "sw line", s); sw.style.background = color(k);
-        el("span", null, s, r.label);
+        var s = el("span", "asg-run", legend), lab = el("label", null, s);
+        var cb = el("input", null, lab);
+        cb.type = "checkbox"; cb.checked = true; cb.dataset.run = String(k);
+        cb.addEventListener("change", function () { setShown(k, cb.checked); });
+        swatch(lab, slotOf(k));
+        el("span", null, lab, r.label);
+        var solo = el("button", "asg-solo", s, "solo");
+        solo.type = "button"; solo.dataset.run = String(k);
+        solo.setAttribute("aria-label", "show only " + r.label);
+        solo.addEventListener("click", function () { soloRun(k); });
       });
       function item(css, text) {
         var s = el("span", null, legend), sw = el("span", "sw", s);
@@ -379,7 +426,7 @@
       item({ borderRadius: "50%", borderStyle: "dashed", borderColor: "#2a8a2a", background: "#fff" },
         "goal, tolerance " + fmt(sc.goal_tolerance) + " m");
       item({ borderRadius: "50%", background: "#fff", borderColor: "#1f77b4", width: "8px", height: "8px" }, "output (look-ahead) point");
-      item({ background: COLLISION, border: "none", height: "3px" }, "inside an obstacle / entry ×");
+      item({ background: COLLISION, border: "none", height: "4px" }, "inside an obstacle (thick red) / entry ×");
       el("span", null, legend, "vehicle: footprint disc " + fmt(bodyTrue, 3) + " m" +
         (sc.footprint_radius > 0 ? "" : " (drawn; clearances use a point)") +
         ", wheels, heading" + (vehScale > 1.01 ? "; drawn ×" + vehScale.toFixed(1) : ""));
@@ -387,20 +434,75 @@
         var m = r.summary;
         if (!m) { return; }
         var d = el("div", null, info);
-        d.style.color = color(k);
-        d.textContent = r.label + ": " + m.status + ", reached " + (m.reached ? "yes" : "no") +
+        swatch(d, slotOf(k));
+        el("span", null, d).textContent = r.label + ": " + m.status + ", reached " + (m.reached ? "yes" : "no") +
           (m.time_to_goal !== null && m.time_to_goal !== undefined ? " at " + fmt(m.time_to_goal) + " s" : "") +
           ", final distance " + fmt(m.final_distance, 3) + " m, min clearance " + fmt(m.min_clearance, 3) +
           " m, collisions " + m.collisions + ", peak |τ| " + fmt(m.max_abs_torque) + " N m";
       });
     })();
 
+    /* ---------- show/hide, solo and the readout ---------- */
+    function redrawPanels() { panels.forEach(panelBackground); render(); }
+    function syncBoxes() {
+      legend.querySelectorAll("input[data-run]").forEach(function (cb) { cb.checked = shown(parseInt(cb.dataset.run, 10)); });
+    }
+    /* Shows or hides run k; the panels rescale to the runs shown. */
+    function setShown(k, on) { state.hidden[k] = !on; syncBoxes(); redrawPanels(); }
+    /* Shows run k alone; solo of the only run shown shows every run again. */
+    function soloRun(k) {
+      var alone = runs.every(function (r, j) { return j === k ? shown(j) : !shown(j); });
+      state.hidden = runs.map(function (r, j) { return alone ? false : j !== k; });
+      syncBoxes(); redrawPanels();
+    }
+    var READ = [["x", "x (m)", 3], ["y", "y (m)", 3], ["theta", "θ (rad)", 3]].concat(PANELS.map(function (p) { return [p.key, p.title.split(" ").pop() + " (" + p.unit + ")", 3]; }));
+    /* Every shown run's values at time t: [{label, values: {key: number}}]. */
+    function valuesAt(t) {
+      var out = [];
+      runs.forEach(function (r, k) {
+        if (!shown(k)) { return; }
+        var p = poseAt(r, t), v = {};
+        READ.forEach(function (c) {
+          v[c[0]] = c[0] === "x" ? (p ? p.x : NaN) : c[0] === "y" ? (p ? p.y : NaN) : c[0] === "theta" ? (p ? p.th : NaN) :
+            (c[0] === "s" && r.n_sliding === 0 ? NaN : valueAt(r, c[0], t));
+        });
+        out.push({ label: r.label, slot: slotOf(k), values: v });
+      });
+      return out;
+    }
+    function drawReadout() {
+      var t = state.hoverT !== null ? state.hoverT : state.t, rows = valuesAt(t);
+      readout.innerHTML = "";
+      var cap = el("caption", null, readout, (state.hoverT !== null ? "at the hovered time " : "at the cursor ") + "t = " + t.toFixed(2) + " s");
+      cap.className = "asg-readout-cap";
+      var head = el("tr", null, readout);
+      el("th", null, head, "run");
+      READ.forEach(function (c) { el("th", null, head, c[1]); });
+      rows.forEach(function (row) {
+        var tr = el("tr", null, readout), td = el("td", null, tr);
+        swatch(td, row.slot); el("span", null, td, row.label);
+        READ.forEach(function (c) { el("td", null, tr, fmt(row.values[c[0]], c[2])); });
+      });
+    }
+    panels.forEach(function (P) {
+      P.cv.addEventListener("mousemove", function (e) {
+        var r = P.cv.getBoundingClientRect(), x = (e.clientX - r.left) * P.cv.w / r.width;
+        state.hoverT = Math.max(0, Math.min(tEnd, P.map.T(x)));
+        render();
+      });
+      P.cv.addEventListener("mouseleave", function () { state.hoverT = null; render(); });
+    });
+
     /* ---------- playback ---------- */
+    var fromSlider = false;
     function render() {
       state.draws++;
       drawScene();
       drawPanels();
-      if (document.activeElement !== slider) { slider.value = String(state.t); }
+      drawReadout();
+      // The thumb follows the time however it moved (keys, play), but for the
+      // slider's own input, which must not fight the drag.
+      if (!fromSlider) { slider.value = String(state.t); }
       timeLbl.textContent = state.t.toFixed(2) + " / " + tEnd.toFixed(2) + " s";
       playBtn.textContent = state.playing ? "❚❚ Pause" : "▶ Play";
       container.dataset.t = state.t.toFixed(4);
@@ -439,11 +541,15 @@
       setSpeed(SPEEDS[Math.max(0, Math.min(SPEEDS.length - 1, i))]);
     }
     playBtn.addEventListener("click", function () { if (state.playing) { pause(); } else { play(); } });
-    slider.addEventListener("input", function () { seek(parseFloat(slider.value)); });
+    slider.addEventListener("input", function () { fromSlider = true; seek(parseFloat(slider.value)); fromSlider = false; });
     speedSel.addEventListener("change", function () { setSpeed(parseInt(speedSel.value, 10)); });
     function onKey(e) {
       var tg = e.target && e.target.tagName;
-      if ((tg === "INPUT" && e.target.type !== "range") || tg === "TEXTAREA" || tg === "SELECT") { return; }
+      // Keys of form fields, of buttons (Space and Enter press them) and of elements
+      // that handle their own keys (data-own-keys, e.g. the playground's editor) are
+      // theirs.
+      if ((tg === "INPUT" && e.target.type !== "range") || tg === "TEXTAREA" || tg === "SELECT" || tg === "BUTTON" ||
+          (e.target.closest && e.target.closest("[data-own-keys]")) || e.ctrlKey || e.metaKey || e.altKey) { return; }
       var d = e.shiftKey ? 0.1 : 1;
       switch (e.key) {
         case " ": if (state.playing) { pause(); } else { play(); } break;
@@ -465,6 +571,8 @@
       get playing() { return state.playing; },
       get speed() { return state.speed; },
       get draws() { return state.draws; },
+      get hidden() { return state.hidden.slice(); },
+      setShown: setShown, solo: soloRun, valuesAt: valuesAt, slotOf: slotOf,
       tEnd: tEnd, data: data, sceneCanvas: sceneCv, panels: panels.map(function (p) { return p.cv; }),
       destroy: function () {
         pause();
@@ -474,5 +582,5 @@
     };
   }
 
-  global.AsgReplay = { create: create, poseAt: poseAt, COLORS: COLORS };
+  global.AsgReplay = { create: create, poseAt: poseAt, COLORS: COLORS, DASHES: DASHES, COLLISION: COLLISION, sized: sized, swatch: swatch };
 })(typeof window !== "undefined" ? window : this);

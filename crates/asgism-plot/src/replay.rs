@@ -187,6 +187,17 @@ fn overlaps(rec: &Recording, scene: &Scene) -> (Vec<bool>, Vec<(usize, usize)>) 
     (flags, entries)
 }
 
+/// The colour slot of a run labelled `label`: the place of that controller in the
+/// registry ([`asgism_sim::controllers::names`]), so a controller has one colour and
+/// line style on every page whichever others share it; `null` for other labels (the
+/// page then uses the run's place).
+pub fn slot(label: &str) -> Value {
+    asgism_sim::controllers::names()
+        .iter()
+        .position(|n| *n == label)
+        .map_or(Value::Null, Value::from)
+}
+
 fn run_json(run: &ReplayRun<'_>, scene: &Scene, budget: usize) -> Value {
     let rec = run.recording;
     let n = rec.samples.len();
@@ -260,6 +271,7 @@ fn run_json(run: &ReplayRun<'_>, scene: &Scene, budget: usize) -> Value {
     });
     json!({
         "label": run.label,
+        "slot": slot(run.label),
         "n_sliding": rec.n_sliding,
         "samples": n,
         "output_point": output_differs,
@@ -273,7 +285,8 @@ fn run_json(run: &ReplayRun<'_>, scene: &Scene, budget: usize) -> Value {
 /// areas as polygons, start, goal, tolerance, footprint), vehicle shape and, per run,
 /// decimated frames (`t`, `x`, `y`, `theta`, output point `ox`, `oy`, `tau_r`,
 /// `tau_l`, `s` = ‖s‖, `cost`, with `*_lo`/`*_hi` bucket extremes when decimated, and
-/// `inside` flags), the collision entries and the summary.
+/// `inside` flags), the collision entries, the summary and the colour `slot`
+/// ([`slot`]).
 pub fn replay_value(
     runs: &[ReplayRun<'_>],
     scene: &Scene,

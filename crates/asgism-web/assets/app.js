@@ -8,11 +8,20 @@
   "use strict";
   var $ = function (id) { return document.getElementById(id); };
   var cv = $("editor"), g = cv.getContext("2d");
-  var COLORS = AsgReplay.COLORS;
+  var COLORS = AsgReplay.COLORS, DASHES = AsgReplay.DASHES;
+  /* The editor's size in CSS pixels (its backing store is devicePixelRatio times
+   * larger; on a narrow screen CSS shrinks it, and pointer positions are scaled back). */
+  var CW = 640, CH = 560;
   var state = {
     file: null, names: [], view: null, sel: -1, drag: null, last: null, stale: false,
-    abort: null, runs: 0, lastTable: "", partial: null, partialDraws: 0
+    abort: null, runs: 0, lastTable: "", partial: null, partialDraws: 0,
+    gen: 0, undo: [], warnings: []
   };
+  /* A controller's colour and dash: its place in the registry (/api/controllers). */
+  function slotOf(name) { var i = state.names.indexOf(name); return i >= 0 ? i : 0; }
+  function colorOf(name) { return COLORS[slotOf(name) % COLORS.length]; }
+  function sizeEditor() { AsgReplay.sized(cv, CW, CH); }
+  sizeEditor();
   window.playground = state;
 
   function api(method, path, body, signal) {
@@ -209,26 +218,27 @@
     grow(f.start.x, f.start.y); grow(f.goal.x, f.goal.y);
     var pad = 0.15 * Math.max(b.x1 - b.x0, b.y1 - b.y0, 1) + 1;
     b.x0 -= pad; b.x1 += pad; b.y0 -= pad; b.y1 += pad;
-    var s = Math.min(cv.width / (b.x1 - b.x0), cv.height / (b.y1 - b.y0));
+    var s = Math.min(CW / (b.x1 - b.x0), CH / (b.y1 - b.y0));
     var cx = (b.x0 + b.x1) / 2, cy = (b.y0 + b.y1) / 2;
     state.view = { s: s, cx: cx, cy: cy };
   }
-  function toPx(x, y) { var v = state.view; return [cv.width / 2 + (x - v.cx) * v.s, cv.height / 2 - (y - v.cy) * v.s]; }
-  function toWorld(px, py) { var v = state.view; return [v.cx + (px - cv.width / 2) / v.s, v.cy - (py - cv.height / 2) / v.s]; }
+  function toPx(x, y) { var v = state.view; return [CW / 2 + (x - v.cx) * v.s, CH / 2 - (y - v.cy) * v.s]; }
+  function toWorld(px, py) { var v = state.view; return [v.cx + (px - CW / 2) / v.s, v.cy - (py - CH / 2) / v.s]; }
   state.toPx = toPx;
   state.toWorld = toWorld;
 
   function draw() {
     var f = state.file;
-    g.fillStyle = "#fff"; g.fillRect(0, 0, cv.width, cv.height);
+    if (cv.ratio !== Math.max(1, window.devicePixelRatio || 1)) { sizeEditor(); }
+    g.fillStyle = "#fff"; g.fillRect(0, 0, CW, CH);
     if (!f) { return; }
     // Grid every 1, 2 or 5 m.
-    var span = cv.width / state.view.s, step = span > 60 ? 10 : span > 24 ? 5 : span > 10 ? 2 : 1;
-    var w0 = toWorld(0, cv.height), w1 = toWorld(cv.width, 0), v;
+    var span = CW / state.view.s, step = span > 60 ? 10 : span > 24 ? 5 : span > 10 ? 2 : 1;
+    var w0 = toWorld(0, CH), w1 = toWorld(CW, 0), v;
     g.strokeStyle = "#eee"; g.lineWidth = 1; g.font = "11px sans-serif"; g.fillStyle = "#888";
-    for (v = Math.ceil(w0[0] / step) * step; v <= w1[0]; v += step) { var px = toPx(v, 0)[0]; g.beginPath(); g.moveTo(px, 0); g.lineTo(px, cv.height); g.stroke(); g.fillText(String(v), px + 2, cv.height - 4); }
-    for (v = Math.ceil(w0[1] / step) * step; v <= w1[1]; v += step) { var py = toPx(0, v)[1]; g.beginPath(); g.moveTo(0, py); g.lineTo(cv.width, py); g.stroke(); g.fillText(String(v), 2, py - 2); }
-    g.fillText("x, y (m)", cv.width - 60, 12);
+    for (v = Math.ceil(w0[0] / step) * step; v <= w1[0]; v += step) { var px = toPx(v, 0)[0]; g.beginPath(); g.moveTo(px, 0); g.lineTo(px, CH); g.stroke(); g.fillText(String(v), px + 2, CH - 4); }
+    for (v = Math.ceil(w0[1] / step) * step; v <= w1[1]; v += step) { var py = toPx(0, v)[1]; g.beginPath(); g.moveTo(0, py); g.lineTo(CW, py); g.stroke(); g.fillText(String(v), 2, py - 2); }
+    g.fillText("x, y (m)", CW - 60, 12);
     f.obstacles.forEach(function (o, k) {
       var pts = outline(o);
       if (pts.length < 3) { return; }
@@ -242,16 +252,17 @@
     // controller's path as soon as it has arrived.
     var paths = state.partial ? state.partial : state.last && state.last.replay ? state.last.replay.runs : null;
     if (paths) {
-      paths.forEach(function (r, k) {
+      paths.forEach(function (r) {
         if (!r) { return; }
-        var fr = r.frames;
-        g.strokeStyle = state.stale && !state.partial ? "#bbb" : COLORS[k % COLORS.length]; g.lineWidth = 2; g.beginPath();
+        var fr = r.frames, slot = slotOf(r.label);
+        g.strokeStyle = state.stale && !state.partial ? "#bbb" : COLORS[slot % COLORS.length]; g.lineWidth = 2;
+        g.setLineDash(DASHES[slot % DASHES.length]); g.beginPath();
         for (var i = 0; i < fr.x.length; i++) {
           if (fr.x[i] === null) { continue; }
           var q = toPx(fr.x[i], fr.y[i]);
           if (i) { g.lineTo(q[0], q[1]); } else { g.moveTo(q[0], q[1]); }
         }
-        g.stroke();
+        g.stroke(); g.setLineDash([]);
       });
     }
     var gp = toPx(f.goal.x, f.goal.y);
@@ -264,10 +275,29 @@
     drawHandles();
   }
 
+  /* Every edit of the scene: a new generation (a run started on an older one shows
+   * its result as stale), and the old result greyed. */
   function changed() {
+    state.gen++;
     if (state.last) { state.stale = true; markStale(); }
+    syncNumbers();
     draw();
   }
+  /* Keeps the scene as it is before an edit, for Undo (at most 100 steps). */
+  function remember() {
+    state.undo.push(JSON.stringify({ file: state.file, sel: state.sel }));
+    if (state.undo.length > 100) { state.undo.shift(); }
+    $("undo").disabled = false;
+  }
+  function undo() {
+    var u = state.undo.pop();
+    if (!u) { return; }
+    var o = JSON.parse(u);
+    state.file = o.file; state.sel = o.sel < state.file.obstacles.length ? o.sel : -1;
+    $("undo").disabled = !state.undo.length;
+    syncFields(); changed();
+  }
+  state.undoEdit = undo;
 
   /* ---------- mouse ---------- */
   function hit(px, py) {
@@ -280,20 +310,27 @@
     }
     return null;
   }
-  function evPos(e) { var r = cv.getBoundingClientRect(); return [e.clientX - r.left, e.clientY - r.top]; }
-  cv.addEventListener("mousedown", function (e) {
+  /* The pointer in editor (CSS) pixels, however wide CSS draws the canvas. */
+  function evPos(e) {
+    var r = cv.getBoundingClientRect(), k = r.width > 0 ? CW / r.width : 1;
+    return [(e.clientX - r.left) * k, (e.clientY - r.top) * k];
+  }
+  // Pointer events: mouse, pen and touch alike (touch-action: none on the canvas).
+  cv.addEventListener("pointerdown", function (e) {
     if (!state.file) { return; }
     var p = evPos(e), hd = hitHandle(p[0], p[1]);
-    if (hd) { state.drag = { h: { what: "handle", k: state.sel, handle: hd }, w: toWorld(p[0], p[1]) }; draw(); return; }
+    if (cv.setPointerCapture && e.pointerId !== undefined) { try { cv.setPointerCapture(e.pointerId); } catch (err) { /* synthetic */ } }
+    if (hd) { state.drag = { h: { what: "handle", k: state.sel, handle: hd }, w: toWorld(p[0], p[1]), fresh: true }; draw(); return; }
     var h = hit(p[0], p[1]);
     if (h && h.what === "obstacle") { state.sel = h.k; }
-    state.drag = h ? { h: h, w: toWorld(p[0], p[1]) } : null;
+    state.drag = h ? { h: h, w: toWorld(p[0], p[1]), fresh: true } : null;
     if (!h) { state.sel = -1; }
-    draw();
+    syncNumbers(); draw();
   });
-  window.addEventListener("mousemove", function (e) {
+  window.addEventListener("pointermove", function (e) {
     if (!state.drag) { return; }
     var p = evPos(e), w = toWorld(p[0], p[1]), d = state.drag, dx = w[0] - d.w[0], dy = w[1] - d.w[1];
+    if (d.fresh) { remember(); d.fresh = false; }
     if (d.h.what === "start") { state.file.start.x = r3(w[0]); state.file.start.y = r3(w[1]); }
     else if (d.h.what === "goal") { state.file.goal.x = r3(w[0]); state.file.goal.y = r3(w[1]); }
     else if (d.h.what === "handle") { dragHandle(state.file.obstacles[d.h.k], d.h.handle, d.w, w); }
@@ -301,24 +338,90 @@
     d.w = w;
     changed();
   });
-  window.addEventListener("mouseup", function () { state.drag = null; });
+  window.addEventListener("pointerup", function () { state.drag = null; });
+  window.addEventListener("pointercancel", function () { state.drag = null; });
+  // The wheel scrolls the page; with Alt it resizes the selected obstacle (Alt+Shift:
+  // rotates it).
   cv.addEventListener("wheel", function (e) {
-    if (state.sel < 0) { return; }
+    if (state.sel < 0 || !e.altKey) { return; }
     e.preventDefault();
+    remember();
     var o = state.file.obstacles[state.sel];
     if (e.shiftKey) { rotate(o, (e.deltaY > 0 ? -1 : 1) * Math.PI / 36); } else { scale(o, e.deltaY > 0 ? 1 / 1.05 : 1.05); }
     changed();
   }, { passive: false });
 
-  function withSel(f) { return function () { if (state.sel >= 0) { f(state.file.obstacles[state.sel]); changed(); } }; }
+  function withSel(f) { return function () { if (state.sel >= 0) { remember(); f(state.file.obstacles[state.sel]); changed(); } }; }
   $("rot-l").onclick = withSel(function (o) { rotate(o, Math.PI / 12); });
   $("rot-r").onclick = withSel(function (o) { rotate(o, -Math.PI / 12); });
   $("grow").onclick = withSel(function (o) { scale(o, 1.1); });
   $("shrink").onclick = withSel(function (o) { scale(o, 1 / 1.1); });
-  $("delete").onclick = function () {
-    if (state.sel >= 0) { state.file.obstacles.splice(state.sel, 1); state.sel = -1; changed(); }
-  };
-  function addObstacle(o) { state.file.obstacles.push(o); state.sel = state.file.obstacles.length - 1; changed(); }
+  function deleteSelected() {
+    if (state.sel >= 0) { remember(); state.file.obstacles.splice(state.sel, 1); state.sel = -1; changed(); }
+  }
+  $("delete").onclick = deleteSelected;
+  $("undo").onclick = undo;
+  function addObstacle(o) { remember(); state.file.obstacles.push(o); state.sel = state.file.obstacles.length - 1; changed(); }
+
+  /* ---------- keyboard editing ----------
+   * The editor takes focus (Tab); [ and ] (or n / p) select the next or previous
+   * obstacle, the arrows move it by 0.1 m (Shift: 1 m), Delete or Backspace deletes it,
+   * + and − resize, r / R rotate by ∓15°, Escape deselects, Ctrl+Z undoes. */
+  cv.addEventListener("focus", function () {
+    if (state.file && state.sel < 0 && state.file.obstacles.length) { state.sel = 0; syncNumbers(); draw(); }
+  });
+  cv.addEventListener("keydown", function (e) {
+    if (!state.file) { return; }
+    var n = state.file.obstacles.length, d = e.shiftKey ? 1 : 0.1, o = state.sel >= 0 ? state.file.obstacles[state.sel] : null;
+    var move = { ArrowLeft: [-d, 0], ArrowRight: [d, 0], ArrowUp: [0, d], ArrowDown: [0, -d] }[e.key];
+    if ((e.ctrlKey || e.metaKey) && (e.key === "z" || e.key === "Z")) { undo(); }
+    else if (move && o) { remember(); translate(o, move[0], move[1]); changed(); }
+    else if ((e.key === "]" || e.key === "n") && n) { state.sel = (state.sel + 1) % n; syncNumbers(); draw(); }
+    else if ((e.key === "[" || e.key === "p") && n) { state.sel = (state.sel - 1 + n) % n; syncNumbers(); draw(); }
+    else if ((e.key === "Delete" || e.key === "Backspace") && o) { deleteSelected(); }
+    else if ((e.key === "+" || e.key === "=") && o) { remember(); scale(o, 1.1); changed(); }
+    else if (e.key === "-" && o) { remember(); scale(o, 1 / 1.1); changed(); }
+    else if (e.key === "r" && o) { remember(); rotate(o, -Math.PI / 12); changed(); }
+    else if (e.key === "R" && o) { remember(); rotate(o, Math.PI / 12); changed(); }
+    else if (e.key === "Escape") { state.sel = -1; syncNumbers(); draw(); }
+    else { return; }
+    e.preventDefault();
+  });
+  document.addEventListener("keydown", function (e) {
+    var tg = e.target && e.target.tagName;
+    if ((e.ctrlKey || e.metaKey) && (e.key === "z" || e.key === "Z") && tg !== "INPUT" && tg !== "TEXTAREA" && e.target !== cv) { undo(); e.preventDefault(); }
+  });
+
+  /* ---------- numeric editing: the selected obstacle's centre, start and goal ---------- */
+  function describeSel() {
+    if (!state.file || state.sel < 0) { return "no obstacle selected"; }
+    var o = state.file.obstacles[state.sel], c = centerOf(o);
+    return "obstacle #" + (state.sel + 1) + " of " + state.file.obstacles.length + ", " + o.kind + " at (" + r3(c[0]) + ", " + r3(c[1]) + ") m";
+  }
+  function syncNumbers() {
+    if (!state.file) { return; }
+    var f = state.file, o = state.sel >= 0 ? f.obstacles[state.sel] : null, c = o ? centerOf(o) : null;
+    [["sel-x", c ? r3(c[0]) : ""], ["sel-y", c ? r3(c[1]) : ""], ["start-x", f.start.x], ["start-y", f.start.y],
+      ["goal-x", f.goal.x], ["goal-y", f.goal.y]].forEach(function (p) {
+      if (document.activeElement !== $(p[0])) { $(p[0]).value = p[1]; }
+    });
+    $("sel-x").disabled = $("sel-y").disabled = !o;
+    $("selection").textContent = describeSel();
+  }
+  ["sel-x", "sel-y", "start-x", "start-y", "goal-x", "goal-y"].forEach(function (id) {
+    $(id).addEventListener("change", function () {
+      var v = parseFloat($(id).value), f = state.file;
+      if (!isFinite(v)) { showError(id.replace("-", " ") + ": \"" + $(id).value + "\" is not a number (m)"); syncNumbers(); return; }
+      showError(null); remember();
+      if (id === "start-x") { f.start.x = v; } else if (id === "start-y") { f.start.y = v; }
+      else if (id === "goal-x") { f.goal.x = v; } else if (id === "goal-y") { f.goal.y = v; }
+      else if (state.sel >= 0) {
+        var o = f.obstacles[state.sel], c = centerOf(o);
+        translate(o, id === "sel-x" ? v - c[0] : 0, id === "sel-y" ? v - c[1] : 0);
+      }
+      changed();
+    });
+  });
   function here() { return [r3(state.view.cx), r3(state.view.cy)]; }
   var none = { mu: null, eps: null, chi: null, a: null, radius: null, half_planes: null, center: null };
   function obstacle(fields) { return Object.assign({}, none, fields); }
@@ -332,23 +435,44 @@
   /* ---------- form fields ---------- */
   function syncFields() {
     var f = state.file;
-    $("footprint").value = f.simulation.footprint_radius > 0 ? f.simulation.footprint_radius : 0.2;
+    // The file's own value; 0 (a point vehicle in the file) runs with asgism compare's
+    // default footprint, which the note next to the field says.
+    $("footprint").value = f.simulation.footprint_radius;
+    footprintNote();
     $("dist-kind").value = f.disturbance.kind;
     $("dist-gain").value = f.disturbance.gain;
     $("duration").value = f.simulation.duration;
     $("heading").value = f.start.heading;
   }
-  function num(id) { var v = parseFloat($(id).value); return isFinite(v) ? v : NaN; }
+  function footprintNote() {
+    var v = parseFloat($("footprint").value);
+    $("footprint-note").textContent = v === 0 ? "0: runs with asgism compare's default " + DEFAULT_FOOTPRINT + " m" : "";
+  }
+  var DEFAULT_FOOTPRINT = 0.2;
+  var FIELDS = [["dist-gain", "Disturbance gain", "disturbance", "gain", -Infinity],
+    ["duration", "Duration (s)", "simulation", "duration", 0], ["heading", "Start heading (rad)", "start", "heading", -Infinity],
+    ["footprint", "Footprint radius (m)", "simulation", "footprint_radius", -1e-300]];
+  /* Reads the fields into the file; returns a one-line message naming the first field
+   * that is empty or not a number (or out of range), and then changes nothing. */
   function readFields() {
-    var f = state.file;
+    var f = state.file, vals = [];
+    for (var i = 0; i < FIELDS.length; i++) {
+      var d = FIELDS[i], text = $(d[0]).value.trim(), v = Number(text);
+      if (text === "" || !isFinite(v)) { return d[1] + ": \"" + text + "\" is not a number"; }
+      if (!(v > d[4])) { return d[1] + ": " + text + " must be " + (d[4] === 0 ? "> 0" : "≥ 0"); }
+      vals.push(v);
+    }
     f.disturbance.kind = $("dist-kind").value;
-    if (isFinite(num("dist-gain"))) { f.disturbance.gain = num("dist-gain"); }
-    if (isFinite(num("duration"))) { f.simulation.duration = num("duration"); }
-    if (isFinite(num("heading"))) { f.start.heading = num("heading"); }
-    if (isFinite(num("footprint"))) { f.simulation.footprint_radius = num("footprint"); }
+    FIELDS.forEach(function (d, k) { f[d[2]][d[3]] = vals[k]; });
+    return null;
   }
   ["footprint", "dist-kind", "dist-gain", "duration", "heading"].forEach(function (id) {
-    $(id).addEventListener("change", function () { readFields(); changed(); });
+    $(id).addEventListener("change", function () {
+      var before = JSON.stringify(state.file), err = readFields();
+      showError(err);
+      footprintNote();
+      if (!err && JSON.stringify(state.file) !== before) { state.undo.push(JSON.stringify({ file: JSON.parse(before), sel: state.sel })); $("undo").disabled = false; changed(); }
+    });
   });
 
   function chosen() {
@@ -373,11 +497,24 @@
     var t = document.createElement("table"), tr = document.createElement("tr");
     ["controller"].concat(COLS.map(function (c) { return c[1]; })).forEach(function (h) { var th = document.createElement("th"); th.textContent = h; tr.appendChild(th); });
     t.appendChild(tr);
-    res.runs.forEach(function (r, k) {
-      var row = document.createElement("tr"), td = document.createElement("td");
-      td.textContent = r.controller; td.style.color = COLORS[k % COLORS.length]; td.style.fontWeight = "600";
+    function nameCell(row, name) {
+      var td = document.createElement("td");
+      AsgReplay.swatch(td, slotOf(name));
+      var b = document.createElement("b"); b.textContent = name; td.appendChild(b);
       row.appendChild(td);
+    }
+    res.runs.forEach(function (r) {
+      var row = document.createElement("tr");
+      nameCell(row, r.controller);
       COLS.forEach(function (c) { var d = document.createElement("td"); d.textContent = cell(r.summary, c); row.appendChild(d); });
+      t.appendChild(row);
+    });
+    // The controllers that refused the scenario: their message in the row.
+    (res.refused || []).forEach(function (r) {
+      var row = document.createElement("tr"), d = document.createElement("td");
+      row.className = "refused";
+      nameCell(row, r.controller);
+      d.colSpan = COLS.length; d.textContent = "refused: " + r.error; row.appendChild(d);
       t.appendChild(row);
     });
     var cap = document.createElement("div");
@@ -387,15 +524,39 @@
     $("table").appendChild(t);
     state.lastTable = t.textContent;
   }
-  function markStale() { var t = $("table").querySelector("table"); if (t) { t.classList.add("stale"); } }
+  /* Greys the shown result and says why: the scene changed since its run. */
+  function markStale() {
+    var t = $("table").querySelector("table");
+    if (t) { t.classList.add("stale"); }
+    $("stale-note").hidden = !state.last;
+    $("viewer").classList.toggle("stale", !!state.last);
+  }
+  /* The warnings of the scenario (as asgism compare prints them). */
+  function showWarnings(list) {
+    state.warnings = list || [];
+    var w = $("warnings");
+    w.innerHTML = "";
+    state.warnings.forEach(function (text) { var d = document.createElement("div"); d.textContent = "warning: " + text; w.appendChild(d); });
+  }
   var viewer = null;
-  function showResult(res) {
-    state.last = res; state.stale = false; state.runs++; state.partial = null;
+  function clearResult() {
+    if (viewer) { viewer.destroy(); viewer = null; }
+    state.viewer = null; state.last = null; state.stale = false;
+    $("table").innerHTML = ""; $("status").textContent = ""; $("export-csv").disabled = true;
+    $("stale-note").hidden = true; $("viewer").classList.remove("stale");
+    showWarnings([]);
+  }
+  /* Shows a finished run; `stale`: the scene changed while it ran. */
+  function showResult(res, stale) {
+    state.last = res; state.stale = !!stale; state.runs++; state.partial = null;
     showTable(res);
+    showWarnings(res.warnings);
     if (viewer) { viewer.destroy(); }
-    viewer = AsgReplay.create($("viewer"), res.replay, { keyboard: false, sceneWidth: 560, sceneHeight: 480, panelWidth: 520 });
+    $("viewer").classList.remove("stale"); $("stale-note").hidden = true;
+    viewer = AsgReplay.create($("viewer"), res.replay, { keyboard: true, sceneWidth: 560, sceneHeight: 480, panelWidth: 520 });
     state.viewer = viewer;
     $("export-csv").disabled = false;
+    if (state.stale) { markStale(); }
     draw();
   }
   function csvText(res) {
@@ -416,14 +577,17 @@
   /* ---------- actions ---------- */
   function run() {
     if (state.abort) { return; }
-    readFields();
+    var bad = readFields();
+    showError(bad);
+    if (bad) { return; }
     var names = chosen();
-    showError(null);
     if (!names.length) { showError("pick at least one controller"); return; }
-    var ctl = new AbortController(), t0 = performance.now();
+    var ctl = new AbortController(), t0 = performance.now(), gen0 = state.gen;
     state.abort = ctl;
     $("run").disabled = true; $("cancel").disabled = false;
-    var body = { scenario: state.file, controllers: names, footprint: state.file.simulation.footprint_radius };
+    var body = { scenario: state.file, controllers: names };
+    // 0 in the file: the server uses asgism compare's default (the note says so).
+    if (state.file.simulation.footprint_radius > 0) { body.footprint = state.file.simulation.footprint_radius; }
     state.progress = { done: names.map(function () { return 0; }), steps: null, finished: [], events: 0 };
     state.partial = names.map(function () { return null; }); state.partialDraws = 0;
     var showProgress = function () {
@@ -448,7 +612,7 @@
       var handle = function (ev) {
         var pr = state.progress;
         pr.events++;
-        if (ev.event === "start") { pr.steps = ev.steps; }
+        if (ev.event === "start") { pr.steps = ev.steps; showWarnings(ev.warnings); }
         else if (ev.event === "progress") { pr.done = ev.done; pr.steps = ev.steps; }
         else if (ev.event === "run") {
           pr.finished.push(ev.index);
@@ -489,7 +653,7 @@
       };
       return pump();
     }).then(function (res) {
-      showResult(res);
+      showResult(res, state.gen !== gen0);
       if (state.lastPhases) { state.lastPhases.shown_ms = performance.now() - t0; }
       // Time from pressing Run to the drawn result (after the browser painted it).
       return new Promise(function (ok) { requestAnimationFrame(function () { ok(res); }); });
@@ -509,10 +673,14 @@
     });
   }
   state.run = run;
-  $("run").onclick = run;
+  // A pointer click leaves no focus on Run, so that Space then plays the replay (a
+  // keyboard user who presses Space on Run runs again, as on any button).
+  $("run").onclick = function (e) { if (e && e.detail > 0) { $("run").blur(); } run(); };
   $("cancel").onclick = function () { if (state.abort) { state.abort.abort(); } };
   $("export-toml").onclick = function () {
-    readFields();
+    var bad = readFields();
+    showError(bad);
+    if (bad) { return; }
     api("POST", "/api/toml", { scenario: state.file }).then(function (r) { download((r.name || "scenario") + ".toml", r.toml, "application/toml"); }).catch(showError);
   };
   $("export-csv").onclick = function () { if (state.last) { download("comparison.csv", csvText(state.last), "text/csv"); } };
@@ -520,9 +688,10 @@
   function loadScene(name) {
     showError(null);
     return api("GET", "/api/scenario/" + encodeURIComponent(name)).then(function (r) {
-      state.file = r.file; state.sel = -1; state.last = null; state.stale = false;
-      fitView(); syncFields(); draw();
-      $("table").innerHTML = "";
+      if (state.abort) { state.abort.abort(); }
+      clearResult();
+      state.file = r.file; state.sel = -1; state.gen++; state.undo = []; $("undo").disabled = true;
+      fitView(); syncFields(); syncNumbers(); draw();
       state.ready = true;
     }).catch(showError);
   }
