@@ -16,14 +16,16 @@ const FLAGS = [
   "--disable-background-networking", "--disable-component-update", "--disable-sync",
 ];
 
-/** A persistent context on a fresh --user-data-dir; close() also removes the profile. */
-async function launch() {
+/** A persistent context on a fresh --user-data-dir (`extra`: more context options, e.g.
+ * a viewport, deviceScaleFactor, hasTouch); close() also removes the profile. */
+async function launch(extra = {}) {
   const profile = fs.mkdtempSync(path.join(os.tmpdir(), "asgism-e2e-profile-"));
   const context = await chromium.launchPersistentContext(profile, {
     executablePath: CHROMIUM,
     headless: true,
     args: FLAGS,
     viewport: { width: 1280, height: 900 },
+    ...extra,
   });
   const close = async () => {
     await context.close();

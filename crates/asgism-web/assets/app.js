@@ -612,7 +612,11 @@
       var handle = function (ev) {
         var pr = state.progress;
         pr.events++;
-        if (ev.event === "start") { pr.steps = ev.steps; showWarnings(ev.warnings); }
+        if (ev.event === "start") {
+          // Only the controllers that did not refuse run: the run events index them.
+          pr.steps = ev.steps; showWarnings(ev.warnings);
+          if (ev.controllers) { state.partial = ev.controllers.map(function () { return null; }); pr.done = ev.steps.map(function () { return 0; }); }
+        }
         else if (ev.event === "progress") { pr.done = ev.done; pr.steps = ev.steps; }
         else if (ev.event === "run") {
           pr.finished.push(ev.index);
