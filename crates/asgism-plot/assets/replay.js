@@ -154,6 +154,10 @@
     });
     speedSel.setAttribute("aria-label", "speed");
     var timeLbl = el("span", "asg-time", controls);
+    var pngBtn = el("button", "asg-png", controls, "PNG");
+    pngBtn.type = "button"; pngBtn.title = "save the scene as drawn now (PNG)";
+    var webmBtn = el("button", "asg-webm", controls, "WebM");
+    webmBtn.type = "button"; webmBtn.title = "record the scene from the start to the end at the chosen speed (WebM video); press again to stop";
     timeLbl.setAttribute("aria-live", "off");
     var legend = el("div", "asg-legend", container);
     var readout = el("table", "asg-readout", container);
@@ -493,6 +497,59 @@
       P.cv.addEventListener("mouseleave", function () { state.hoverT = null; render(); });
     });
 
+    /* ---------- export: a still (PNG) and the animation (WebM), in the page ---------- */
+    function save(blob, name) {
+      var a = document.createElement("a");
+      a.href = URL.createObjectURL(blob); a.download = name;
+      document.body.appendChild(a); a.click();
+      setTimeout(function () { URL.revokeObjectURL(a.href); a.remove(); }, 1000);
+    }
+    /* The scene canvas as it is drawn now, as a PNG blob (at the backing store's size). */
+    function exportPng() {
+      render();
+      return new Promise(function (ok, fail) {
+        sceneCv.toBlob(function (b) { if (b) { ok(b); } else { fail(new Error("the canvas gave no PNG")); } }, "image/png");
+      });
+    }
+    var recorder = null;
+    /* Records the scene canvas (MediaRecorder over captureStream) while the replay plays
+     * from `from` (default 0) to the end or for `seconds` of page time; resolves with the
+     * WebM blob. */
+    function recordWebm(seconds, from) {
+      if (recorder) { return Promise.reject(new Error("already recording")); }
+      if (!global.MediaRecorder || !sceneCv.captureStream) { return Promise.reject(new Error("this browser cannot record a canvas")); }
+      var types = ["video/webm;codecs=vp9", "video/webm;codecs=vp8", "video/webm"];
+      var type = types.filter(function (t) { return MediaRecorder.isTypeSupported(t); })[0];
+      if (!type) { return Promise.reject(new Error("this browser cannot record WebM")); }
+      var stream = sceneCv.captureStream(30), chunks = [];
+      recorder = new MediaRecorder(stream, { mimeType: type });
+      recorder.ondataavailable = function (e) { if (e.data && e.data.size) { chunks.push(e.data); } };
+      return new Promise(function (ok, fail) {
+        var rec = recorder, timer = 0, watch = 0;
+        function stop() { clearTimeout(timer); clearInterval(watch); if (rec.state !== "inactive") { rec.stop(); } }
+        rec.onstop = function () {
+          recorder = null; webmBtn.textContent = "WebM";
+          stream.getTracks().forEach(function (tr) { tr.stop(); });
+          var blob = new Blob(chunks, { type: "video/webm" });
+          if (blob.size > 0) { ok(blob); } else { fail(new Error("the recording is empty")); }
+        };
+        rec.onerror = function (e) { stop(); fail(e.error || new Error("recording failed")); };
+        rec.start(250);
+        webmBtn.textContent = "■ Stop";
+        seek(from || 0); play();
+        if (seconds) { timer = setTimeout(stop, seconds * 1000); }
+        watch = setInterval(function () { if (!state.playing) { stop(); } }, 100);
+        recordWebm.stop = stop;
+      });
+    }
+    pngBtn.addEventListener("click", function () {
+      exportPng().then(function (b) { save(b, "replay-t" + state.t.toFixed(2) + "s.png"); });
+    });
+    webmBtn.addEventListener("click", function () {
+      if (recorder) { recordWebm.stop(); return; }
+      recordWebm().then(function (b) { save(b, "replay.webm"); }, function (e) { webmBtn.title = String(e.message || e); });
+    });
+
     /* ---------- playback ---------- */
     var fromSlider = false;
     function render() {
@@ -573,8 +630,10 @@
       get draws() { return state.draws; },
       get hidden() { return state.hidden.slice(); },
       setShown: setShown, solo: soloRun, valuesAt: valuesAt, slotOf: slotOf,
+      exportPng: exportPng, recordWebm: recordWebm,
       tEnd: tEnd, data: data, sceneCanvas: sceneCv, panels: panels.map(function (p) { return p.cv; }),
       destroy: function () {
+        if (recorder) { recordWebm.stop(); }
         pause();
         if (opts.keyboard) { document.removeEventListener("keydown", onKey); }
         container.innerHTML = "";

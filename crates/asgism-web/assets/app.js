@@ -689,6 +689,39 @@
   };
   $("export-csv").onclick = function () { if (state.last) { download("comparison.csv", csvText(state.last), "text/csv"); } };
 
+  /* ---------- a link that holds the scene ----------
+   * The scene and the ticked controllers go in the URL fragment (#scene=…, base64url of
+   * the JSON), which browsers never send to a server; opening the link loads them. */
+  function b64url(text) {
+    var bytes = new TextEncoder().encode(text), bin = "";
+    for (var i = 0; i < bytes.length; i++) { bin += String.fromCharCode(bytes[i]); }
+    return btoa(bin).replace(/\+/g, "-").replace(/\//g, "_").replace(/=+$/, "");
+  }
+  function unb64url(s) {
+    var bin = atob(s.replace(/-/g, "+").replace(/_/g, "/")), bytes = new Uint8Array(bin.length);
+    for (var i = 0; i < bin.length; i++) { bytes[i] = bin.charCodeAt(i); }
+    return new TextDecoder().decode(bytes);
+  }
+  function shareLink() {
+    var bad = readFields();
+    if (bad) { showError(bad); return null; }
+    var url = location.href.split("#")[0] + "#scene=" + b64url(JSON.stringify({ file: state.file, controllers: chosen() }));
+    history.replaceState(null, "", url);
+    $("share-url").value = url; $("share-url").hidden = false;
+    return url;
+  }
+  state.shareLink = shareLink;
+  $("share").onclick = function () {
+    var url = shareLink();
+    if (url && navigator.clipboard) { navigator.clipboard.writeText(url).catch(function () { /* shown in the field */ }); }
+  };
+  /* The scene of the link the page was opened with, or null. */
+  function linkedScene() {
+    var m = /[#&]scene=([A-Za-z0-9_-]+)/.exec(location.hash);
+    if (!m) { return null; }
+    try { return JSON.parse(unb64url(m[1])); } catch (e) { showError("the link's scene cannot be read: " + e.message); return null; }
+  }
+
   function loadScene(name) {
     showError(null);
     return api("GET", "/api/scenario/" + encodeURIComponent(name)).then(function (r) {
@@ -712,6 +745,15 @@
       l.appendChild(c); l.appendChild(document.createTextNode(" " + n));
       $("controllers").appendChild(l);
     });
+    var linked = linkedScene();
+    if (linked && linked.file) {
+      clearResult();
+      state.file = linked.file; state.sel = -1;
+      if (linked.controllers) { state.names.forEach(function (n) { document.querySelector("input[data-controller='" + n + "']").checked = linked.controllers.indexOf(n) >= 0; }); }
+      fitView(); syncFields(); syncNumbers(); draw();
+      state.ready = true;
+      return null;
+    }
     return loadScene($("scene-select").value);
   }).catch(showError);
 })();
