@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Browser tests of replay.html and `asgism serve` in headless Debian chromium driven by
-# playwright-core. Installs what is missing (chromium, node_modules), builds
-# target/release/asgism if missing, runs the suite; exits non-zero on failure.
+# playwright-core. Installs what is missing (chromium, node_modules with playwright-core
+# and axe-core), builds target/release/asgism if missing or older than the web assets,
+# runs the suite; exits non-zero on failure.
 # Screenshots go to target/e2e/.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -16,10 +17,12 @@ if ! command -v node >/dev/null 2>&1; then
   echo "e2e: node is required (Debian: apt-get install -y nodejs npm)" >&2
   exit 1
 fi
-if [ ! -d "$here/node_modules" ]; then
+# node_modules missing or older than the lock file (a dependency was added: axe-core).
+if [ ! -f "$here/node_modules/.package-lock.json" ] || [ "$here/package-lock.json" -nt "$here/node_modules/.package-lock.json" ]; then
   (cd "$here" && npm ci --no-audit --no-fund)
 fi
-if [ ! -x "$root/target/release/asgism" ]; then
+# The pages are compiled into the binary: build it when missing or older than them.
+if [ ! -x "$root/target/release/asgism" ] || [ -n "$(find "$root/crates/asgism-web" "$root/crates/asgism-plot/assets" "$root/crates/asgism-plot/src" -newer "$root/target/release/asgism" -type f -print -quit)" ]; then
   (cd "$root" && cargo build --release -p asgism-cli)
 fi
 mkdir -p "$root/target/e2e"

@@ -879,7 +879,9 @@ async fn a_refusing_controller_gets_a_row_and_the_warnings_come_along() {
     let mut sc = scenario::from_str(&src, "scenario", &[]).unwrap();
     sc.scene.footprint_radius = asgism_web::DEFAULT_FOOTPRINT;
     assert!(
-        warnings.iter().any(|w| w.starts_with("start = (-8, -5) is inside obstacles[3]")),
+        warnings
+            .iter()
+            .any(|w| w.starts_with("start = (-8, -5) is inside obstacles[3]")),
         "{warnings:?}"
     );
     for w in sc.warnings() {
