@@ -154,6 +154,16 @@
     });
     speedSel.setAttribute("aria-label", "speed");
     var timeLbl = el("span", "asg-time", controls);
+    var viewBar = el("span", "asg-viewbar", controls);
+    var zoomIn = el("button", "asg-zoom-in", viewBar, "+"), zoomOut = el("button", "asg-zoom-out", viewBar, "−"), fitBtn = el("button", "asg-fit", viewBar, "fit");
+    zoomIn.type = zoomOut.type = fitBtn.type = "button";
+    zoomIn.setAttribute("aria-label", "zoom in"); zoomOut.setAttribute("aria-label", "zoom out"); fitBtn.setAttribute("aria-label", "fit the scene");
+    var followSel = el("select", "asg-follow", viewBar);
+    followSel.setAttribute("aria-label", "follow a run");
+    el("option", null, followSel, "follow: none").value = "-1";
+    runs.forEach(function (r, k) { el("option", null, followSel, "follow " + r.label).value = String(k); });
+    var trueLbl = el("label", "asg-true", viewBar), trueCb = el("input", null, trueLbl);
+    trueCb.type = "checkbox"; el("span", null, trueLbl, " true-scale vehicle");
     var pngBtn = el("button", "asg-png", controls, "PNG");
     pngBtn.type = "button"; pngBtn.title = "save the scene as drawn now (PNG)";
     var webmBtn = el("button", "asg-webm", controls, "WebM");
@@ -185,26 +195,35 @@
     });
     if (!(bounds.x1 >= bounds.x0)) { bounds = { x0: -1, x1: 1, y0: -1, y1: 1 }; }
     var M = { l: 52, r: 12, t: 12, b: 40 };
-    var view = (function () {
+    /* The view: centre (cx, cy) (m) and scale s (px/m), equal on both axes. */
+    function makeView(cx, cy, s) {
       var w = sceneCv.w - M.l - M.r, h = sceneCv.h - M.t - M.b;
-      var dx = Math.max(bounds.x1 - bounds.x0, 1e-3), dy = Math.max(bounds.y1 - bounds.y0, 1e-3);
-      var pad = 0.05 * Math.max(dx, dy) + bodyTrue;
-      var x0 = bounds.x0 - pad, x1 = bounds.x1 + pad, y0 = bounds.y0 - pad, y1 = bounds.y1 + pad;
-      var s = Math.min(w / (x1 - x0), h / (y1 - y0));
-      var cx = (x0 + x1) / 2, cy = (y0 + y1) / 2;
       return {
-        s: s,
+        s: s, cx: cx, cy: cy,
         X: function (x) { return M.l + w / 2 + (x - cx) * s; },
         Y: function (y) { return M.t + h / 2 - (y - cy) * s; },
         x0: cx - w / 2 / s, x1: cx + w / 2 / s, y0: cy - h / 2 / s, y1: cy + h / 2 / s
       };
+    }
+    /* The whole scene and every path in view. */
+    var fit = (function () {
+      var w = sceneCv.w - M.l - M.r, h = sceneCv.h - M.t - M.b;
+      var dx = Math.max(bounds.x1 - bounds.x0, 1e-3), dy = Math.max(bounds.y1 - bounds.y0, 1e-3);
+      var pad = 0.05 * Math.max(dx, dy) + bodyTrue;
+      var x0 = bounds.x0 - pad, x1 = bounds.x1 + pad, y0 = bounds.y0 - pad, y1 = bounds.y1 + pad;
+      return { cx: (x0 + x1) / 2, cy: (y0 + y1) / 2, s: Math.min(w / (x1 - x0), h / (y1 - y0)) };
     })();
-    var vehScale = Math.max(1, MIN_VEHICLE_PX / (bodyTrue * view.s));
+    var view = makeView(fit.cx, fit.cy, fit.s);
+    /* The vehicle is drawn at least MIN_VEHICLE_PX wide unless "true scale" is ticked. */
+    var trueScale = false;
+    function vehicleScale() { return trueScale ? 1 : Math.max(1, MIN_VEHICLE_PX / (bodyTrue * view.s)); }
+    var vehScale = vehicleScale();
 
     /* Static background of the scene: axes, obstacles, start, goal. */
     var sceneBg = sized(document.createElement("canvas"), sceneCv.w, sceneCv.h);
-    (function drawSceneBg() {
+    function drawSceneBg() {
       var g = sceneBg.getContext("2d"), W = sceneBg.w, H = sceneBg.h;
+      g.save();
       g.fillStyle = "#fff"; g.fillRect(0, 0, W, H);
       g.font = "12px sans-serif"; g.strokeStyle = "#eee"; g.fillStyle = "#333"; g.lineWidth = 1;
       var step = niceStep(Math.max(view.x1 - view.x0, view.y1 - view.y0), 8), v;
@@ -222,6 +241,8 @@
       g.textAlign = "center"; g.textBaseline = "bottom"; g.fillText("x (m)", M.l + (W - M.l - M.r) / 2, H - 2);
       g.save(); g.translate(12, M.t + (H - M.t - M.b) / 2); g.rotate(-Math.PI / 2);
       g.textBaseline = "middle"; g.fillText("y (m)", 0, 0); g.restore();
+      // Everything in the scene is clipped to the plot (zoomed in, it may reach beyond).
+      g.save(); g.beginPath(); g.rect(M.l, M.t, W - M.l - M.r, H - M.t - M.b); g.clip();
       (sc.obstacles || []).forEach(function (o, k) {
         if (o.outline.length < 3) { return; }
         g.beginPath();
@@ -247,7 +268,9 @@
       g.strokeStyle = "#000"; g.fillStyle = "#000"; g.lineWidth = 2;
       g.beginPath(); g.rect(sx - 4, sy - 4, 8, 8); g.fill();
       g.beginPath(); g.moveTo(sx, sy); g.lineTo(sx + 18 * Math.cos(h), sy - 18 * Math.sin(h)); g.stroke();
-    })();
+      g.restore(); g.restore();
+    }
+    drawSceneBg();
 
     function drawVehicle(g, run, k, p) {
       var c = color(slotOf(k)), X = view.X(p.x), Y = view.Y(p.y);
@@ -281,7 +304,12 @@
 
     function drawScene() {
       var g = sceneCv.getContext("2d"), t = state.t;
+      if (follow >= 0) {
+        var fp = poseAt(runs[follow], t);
+        if (fp && finite(fp.x) && finite(fp.y) && (Math.abs(fp.x - view.cx) > 1e-9 || Math.abs(fp.y - view.cy) > 1e-9)) { setView(fp.x, fp.y, view.s, true); }
+      }
       blit(g, sceneBg);
+      g.save(); g.beginPath(); g.rect(M.l, M.t, sceneCv.w - M.l - M.r, sceneCv.h - M.t - M.b); g.clip();
       runs.forEach(function (run, k) {
         var f = run.frames, p = poseAt(run, t);
         if (!p || !shown(k)) { return; }
@@ -307,6 +335,7 @@
         });
         if (finite(p.x) && finite(p.y)) { drawVehicle(g, run, k, p); }
       });
+      g.restore();
       g.fillStyle = "#333"; g.font = "13px sans-serif"; g.textAlign = "right"; g.textBaseline = "top";
       g.fillText("t = " + state.t.toFixed(2) + " s", sceneCv.w - M.r - 6, M.t + 4);
     }
@@ -497,6 +526,33 @@
       P.cv.addEventListener("mouseleave", function () { state.hoverT = null; render(); });
     });
 
+    /* ---------- pan, zoom, follow ---------- */
+    var follow = -1;
+    /* Moves the view (centre in m, scale in px/m) and redraws its background. */
+    function setView(cx, cy, s, quiet) {
+      view = makeView(cx, cy, Math.max(fit.s / 20, Math.min(fit.s * 50, s)));
+      vehScale = vehicleScale();
+      drawSceneBg();
+      if (!quiet) { render(); }
+    }
+    zoomIn.addEventListener("click", function () { setView(view.cx, view.cy, view.s * 1.5); });
+    zoomOut.addEventListener("click", function () { setView(view.cx, view.cy, view.s / 1.5); });
+    fitBtn.addEventListener("click", function () { follow = -1; followSel.value = "-1"; setView(fit.cx, fit.cy, fit.s); });
+    followSel.addEventListener("change", function () { follow = parseInt(followSel.value, 10); render(); });
+    trueCb.addEventListener("change", function () { trueScale = trueCb.checked; vehScale = vehicleScale(); render(); });
+    var pan = null;
+    sceneCv.addEventListener("pointerdown", function (e) { pan = { x: e.clientX, y: e.clientY }; });
+    function onPanMove(e) {
+      if (!pan) { return; }
+      var r = sceneCv.getBoundingClientRect(), k = r.width > 0 ? sceneCv.w / r.width : 1;
+      var dx = (e.clientX - pan.x) * k / view.s, dy = (e.clientY - pan.y) * k / view.s;
+      pan = { x: e.clientX, y: e.clientY };
+      if (dx || dy) { follow = -1; followSel.value = "-1"; setView(view.cx - dx, view.cy + dy, view.s); }
+    }
+    function onPanEnd() { pan = null; }
+    global.addEventListener("pointermove", onPanMove);
+    global.addEventListener("pointerup", onPanEnd);
+
     /* ---------- export: a still (PNG) and the animation (WebM), in the page ---------- */
     function save(blob, name) {
       var a = document.createElement("a");
@@ -630,10 +686,13 @@
       get draws() { return state.draws; },
       get hidden() { return state.hidden.slice(); },
       setShown: setShown, solo: soloRun, valuesAt: valuesAt, slotOf: slotOf,
-      exportPng: exportPng, recordWebm: recordWebm,
+      exportPng: exportPng, recordWebm: recordWebm, setView: setView,
+      get view() { return { cx: view.cx, cy: view.cy, s: view.s }; },
       tEnd: tEnd, data: data, sceneCanvas: sceneCv, panels: panels.map(function (p) { return p.cv; }),
       destroy: function () {
         if (recorder) { recordWebm.stop(); }
+        global.removeEventListener("pointermove", onPanMove);
+        global.removeEventListener("pointerup", onPanEnd);
         pause();
         if (opts.keyboard) { document.removeEventListener("keydown", onKey); }
         container.innerHTML = "";

@@ -152,3 +152,32 @@ test("axe-core: 0 violations (WCAG 2 A and AA, contrast included) on the playgro
   assert.deepEqual(await axe(p2), [], "compare.html");
   await p2.close();
 });
+
+test("pan, zoom, fit and follow in the replay", async () => {
+  const { page, errors } = await playground(["smc", "apf"]);
+  await runOnce(page, 1);
+  const v0 = await page.evaluate(() => window.playground.viewer.view);
+  const h0 = await canvasHash(page, "#viewer .asg-scene");
+  await page.click("#viewer .asg-zoom-in");
+  const v1 = await page.evaluate(() => window.playground.viewer.view);
+  assert.ok(Math.abs(v1.s / v0.s - 1.5) < 1e-9, "zoomed ×1.5");
+  assert.notEqual(await canvasHash(page, "#viewer .asg-scene"), h0, "redrawn");
+  // Drag 100 px to the right: the centre moves 100 px / s to the left.
+  const box = await page.locator("#viewer .asg-scene").boundingBox();
+  await page.mouse.move(box.x + 200, box.y + 200);
+  await page.mouse.down();
+  await page.mouse.move(box.x + 300, box.y + 200, { steps: 4 });
+  await page.mouse.up();
+  const v2 = await page.evaluate(() => window.playground.viewer.view);
+  assert.ok(Math.abs((v1.cx - v2.cx) * v1.s - 100) < 1, `panned (${v1.cx} → ${v2.cx})`);
+  await page.click("#viewer .asg-fit");
+  assert.deepEqual(await page.evaluate(() => window.playground.viewer.view), v0, "fit restores the view");
+  assert.equal(await canvasHash(page, "#viewer .asg-scene"), h0, "and the drawing");
+  // Follow run 0: the view centres on its vehicle.
+  await page.selectOption("#viewer .asg-follow", "0");
+  await page.evaluate(() => window.playground.viewer.seek(10));
+  const f = await page.evaluate(() => { const v = window.playground.viewer, p = AsgReplay.poseAt(v.data.runs[0], 10); return [v.view, p]; });
+  assert.ok(Math.abs(f[0].cx - f[1].x) < 1e-9 && Math.abs(f[0].cy - f[1].y) < 1e-9, "centred on the followed vehicle");
+  assert.deepEqual(errors, []);
+  await page.close();
+});
