@@ -594,7 +594,9 @@
         webmBtn.textContent = "■ Stop";
         seek(from || 0); play();
         if (seconds) { timer = setTimeout(stop, seconds * 1000); }
-        watch = setInterval(function () { if (!state.playing) { stop(); } }, 100);
+        // The end of the replay ends the recording, a moment later so that its last
+        // frame is encoded too.
+        watch = setInterval(function () { if (!state.playing) { clearInterval(watch); timer = setTimeout(stop, 300); } }, 100);
         recordWebm.stop = stop;
       });
     }

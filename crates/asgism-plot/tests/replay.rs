@@ -41,7 +41,12 @@ fn the_page_is_self_contained() {
         summary: Some(&r.summary),
     }];
     let html = replay_html(&runs, &sc.scene, shape(&sc), "a <title> & \"quotes\"");
-    let lower = html.to_ascii_lowercase();
+    // `URL.createObjectURL(blob)` (the PNG and WebM export) names data made in the page,
+    // not a place to load from; any other `url(` still fails.
+    let lower = html
+        .to_ascii_lowercase()
+        .replace("url.createobjecturl(", "")
+        .replace("url.revokeobjecturl(", "");
     for bad in [
         "http:", "https:", "src=", "href=", "@import", "url(", "fetch(", "import(", "<link",
         "<iframe", "<img",

@@ -110,8 +110,8 @@ test("PNG and WebM export: non-empty files of the right type that the browser de
   assert.equal(png.w, png.cw, "decoded at the canvas' size");
   const webm = await page.evaluate(async () => {
     const v = window.playground.viewer;
-    v.setSpeed(4);
-    const b = await v.recordWebm(1.5);
+    v.setSpeed(2);
+    const b = await v.recordWebm();
     const video = document.createElement("video");
     video.muted = true; video.src = URL.createObjectURL(b);
     const ok = await new Promise((res) => { video.onloadeddata = () => res(true); video.onerror = () => res(false); });
