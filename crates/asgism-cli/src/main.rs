@@ -48,6 +48,9 @@ enum Command {
     Report(cmd::report::ReportArgs),
     /// Serve the local web playground and its JSON API (loopback by default).
     Serve(cmd::serve::ServeArgs),
+    /// The scenario's controller (`asgism ros2 control`) or plant (`asgism ros2 sim`)
+    /// as a ROS 2 node over DDS, no ROS install needed (docs/ros2.md).
+    Ros2(cmd::ros2::Ros2Args),
 }
 
 /// Bad input from the user: exit status 2.
@@ -82,6 +85,7 @@ fn main() -> ExitCode {
         Command::Sweep(args) => cmd::sweep::main(args),
         Command::Report(args) => cmd::report::main(args),
         Command::Serve(args) => cmd::serve::main(args),
+        Command::Ros2(args) => cmd::ros2::main(args),
         Command::Scenario => console::print(asgism_sim::scenario::PAPER_TOML),
     };
     // Every message is one line: user text in it (a path, a key, a value) is shown with

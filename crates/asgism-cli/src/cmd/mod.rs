@@ -3,6 +3,7 @@
 pub mod common;
 pub mod compare;
 pub mod report;
+pub mod ros2;
 pub mod run;
 pub mod run_from_sweep;
 pub mod serve;
