@@ -270,7 +270,8 @@ def faults(args) -> bool:
               f"message {stats[-1].message if stats else None!r}")
         checks.append(("goal inside an obstacle: rejected on the status (WARN), goal kept",
                        bool(stats) and stats[-1].level == 1 and "rejected" in vals.get("goal_note", "")
-                       and vals.get("goal") == f"{sc.scene['goal'][0]}, {sc.scene['goal'][1]}"))
+                       and [float(v) for v in vals.get("goal", "nan, nan").split(",")]
+                       == [float(v) for v in sc.scene["goal"]]))
     finally:
         out, err = stop(proc)
     logs = [l for l in err.splitlines() if "zero effort" in l]
