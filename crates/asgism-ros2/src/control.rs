@@ -109,6 +109,8 @@ pub struct Output {
     pub fault: Option<Fault>,
     /// A log line, when a fault begins or ends or a goal is taken or rejected.
     pub log: Vec<String>,
+    /// The state given to the law (`None` on a fault before the state was formed).
+    pub state: Option<State>,
     /// The look-ahead (output) point `(x + ℓ cos θ, y + ℓ sin θ)` of the measured
     /// pose (m), if a pose is known.
     pub lookahead: Option<[f64; 2]>,
@@ -449,8 +451,10 @@ impl ControlCore {
     fn update(&mut self, t: f64, m: Result<(State, i64), Fault>) -> Output {
         let mut stamp_ns = 0;
         let mut lookahead = None;
+        let mut state = None;
         let result = m.and_then(|(s, stamp)| {
             stamp_ns = stamp;
+            state = Some(s);
             let ell = self.sc.controller.output_lookahead();
             lookahead = Some([s.q[0] + ell * s.q[2].cos(), s.q[1] + ell * s.q[2].sin()]);
             if let Some(e) = &self.failed {
@@ -499,6 +503,7 @@ impl ControlCore {
             t,
             fault,
             log,
+            state,
             lookahead,
         };
         self.last_output = Some(out.clone());

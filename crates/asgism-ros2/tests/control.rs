@@ -304,3 +304,22 @@ fn wheel_odometry_without_odom_starts_at_the_start_pose() {
         "{p:?} vs {truth:?}"
     );
 }
+
+#[test]
+fn heading_from_odom_is_unwrapped_onto_the_previous_one() {
+    let (mut core, mut sim, mut now) = started(1);
+    let m = sim.measure();
+    let theta0 = m.q[2];
+    // Turn on the spot through ±π twice, 0.1 rad per message.
+    for k in 1..=80 {
+        let theta = theta0 + 0.1 * k as f64;
+        let mut o = odometry(&m, Time::from_nanos(k), 0.1, 0.2);
+        o.pose.pose.orientation = Quaternion::yaw(theta);
+        core.on_odom(&o, now);
+        core.on_joint_state(&joint_state(&m, Time::from_nanos(k), NAMES), now);
+        let out = core.step(now);
+        let got = out.state.expect("a state").q[2];
+        assert!((got - theta).abs() < 1e-12, "step {k}: {got} vs {theta}");
+        now += 0.001;
+    }
+}
