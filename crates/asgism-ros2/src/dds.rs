@@ -98,7 +98,8 @@ impl Bus {
         ty: &str,
         qos: &QosProfile,
     ) -> Result<ros2_client::dds::rustdds::Topic, String> {
-        let n = Name::parse(&format!("/{name}")).map_err(|e| err(&format!("topic name {name}"), e))?;
+        let n =
+            Name::parse(&format!("/{name}")).map_err(|e| err(&format!("topic name {name}"), e))?;
         self.node
             .create_topic(&n, MessageTypeName::new(pkg, ty), qos)
             .map_err(|e| err(&format!("topic {name}"), e))

@@ -118,6 +118,19 @@ fn params(n: &NodeArgs) -> Result<ControlParams, UserError> {
             n.right_joint
         )));
     }
+    let valid = |seg: &str| {
+        seg.chars()
+            .next()
+            .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+            && seg.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+            && !seg.contains("__")
+    };
+    if !n.controller_name.split('/').all(valid) {
+        return Err(UserError(format!(
+            "--controller-name {:?}: must be a ROS name (letters, digits, `_`, segments joined by `/`, not starting with a digit)",
+            n.controller_name
+        )));
+    }
     Ok(ControlParams {
         right_joint: n.right_joint.clone(),
         left_joint: n.left_joint.clone(),
@@ -127,16 +140,16 @@ fn params(n: &NodeArgs) -> Result<ControlParams, UserError> {
 }
 
 fn domain(n: &NodeArgs) -> Result<u16, UserError> {
-    if let Some(d) = n.domain_id {
-        return Ok(d);
-    }
-    match std::env::var("ROS_DOMAIN_ID") {
-        Ok(v) if !v.is_empty() => v.parse().map_err(|_| {
-            UserError(format!(
-                "ROS_DOMAIN_ID = {v:?}: must be an integer in 0..=232"
-            ))
-        }),
-        _ => Ok(0),
+    let (what, d) = match (n.domain_id, std::env::var("ROS_DOMAIN_ID")) {
+        (Some(d), _) => ("--domain-id", d.to_string()),
+        (None, Ok(v)) if !v.is_empty() => ("ROS_DOMAIN_ID", v),
+        _ => return Ok(0),
+    };
+    match d.parse::<u16>() {
+        Ok(v) if v <= 232 => Ok(v),
+        _ => Err(UserError(format!(
+            "{what} = {d:?}: must be an integer in 0..=232 (the domains of the DDS port mapping)"
+        ))),
     }
 }
 
