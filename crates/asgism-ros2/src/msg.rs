@@ -3,7 +3,7 @@
 //! Each struct has the fields of its `.msg` definition in order, with the CDR types
 //! of the ROS 2 IDL mapping (`float64` → `f64`, `uint32` → `u32`, `string` →
 //! `String`, `T[]` → `Vec<T>`, `T[N]` → a fixed array). Over DDS the type is named
-//! `pkg::msg::dds_::Type_` on the topic `rt/<name>` (see [`crate::topics`]); the
+//! `pkg::msg::dds_::Type_` on the topic `rt/<name>` (see [`crate::dds::topics`]); the
 //! definitions are those of ROS 2 Humble and Jazzy (the messages did not change
 //! between them).
 

@@ -123,10 +123,13 @@ fn stale_measurement_gives_zero_effort_and_a_log_line() {
     assert!(core.step(now + 0.3).log.is_empty());
 }
 
+/// A way to spoil a good `/joint_states`.
+type Spoil = Box<dyn Fn(&mut JointState)>;
+
 #[test]
 fn malformed_joint_states_give_zero_effort() {
     let good = |sim: &mut SimCore| joint_state(&sim.measure(), sim.stamp(), NAMES);
-    let cases: Vec<(&str, Box<dyn Fn(&mut JointState)>)> = vec![
+    let cases: Vec<(&str, Spoil)> = vec![
         (
             "wrong joint names",
             Box::new(|m| m.name = vec!["left".into(), "right".into()]),
