@@ -821,8 +821,22 @@ mod tests {
         ];
         let e = Polygon::from_half_planes(&wall, 0.01).unwrap_err();
         assert_eq!(e, PolygonError::ThinnerThanMargin);
-        extern crate std;
-        let text = std::format!("{e}");
+        // The message, written into a fixed buffer (the core stays without std and alloc).
+        struct Buf([u8; 512], usize);
+        impl core::fmt::Write for Buf {
+            fn write_str(&mut self, t: &str) -> core::fmt::Result {
+                let end = self.1 + t.len();
+                if end > self.0.len() {
+                    return Err(core::fmt::Error);
+                }
+                self.0[self.1..end].copy_from_slice(t.as_bytes());
+                self.1 = end;
+                Ok(())
+            }
+        }
+        let mut buf = Buf([0; 512], 0);
+        core::fmt::write(&mut buf, format_args!("{e}")).unwrap();
+        let text = core::str::from_utf8(&buf.0[..buf.1]).unwrap();
         assert!(text.contains("cost.chi"), "{text}");
         assert!(Polygon::from_half_planes(&wall, 0.0).is_ok());
         // Parallel planes facing apart bound nothing, margin or not.

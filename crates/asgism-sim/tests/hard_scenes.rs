@@ -1,8 +1,9 @@
 //! Every scene of `../shared/scenes/hard/` (beside the repository; issue #23) for
 //! `asg-ism-safe` and `plan-track`: reached with no collision, or — for the scenes whose
-//! actuator cannot reject the disturbance (torque or rate limits, the enc helper's part
-//! of #23) — listed in [`SATURATION`], where only what the plan and the filter guarantee
-//! is asserted (a run that is not refused at `t = 0`) and the rest is printed.
+//! actuator is limited (torque or rate limits, lags; issue #23 item 4) — listed in
+//! [`SATURATION`] — with no collision and either reached or warned about: the scenario
+//! check must say that the actuator cannot reject the disturbance
+//! (`Scenario::warnings`).
 //! plan-track keeps its own, wider disc (margin 0.15 m): where the only door is
 //! narrower than that disc it must end `no_path` at `t = 0` without moving.
 //!
@@ -13,9 +14,8 @@ use asgism_sim::run::{run, RunOptions};
 use asgism_sim::scenario;
 use std::path::PathBuf;
 
-/// Scenes whose collisions come from actuator saturation (issue #23, item 4): checked
-/// here only for a plan (no `no_path`); TODO(lead, after merging s4-enc): assert
-/// reached-or-clear-status with 0 collisions for them too.
+/// Scenes whose collisions came from actuator saturation (issue #23, item 4): no
+/// collision, a positive body clearance, and reached or warned about.
 const SATURATION: [&str; 3] = [
     "paper-tl3-collision",
     "paper-x2-tl5-collision",
@@ -65,7 +65,8 @@ fn check(kind: &str) {
         let ok = if narrow {
             s.status == Status::NoPath && s.collisions == 0 && s.failure_time == Some(0.0)
         } else if saturating {
-            s.failure_time.is_none()
+            let warned = sc.warnings().iter().any(|w| w.contains("torque"));
+            s.collisions == 0 && s.min_clearance > 0.0 && (s.reached || warned)
         } else {
             s.reached
                 && s.collisions == 0

@@ -476,8 +476,13 @@ fn saturated_actuators_keep_the_barrier() {
             h_min + p.margin > 0.0 && o.summary.collisions == 0,
             "{name}"
         );
-        assert_eq!(o.summary.reached, reach, "{name}");
-        assert!(reach || warned, "{name}: neither reached nor warned");
+        // A case expected to arrive must arrive; the others (the actuator cannot reject
+        // the disturbance at cruise speed) must arrive or be warned about.
+        assert!(!reach || o.summary.reached, "{name}: not reached");
+        assert!(
+            o.summary.reached || warned,
+            "{name}: neither reached nor warned"
+        );
         if name != "door" {
             assert!(
                 clipped > 100,

@@ -227,8 +227,10 @@ impl ControllerConfig for Spec {
                 format!("({}, {})", a.x, a.y),
                 &format!(
                     "the body disc (radius {} m) plus the margin {} m of asg-ism-safe must clear \
-                     every obstacle; the start is {d:.3} m from the nearest",
-                    p.body_radius, p.margin
+                     every obstacle; the start is {d:.3} m from the nearest obstacle{}",
+                    p.body_radius,
+                    p.margin,
+                    if d < 0.0 { " (negative: inside it)" } else { "" }
                 ),
             ));
         }
