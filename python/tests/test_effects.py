@@ -98,7 +98,12 @@ def test_plant_effect_state_and_applied_torque():
 
 
 def test_measure_quantises_like_the_encoder():
-    sc = asgism.load_scenario(None, {"sensors.encoder.counts": 64})
+    # The backward difference of the counts (selected: the default estimator is the
+    # observer, tested below).
+    sc = asgism.load_scenario(
+        None,
+        {"sensors.encoder.counts": 64, "sensors.estimator.kind": "backward-difference"},
+    )
     p = asgism.Plant(sc)
     delta = 2 * math.pi / 64
     q0, d0 = p.measure()
@@ -113,6 +118,17 @@ def test_measure_quantises_like_the_encoder():
     # The rate: counts since the last measurement over the elapsed 0.05 s.
     np.testing.assert_allclose(d, (q[3:5] - q0[3:5]) / 0.05, rtol=1e-12)
     np.testing.assert_array_equal(p.measure()[1], d)  # same time, same reading
+    # The default estimator (the observer, told the torque of each step) smooths the
+    # counts: its rate is not the counts' difference, and it is what `asgism run`
+    # measures (test_python_loop_reproduces_asgism_run_with_effects).
+    o = asgism.Plant(asgism.load_scenario(None, {"sensors.encoder.counts": 64}))
+    o.measure()
+    for _ in range(50):
+        o.step([1.0, 0.5], 0.001)
+        o.measure()
+    qo, do = o.measure()
+    assert np.all(np.isfinite(do))
+    assert not np.allclose(do, (qo[3:5] - q0[3:5]) / 0.05, rtol=1e-6)
     # Without an encoder: the exact state.
     e = asgism.Plant(asgism.load_scenario())
     e.step([1.0, 0.5], 0.001)

@@ -25,6 +25,7 @@ use asgism_sim::metrics::Metrics;
 use asgism_sim::record::{Recorder, Recording};
 use asgism_sim::run::BoxedController;
 use asgism_sim::scenario::{self, Scenario, ScenarioError as SimScenarioError};
+use asgism_sim::sensing::MeasurementChain;
 use asgism_sim::simulation::{Observer, RunStatus, Sensor, Step};
 use asgism_sim::{run, RunOptions};
 use nalgebra::{Vector2, Vector5};
@@ -647,8 +648,9 @@ struct PlantState {
     t_base: f64,
     n: u64,
     dt: f64,
-    /// The scenario's encoders, started at the last reset's state (None = exact).
-    sensor: Option<EncoderSensor>,
+    /// The scenario's measurement chain (encoders, noise, estimator; the CLI's
+    /// `Scenario::sensor`), started at the last reset's state (None = exact).
+    sensor: Option<MeasurementChain>,
 }
 
 impl PlantState {
@@ -668,6 +670,9 @@ struct PyPlant {
     plant: Plant<Disturbance>,
     effects: Effects,
     encoder: Option<EncoderSpec>,
+    /// The scenario's measurement chain as built for its start (a template: each
+    /// reset takes a fresh copy with the encoders started at the reset's state).
+    chain: Option<MeasurementChain>,
     nominal: DiffDriveParams,
     torque_limit: Option<f64>,
     initial: State,
@@ -683,9 +688,12 @@ impl PyPlant {
             t_base: t,
             n: 0,
             dt: 0.0,
-            sensor: self
-                .encoder
-                .map(|e| EncoderSensor::new(e, &self.nominal, x0)),
+            sensor: self.chain.clone().map(|mut c| {
+                c.encoder = self
+                    .encoder
+                    .map(|e| EncoderSensor::new(e, &self.nominal, x0));
+                c
+            }),
         }
     }
 
@@ -706,6 +714,7 @@ impl PyPlant {
             plant: sc.plant(),
             effects: sc.effects,
             encoder: sc.encoder,
+            chain: sc.sensor(),
             nominal: sc.nominal,
             torque_limit: sc.sim.torque_limit,
             initial,
@@ -752,6 +761,11 @@ impl PyPlant {
             tau = tau.map(|v| v.clamp(-l, l));
         }
         let mut st = lock(&self.state)?;
+        // The measurement chain's observer knows the torque commanded (after the
+        // saturation), as `simulate` tells it.
+        if let Some(c) = st.sensor.as_mut() {
+            c.command(&tau);
+        }
         if st.dt != dt {
             st.t_base = st.t();
             st.n = 0;
@@ -801,12 +815,14 @@ impl PyPlant {
         let a = self.effects.applied_torque(&st.x, &tau);
         Ok((a.x, a.y))
     }
-    /// What the controller measures now, `(q, dphi)`: the scenario's sensor at the
-    /// current time, as a Rust run takes it at each control update. With
-    /// `[sensors.encoder]` the quantised wheel angles, the backward difference of the
-    /// counts since the previous `measure` (0 at the first), and the dead-reckoned (or
-    /// exact) pose; a second call at the same time gives the same reading. Without an
-    /// encoder, the exact state.
+    /// What the controller measures now, `(q, dphi)`: the scenario's measurement chain
+    /// at the current time, as a Rust run takes it at each control update. With
+    /// `[sensors.encoder]` the quantised wheel angles, the dead-reckoned (or exact)
+    /// pose and the wheel rates of `[sensors.estimator]` (the recommended observer when
+    /// none is named; `backward-difference`: the difference of the counts since the
+    /// previous `measure`, 0 at the first), told the torque of the last `step`;
+    /// `[sensors.noise]` on the readings; a second call at the same time gives the same
+    /// reading. Without encoders or noise, the exact state.
     fn measure(&self) -> PyResult<(Vec<f64>, Vec<f64>)> {
         let mut guard = lock(&self.state)?;
         let st = &mut *guard;
