@@ -9,6 +9,7 @@
 //! the plant and the sensor of the run (and its effective scenario file); bad input is
 //! a one-line error naming the file, the field and the value.
 
+use asgism_core::EstimatorKind;
 use asgism_sim::encoder::PoseSource;
 use asgism_sim::scenario::{self, PAPER_TOML};
 use asgism_sim::sweep::table::{self, RowCheck};
@@ -252,6 +253,37 @@ fn drawn_values_reach_the_plant_and_the_sensor() {
     let e = sc.encoder.unwrap();
     assert!((924..=1124).contains(&e.counts));
     assert_eq!(e.pose, PoseSource::Exact);
+}
+
+/// Sampled encoders on a base scenario without them get the estimator a scenario with
+/// `[sensors.encoder]` and no `[sensors.estimator]` gets (the recommended observer), so
+/// the sample's effective scenario file, validated again, names the chain the sample
+/// ran; a base scenario's own estimator is kept. (Before, such a sample ran the bare
+/// backward difference while its file said the observer.)
+#[test]
+fn sampled_encoders_get_the_scenario_estimator() {
+    let c = campaign("samples = 2\n[sensors.encoder]\ncounts = { choice = [512, 2048] }\n");
+    for i in 0..2 {
+        let sc = c.scenario_for(&c.sample(i), 0);
+        assert_eq!(sc.estimator, Some(EstimatorKind::RECOMMENDED));
+        let again = scenario::validate(sc.file.clone(), "again.toml").unwrap();
+        assert_eq!(again.estimator, sc.estimator);
+        assert_eq!(again.encoder, sc.encoder);
+    }
+    let base = format!(
+        "{PAPER_TOML}\n[sensors.encoder]\ncounts = 1024\n\
+         [sensors.estimator]\nkind = \"levant\"\nlipschitz = 80.0\n"
+    );
+    let c = campaign_on(
+        &base,
+        "samples = 1\n[sensors.encoder]\ncounts = { abs = 100 }\n",
+    )
+    .unwrap();
+    let sc = c.scenario_for(&c.sample(0), 0);
+    assert_eq!(
+        sc.estimator,
+        Some(EstimatorKind::Levant { lipschitz: 80.0 })
+    );
 }
 
 /// A lag of `{ value = 0 }` runs exactly like the campaign without the field; a real

@@ -15,8 +15,8 @@ use crate::sensing::{MeasurementChain, NoisySensor};
 use crate::simulation::{simulate, Observer, PerfectSensor, RunStatus, Sensor, Step, Timing};
 use asgism_core::disturbance::DisturbanceModel;
 use asgism_core::{
-    Actuator, BoucWen, DiffDriveParams, Disturbance, DryFriction, Effects, Obstacle, Penalty,
-    Plant, State,
+    Actuator, BoucWen, DiffDriveParams, Disturbance, DryFriction, Effects, EstimatorKind, Obstacle,
+    Penalty, Plant, State,
 };
 use asgism_nav::reach::{path_exists, Reach};
 use nalgebra::{Vector2, Vector5};
@@ -429,6 +429,12 @@ impl Campaign {
         if let Some(n) = sample.encoder_counts {
             let pose = sc.encoder.map_or(PoseSource::DeadReckoning, |e| e.pose);
             sc.encoder = Some(EncoderSpec { counts: n, pose });
+            // A base scenario without encoders has no estimator: the sampled encoders
+            // get the one a scenario with `[sensors.encoder]` and no
+            // `[sensors.estimator]` gets (the recommended observer), so that the
+            // effective scenario file written for the sample, re-read, runs the same
+            // chain. (Before, the sample ran the bare backward difference.)
+            sc.estimator.get_or_insert(EstimatorKind::RECOMMENDED);
             let e = sc
                 .file
                 .sensors
