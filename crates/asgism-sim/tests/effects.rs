@@ -394,3 +394,63 @@ fn asg_ism_safe_meets_the_encoder_targets_through_the_default_estimator() {
     ]);
     assert!(s.chattering > 20_000.0, "bypassed: {}", s.chattering);
 }
+
+/// Issue 24: "asg-ism-safe's chattering is the lowest of every controller that reaches
+/// the goal, with the same encoders and estimator" (paper scene, footprint 0.2 m, 60 s at
+/// 1 kHz; every controller of `asgism compare`, each on the scenario's one measurement
+/// chain: 4096, 1024 and 500 counts, the default observer). Measured at this change
+/// (`asgism compare --set simulation.footprint_radius=0.2 --set
+/// sensors.encoder.counts=N`): the others that reach are smc (with a collision) and
+/// plan-track, 186.1 / 290.3 / 232.1 N m/s against asg-ism-safe's 38.6 / 128.8 /
+/// 231.8 (at 500 counts the margin is 0.1 %). With the estimator bypassed
+/// (`sensors.estimator.kind = "backward-difference"`, 4096 counts) asg-ism-safe's
+/// 23,736 N m/s is the highest of the three (plan-track 2,239, smc 2,706): the claim
+/// then fails, and the test checks that it does (a break-check kept in the test).
+#[test]
+fn asg_ism_safe_chatters_least_of_the_controllers_that_reach_through_encoders() {
+    let ranking = |extra: &[(&str, &str)]| {
+        let mut sets: Vec<(String, String)> =
+            vec![("simulation.footprint_radius".into(), "0.2".into())];
+        sets.extend(extra.iter().map(|(a, b)| (a.to_string(), b.to_string())));
+        let base = scenario::from_str(scenario::PAPER_TOML, "paper", &sets).unwrap();
+        let mut reached = Vec::new();
+        for name in asgism_sim::controllers::compare_default() {
+            let sc = base.with_controller(name).unwrap();
+            let s = run(
+                &sc,
+                RunOptions {
+                    record: false,
+                    ..RunOptions::default()
+                },
+            )
+            .summary;
+            println!(
+                "{extra:?} {name}: reached {} chattering {:.1}",
+                s.reached, s.chattering
+            );
+            if s.reached {
+                reached.push((name, s.chattering));
+            }
+        }
+        reached
+    };
+    // Whether asg-ism-safe reaches and chatters strictly least of those that reach.
+    let least = |reached: &[(&str, f64)]| {
+        let safe = reached.iter().find(|(n, _)| *n == "asg-ism-safe")?.1;
+        Some(
+            reached
+                .iter()
+                .all(|&(name, chat)| name == "asg-ism-safe" || safe < chat),
+        )
+    };
+    for counts in ["4096", "1024", "500"] {
+        let reached = ranking(&[("sensors.encoder.counts", counts)]);
+        assert_eq!(least(&reached), Some(true), "{counts} counts: {reached:?}");
+    }
+    // The same check with the estimator bypassed does not hold: the claim rests on it.
+    let bypassed = ranking(&[
+        ("sensors.encoder.counts", "4096"),
+        ("sensors.estimator.kind", "backward-difference"),
+    ]);
+    assert_eq!(least(&bypassed), Some(false), "bypassed: {bypassed:?}");
+}
