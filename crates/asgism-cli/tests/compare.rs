@@ -187,3 +187,68 @@ fn help_lists_every_registered_controller() {
         assert!(top.contains(name), "{name} missing from:\n{top}");
     }
 }
+
+/// `--measurement` appends the grid of issue 24: each compared controller measured
+/// exactly and through 4096/1024/500 counts with each estimator (10 rows per
+/// controller), and the generated reading; the cells are those of `asgism run` with the
+/// same `--set`s (here: 4096 counts, the observer, 3 s).
+#[test]
+fn measurement_appends_every_chain_for_every_controller() {
+    let tmp = tempfile::tempdir().unwrap();
+    let args = [
+        "compare",
+        "--controllers",
+        "asg-ism-safe,cbf",
+        "--set",
+        "simulation.duration=3",
+        "--measurement",
+        "--no-figures",
+        "--out",
+        "c",
+    ];
+    asgism(tmp.path(), &args, None).ok();
+    let md = std::fs::read_to_string(tmp.path().join("c/comparison.md")).unwrap();
+    let rows: Vec<&str> = md
+        .lines()
+        .filter(|l| l.starts_with("| exact |") || (l.starts_with("| ") && l.contains(" counts, ")))
+        .collect();
+    assert_eq!(rows.len(), 20, "{md}");
+    for est in ["observer", "levant", "backward-difference"] {
+        for n in ["4096", "1024", "500"] {
+            for c in ["asg-ism-safe", "cbf"] {
+                let head = format!("| {n} counts, {est} | {c} |");
+                assert!(rows.iter().any(|r| r.starts_with(&head)), "{head}\n{md}");
+            }
+        }
+    }
+    assert!(md.contains("**Least chattering among the controllers that reach the goal**"));
+    // The 4096-count observer row of asg-ism-safe is `asgism run`'s summary.
+    asgism(
+        tmp.path(),
+        &[
+            "run",
+            "--set",
+            "controller.kind=asg-ism-safe",
+            "--set",
+            "simulation.duration=3",
+            "--set",
+            "sensors.encoder.counts=4096",
+            "--out",
+            "r",
+        ],
+        None,
+    )
+    .ok();
+    let s = std::fs::read_to_string(tmp.path().join("r/summary.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&s).unwrap();
+    let chat = v["chattering"].as_f64().unwrap();
+    let row = rows
+        .iter()
+        .find(|r| r.starts_with("| 4096 counts, observer | asg-ism-safe |"))
+        .unwrap();
+    let cell: f64 = row.split('|').nth(6).unwrap().trim().parse().unwrap();
+    assert!(
+        (cell - chat).abs() <= 5e-4 * chat.max(1.0),
+        "{cell} vs {chat}"
+    );
+}

@@ -48,6 +48,12 @@ pub struct CompareArgs {
     /// Write into --out even if it holds a sweep or another kind of result.
     #[arg(long)]
     pub force: bool,
+    /// Also run every compared controller measured exactly and through 4096, 1024 and
+    /// 500 counts/rev encoders with each wheel-rate estimator (observer, levant,
+    /// backward-difference), and append that table to comparison.md (issue 24; 10 runs
+    /// per controller).
+    #[arg(long)]
+    pub measurement: bool,
 }
 
 /// The files `asgism compare` writes into its directory.
@@ -271,8 +277,25 @@ pub fn main(args: CompareArgs) -> Result<()> {
         .collect();
     pb.finish_and_clear();
 
+    let measured = if args.measurement {
+        let g = crate::cmd::report::measurement::grid(&sc, &names)
+            .map_err(|e| UserError(e.to_string()))?;
+        Some(crate::cmd::report::measurement::table(&g))
+    } else {
+        None
+    };
+
     crate::output::prepare_dir(&dir)?;
-    let table = markdown(&sc, footprint, &rows);
+    let mut table = markdown(&sc, footprint, &rows);
+    if let Some(m) = measured {
+        table.push_str(
+            "\n## Measured through encoders and a wheel-rate estimator\n\n\
+             Each controller again, measured exactly or through quantised wheel encoders \
+             with each estimator of `[sensors.estimator]` at its defaults (the scene's \
+             other settings, noise and pose source kept; docs/effects.md).\n\n",
+        );
+        table.push_str(&m);
+    }
     write_string(&dir.join("comparison.csv"), &csv(&rows))?;
     write_string(&dir.join("comparison.md"), &table)?;
     write_string(&dir.join("scenario.toml"), &scenario_toml)?;

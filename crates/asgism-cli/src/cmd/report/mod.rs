@@ -13,6 +13,7 @@ mod cases;
 mod effects;
 mod figures;
 mod markdown;
+pub(crate) mod measurement;
 mod mujoco;
 
 use crate::cmd::common::progress_bar;
@@ -226,6 +227,7 @@ fn build(dir: &Path, fast: bool) -> Result<String> {
     let mut md = markdown::sections(&m)?;
     md.push_str(&beyond::section(dir, fast)?);
     md.push_str(&effects::section(fast)?);
+    md.push_str(&measurement::section(fast)?);
     md.push_str(&mujoco::section());
     Ok(md)
 }
