@@ -119,40 +119,40 @@ pub fn fast_march(spec: &GridSpec, slow: &[f64], goal: &nalgebra::Vector2<f64>) 
 /// Upwind gradient of `t` at every node: per axis, the one-sided difference towards
 /// the smaller neighbour (zero where both neighbours are larger).
 pub fn upwind_gradient(spec: &GridSpec, t: &[f64]) -> Vec<[f64; 2]> {
-    let mut g = vec![[0.0; 2]; spec.len()];
+    (0..spec.len()).map(|k| gradient_at(spec, t, k)).collect()
+}
+
+/// The upwind gradient of `t` at node `k` ([`upwind_gradient`] at one node).
+#[inline]
+pub fn gradient_at(spec: &GridSpec, t: &[f64], k: usize) -> [f64; 2] {
+    let (i, j) = (k % spec.nx, k / spec.nx);
     let h = spec.h;
-    for j in 0..spec.ny {
-        for i in 0..spec.nx {
-            let k = j * spec.nx + i;
-            let tk = t[k];
-            let l = if i > 0 { t[k - 1] } else { f64::INFINITY };
-            let r = if i + 1 < spec.nx {
-                t[k + 1]
-            } else {
-                f64::INFINITY
-            };
-            let d = if j > 0 { t[k - spec.nx] } else { f64::INFINITY };
-            let u = if j + 1 < spec.ny {
-                t[k + spec.nx]
-            } else {
-                f64::INFINITY
-            };
-            let gx = if l.min(r) >= tk {
-                0.0
-            } else if l <= r {
-                (tk - l) / h
-            } else {
-                (r - tk) / h
-            };
-            let gy = if d.min(u) >= tk {
-                0.0
-            } else if d <= u {
-                (tk - d) / h
-            } else {
-                (u - tk) / h
-            };
-            g[k] = [gx, gy];
-        }
-    }
-    g
+    let tk = t[k];
+    let l = if i > 0 { t[k - 1] } else { f64::INFINITY };
+    let r = if i + 1 < spec.nx {
+        t[k + 1]
+    } else {
+        f64::INFINITY
+    };
+    let d = if j > 0 { t[k - spec.nx] } else { f64::INFINITY };
+    let u = if j + 1 < spec.ny {
+        t[k + spec.nx]
+    } else {
+        f64::INFINITY
+    };
+    let gx = if l.min(r) >= tk {
+        0.0
+    } else if l <= r {
+        (tk - l) / h
+    } else {
+        (r - tk) / h
+    };
+    let gy = if d.min(u) >= tk {
+        0.0
+    } else if d <= u {
+        (tk - d) / h
+    } else {
+        (u - tk) / h
+    };
+    [gx, gy]
 }

@@ -270,8 +270,13 @@ impl Plan {
         let requested_goal = *goal;
         let goal = Self::settle_goal(obstacles, goal, &spec, &connectivity, params);
         let t = field::fast_march(&spec, &slow, &goal);
-        let g = field::upwind_gradient(&spec, &t);
-        let nodes = t.iter().zip(&g).map(|(&t, g)| [t, g[0], g[1]]).collect();
+        drop(slow);
+        let nodes = (0..t.len())
+            .map(|k| {
+                let g = field::gradient_at(&spec, &t, k);
+                [t[k], g[0], g[1]]
+            })
+            .collect();
         PlanData {
             spec,
             nodes,

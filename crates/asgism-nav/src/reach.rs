@@ -14,7 +14,8 @@
 //! exists" is therefore sound; "no path" can be wrong only for a passage narrower than
 //! `2r + h` (the plain test: `2r + 2h`).
 
-use crate::grid::{clearance, segment_clears, GridSpec};
+use crate::grid::{clearance, segment_clears, GridSpec, TILE};
+use asgism_core::control::asg_ism_safe::bounding_circle;
 use asgism_core::Obstacle;
 use nalgebra::Vector2;
 use std::collections::VecDeque;
@@ -88,7 +89,8 @@ impl Connectivity {
 
     fn build(spec: GridSpec, clear: Vec<f64>, radius: f64, obstacles: &[Obstacle]) -> Self {
         let h = spec.h;
-        let joined = |k: usize, m: usize| {
+        let mut near = TileObstacles::new(&spec, obstacles, radius);
+        let mut joined = |k: usize, m: usize| {
             if clear[m] < radius {
                 return false;
             }
@@ -96,7 +98,7 @@ impl Connectivity {
                 return true;
             }
             !obstacles.is_empty()
-                && segment_clears(obstacles, &spec.node_at(k), &spec.node_at(m), radius)
+                && segment_clears(near.of(k), &spec.node_at(k), &spec.node_at(m), radius)
         };
         let mut label = vec![u32::MAX; spec.len()];
         let mut next = 0u32;
@@ -109,23 +111,24 @@ impl Connectivity {
             queue.push_back(start);
             while let Some(k) = queue.pop_front() {
                 let (i, j) = (k % spec.nx, k / spec.nx);
-                let mut visit = |m: usize| {
-                    if label[m] == u32::MAX && joined(k, m) {
+                let mut nb = [usize::MAX; 4];
+                if i > 0 {
+                    nb[0] = k - 1;
+                }
+                if i + 1 < spec.nx {
+                    nb[1] = k + 1;
+                }
+                if j > 0 {
+                    nb[2] = k - spec.nx;
+                }
+                if j + 1 < spec.ny {
+                    nb[3] = k + spec.nx;
+                }
+                for m in nb {
+                    if m != usize::MAX && label[m] == u32::MAX && joined(k, m) {
                         label[m] = next;
                         queue.push_back(m);
                     }
-                };
-                if i > 0 {
-                    visit(k - 1);
-                }
-                if i + 1 < spec.nx {
-                    visit(k + 1);
-                }
-                if j > 0 {
-                    visit(k - spec.nx);
-                }
-                if j + 1 < spec.ny {
-                    visit(k + spec.nx);
                 }
             }
             next += 1;
@@ -219,6 +222,65 @@ impl Connectivity {
     }
 }
 
+/// The obstacles that can matter to [`segment_clears`] for a segment from a node of a
+/// tile ([`TILE`] × [`TILE`] nodes) to one of its 4-neighbours, per tile, found when a
+/// tile first needs them: the obstacles whose bounding circle comes within the disc's
+/// radius (plus 10⁻⁶ m) of the tile's nodes grown by one grid step. [`segment_clears`]
+/// skips every other obstacle for such a segment (its bounding circle is `≥ r` from
+/// the segment), so the answer over the tile's list is the answer over all obstacles;
+/// a scene of thousands of obstacles (a map's rectangles) costs per segment only the
+/// ones near it.
+struct TileObstacles<'a> {
+    spec: GridSpec,
+    obstacles: &'a [Obstacle],
+    bounds: Vec<(Vector2<f64>, f64)>,
+    radius: f64,
+    tiles_x: usize,
+    tiles: Vec<Option<Vec<Obstacle>>>,
+}
+
+impl<'a> TileObstacles<'a> {
+    fn new(spec: &GridSpec, obstacles: &'a [Obstacle], radius: f64) -> Self {
+        let tiles_x = spec.nx.div_ceil(TILE);
+        let tiles_y = spec.ny.div_ceil(TILE);
+        TileObstacles {
+            spec: *spec,
+            obstacles,
+            bounds: obstacles.iter().map(bounding_circle).collect(),
+            radius,
+            tiles_x,
+            tiles: if obstacles.is_empty() {
+                Vec::new()
+            } else {
+                vec![None; tiles_x * tiles_y]
+            },
+        }
+    }
+
+    /// The obstacles near the tile of node `k`.
+    fn of(&mut self, k: usize) -> &[Obstacle] {
+        let s = &self.spec;
+        let (ti, tj) = ((k % s.nx) / TILE, (k / s.nx) / TILE);
+        let t = tj * self.tiles_x + ti;
+        if self.tiles[t].is_none() {
+            let (i0, j0) = (ti * TILE, tj * TILE);
+            let (i1, j1) = ((i0 + TILE).min(s.nx) - 1, (j0 + TILE).min(s.ny) - 1);
+            let (lo, hi) = (s.node(i0, j0), s.node(i1, j1));
+            let centre = (lo + hi) / 2.0;
+            let half = (hi - lo).norm() / 2.0 + s.h * std::f64::consts::SQRT_2;
+            let list = self
+                .obstacles
+                .iter()
+                .zip(&self.bounds)
+                .filter(|(_, (c, r))| (centre - c).norm() - r - half < self.radius + 1e-6)
+                .map(|(o, _)| *o)
+                .collect();
+            self.tiles[t] = Some(list);
+        }
+        self.tiles[t].as_deref().unwrap_or(&[])
+    }
+}
+
 /// Whether a disc of radius `radius` (m) can move from `start` to `goal` among
 /// `obstacles`, checked on its own grid of spacing `resolution` (m) covering the scene
 /// with `padding` (m) around it (see the module documentation for what the answer
@@ -235,4 +297,76 @@ pub fn path_exists(
     let cap = radius + 4.0 * spec.h;
     let clear = clearance(obstacles, &spec, cap);
     Connectivity::new(spec, clear, radius).reach(start, goal)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use asgism_core::obstacle::Polygon;
+
+    /// The per-tile lists of [`TileObstacles`] give [`segment_clears`] the answer of the
+    /// whole obstacle list on every grid edge, on a scene of many small squares and
+    /// circles with the disc radius near their spacing (so that both answers occur).
+    #[test]
+    fn tile_lists_decide_segments_as_all_obstacles() {
+        let mut state = 7u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut obstacles = Vec::new();
+        for k in 0..200 {
+            let (x, y, s) = (next() * 20.0, next() * 15.0, 0.05 + next() * 0.4);
+            obstacles.push(if k % 2 == 0 {
+                Obstacle::Polygon(
+                    Polygon::from_half_planes(
+                        &[
+                            (Vector2::new(1.0, 0.0), x + s),
+                            (Vector2::new(-1.0, 0.0), -x),
+                            (Vector2::new(0.0, 1.0), y + s),
+                            (Vector2::new(0.0, -1.0), -y),
+                        ],
+                        0.0,
+                    )
+                    .unwrap(),
+                )
+            } else {
+                Obstacle::Circle {
+                    center: Vector2::new(x, y),
+                    radius: s,
+                    chi: 0.0,
+                }
+            });
+        }
+        let spec = GridSpec::covering(&obstacles, &[], 1.0, 0.13, 1_000_000);
+        let radius = 0.3;
+        let mut near = TileObstacles::new(&spec, &obstacles, radius);
+        let (mut open, mut shut) = (0, 0);
+        for k in 0..spec.len() {
+            let (i, j) = (k % spec.nx, k / spec.nx);
+            let mut nb = vec![];
+            if i + 1 < spec.nx {
+                nb.push(k + 1);
+            }
+            if j + 1 < spec.ny {
+                nb.push(k + spec.nx);
+            }
+            if i > 0 {
+                nb.push(k - 1);
+            }
+            for m in nb {
+                let (a, b) = (spec.node_at(k), spec.node_at(m));
+                let all = segment_clears(&obstacles, &a, &b, radius);
+                assert_eq!(segment_clears(near.of(k), &a, &b, radius), all, "{k}-{m}");
+                if all {
+                    open += 1;
+                } else {
+                    shut += 1;
+                }
+            }
+        }
+        assert!(open > 1000 && shut > 1000, "{open} open, {shut} shut");
+    }
 }
