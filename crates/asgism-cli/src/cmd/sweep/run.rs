@@ -166,6 +166,11 @@ pub(super) fn sweep_main(args: SweepArgs) -> Result<()> {
             format!(" ({done_count} already done)")
         }
     );
+    // Samples with the same scene, goal, grid and planner parameters (a campaign
+    // without random circles or start draws, or controllers that plan alike) share
+    // their plans: the process-wide cache `asgism serve` keeps too, keyed and bounded
+    // the same way; a kept plan is the one a new build gives, bit for bit.
+    asgism_nav::set_plan_cache(asgism_web::PLAN_CACHE_NODES);
     let t0 = Instant::now();
     if todo_count > 0 {
         let file = std::fs::OpenOptions::new()
