@@ -245,15 +245,14 @@ pub fn segment_clears(obstacles: &[Obstacle], a: &Vector2<f64>, b: &Vector2<f64>
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use asgism_core::obstacle::Polygon;
 
-    /// The tiled clearance equals the plain loop over every obstacle, bit for bit, on
-    /// a scene of many small squares and circles (tiles cut by the grid's edges too).
-    #[test]
-    fn tiled_clearance_is_the_plain_loop() {
-        let mut state = 3u64;
+    /// `count` pseudo-random axis-aligned squares and circles (alternating) in
+    /// `[0, 20] × [0, 15]` m, of side or radius `0.05 + U(0, 1) · spread` m, from `seed`.
+    pub(crate) fn random_scene(seed: u64, count: usize, spread: f64) -> Vec<Obstacle> {
+        let mut state = seed;
         let mut next = || {
             state = state
                 .wrapping_mul(6364136223846793005)
@@ -261,8 +260,8 @@ mod tests {
             (state >> 11) as f64 / (1u64 << 53) as f64
         };
         let mut obstacles = Vec::new();
-        for k in 0..300 {
-            let (x, y, s) = (next() * 20.0, next() * 15.0, 0.05 + next() * 0.5);
+        for k in 0..count {
+            let (x, y, s) = (next() * 20.0, next() * 15.0, 0.05 + next() * spread);
             obstacles.push(if k % 2 == 0 {
                 Obstacle::Polygon(
                     Polygon::from_half_planes(
@@ -284,6 +283,14 @@ mod tests {
                 }
             });
         }
+        obstacles
+    }
+
+    /// The tiled clearance equals the plain loop over every obstacle, bit for bit, on
+    /// a scene of many small squares and circles (tiles cut by the grid's edges too).
+    #[test]
+    fn tiled_clearance_is_the_plain_loop() {
+        let obstacles = random_scene(3, 300, 0.5);
         let spec = GridSpec::covering(&obstacles, &[], 1.0, 0.07, 1_000_000);
         for cap in [0.3, 1.0, 4.0] {
             let tiled = clearance(&obstacles, &spec, cap);

@@ -18,7 +18,8 @@
 //!   connected to the goal).
 //!
 //! Deterministic and single-threaded. Units are SI. A process may keep recent plans
-//! for reuse ([`set_plan_cache`], off by default; `asgism serve` turns it on).
+//! for reuse ([`set_plan_cache`], off by default; `asgism serve` and `asgism sweep` turn
+//! it on).
 
 // `!(x > 0.0)` is deliberate: it rejects NaN, which `x <= 0.0` would let through.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]

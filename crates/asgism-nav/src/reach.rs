@@ -302,44 +302,13 @@ pub fn path_exists(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use asgism_core::obstacle::Polygon;
 
     /// The per-tile lists of [`TileObstacles`] give [`segment_clears`] the answer of the
     /// whole obstacle list on every grid edge, on a scene of many small squares and
     /// circles with the disc radius near their spacing (so that both answers occur).
     #[test]
     fn tile_lists_decide_segments_as_all_obstacles() {
-        let mut state = 7u64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
-        let mut obstacles = Vec::new();
-        for k in 0..200 {
-            let (x, y, s) = (next() * 20.0, next() * 15.0, 0.05 + next() * 0.4);
-            obstacles.push(if k % 2 == 0 {
-                Obstacle::Polygon(
-                    Polygon::from_half_planes(
-                        &[
-                            (Vector2::new(1.0, 0.0), x + s),
-                            (Vector2::new(-1.0, 0.0), -x),
-                            (Vector2::new(0.0, 1.0), y + s),
-                            (Vector2::new(0.0, -1.0), -y),
-                        ],
-                        0.0,
-                    )
-                    .unwrap(),
-                )
-            } else {
-                Obstacle::Circle {
-                    center: Vector2::new(x, y),
-                    radius: s,
-                    chi: 0.0,
-                }
-            });
-        }
+        let obstacles = crate::grid::tests::random_scene(7, 200, 0.4);
         let spec = GridSpec::covering(&obstacles, &[], 1.0, 0.13, 1_000_000);
         let radius = 0.3;
         let mut near = TileObstacles::new(&spec, &obstacles, radius);
