@@ -18,7 +18,8 @@
 //!   connected to the goal).
 //!
 //! Deterministic and single-threaded. Units are SI. A process may keep recent plans
-//! for reuse ([`set_plan_cache`], off by default; `asgism serve` turns it on).
+//! for reuse ([`set_plan_cache`], off by default; `asgism serve` and `asgism sweep` turn
+//! it on).
 
 // `!(x > 0.0)` is deliberate: it rejects NaN, which `x <= 0.0` would let through.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -270,8 +271,13 @@ impl Plan {
         let requested_goal = *goal;
         let goal = Self::settle_goal(obstacles, goal, &spec, &connectivity, params);
         let t = field::fast_march(&spec, &slow, &goal);
-        let g = field::upwind_gradient(&spec, &t);
-        let nodes = t.iter().zip(&g).map(|(&t, g)| [t, g[0], g[1]]).collect();
+        drop(slow);
+        let nodes = (0..t.len())
+            .map(|k| {
+                let g = field::gradient_at(&spec, &t, k);
+                [t[k], g[0], g[1]]
+            })
+            .collect();
         PlanData {
             spec,
             nodes,
