@@ -16,6 +16,11 @@
 #                    samples.csv, summary.json, figures; sweep.stdout
 # OUTDIR/rerun/      `asgism run --from-sweep OUTDIR/sweep --sample 3` and rerun.stdout
 # OUTDIR/merge/      the same campaign as 2 shards merged with `asgism sweep merge`
+# OUTDIR/scenes/     every scenario of scenarios/*.toml and of $ASGISM_SCENES/*/*.toml
+#                    (default ../shared/scenes, skipped when absent), each 0.2 s long:
+#                    `run --no-figures` (its scenario.toml, the effective file, shows
+#                    every value as parsed, defaults included) and `compare --no-figures`
+#                    (every controller's parameters as validated, through their runs)
 #
 # Figures are included: they are deterministic (no timestamps). Normalised, and
 # nothing else: the output directory, written OUTDIR, in the *.stdout files and in
@@ -55,6 +60,19 @@ for k in 0 1; do
         --out "$out/shards/shard-$k" | norm >"$out/shard-$k.stdout"
 done
 "$bin" sweep merge "$out/shards/shard-0" "$out/shards/shard-1" --out "$out/merge" | norm >"$out/merge.stdout"
+scenes=${ASGISM_SCENES:-../shared/scenes}
+for f in scenarios/*.toml $( [ -d "$scenes" ] && ls "$scenes"/*/*.toml ); do
+    n=$(basename "$(dirname "$f")")-$(basename "$f" .toml)
+    mkdir -p "$out/scenes/$n"
+    for cmd in run compare; do
+        "$bin" $cmd "$f" --set simulation.duration=0.2 --no-figures --out "$out/scenes/$n/$cmd" 2>&1 \
+            | norm >"$out/scenes/$n/$cmd.stdout" || echo "exit $?" >>"$out/scenes/$n/$cmd.stdout"
+    done
+    if [ -f "$out/scenes/$n/compare/comparison.csv" ]; then
+        sed -i -E '2,$s/,[0-9.e+-]+$/,T/' "$out/scenes/$n/compare/comparison.csv"
+        sed -i -E 's/^(\| .*\| )[0-9.]+ \|$/\1T |/' "$out/scenes/$n/compare/comparison.md" "$out/scenes/$n/compare.stdout"
+    fi
+done
 # The rerun's scenario.toml names the sweep directory it came from.
 sed -i "s#$out#OUTDIR#g" "$out/rerun/scenario.toml"
 # compare's timing column (see above).

@@ -67,6 +67,8 @@ pub const TAU_A: usize = 9;
 
 /// Bouc–Wen hysteretic torque at each wheel (the same parameters on both wheels).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
 pub struct BoucWen {
     /// Stiffness `k` (N m/rad).
     pub k: f64,
@@ -140,6 +142,8 @@ impl BoucWen {
 
 /// Coulomb + Stribeck + viscous friction at each wheel, regularised near zero speed.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
 pub struct DryFriction {
     /// Coulomb (kinetic) torque `τ_C` (N m), ≥ 0.
     pub coulomb: f64,

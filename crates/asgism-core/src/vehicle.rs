@@ -23,6 +23,8 @@ pub type StateVector = SMatrix<f64, 7, 1>;
 ///
 /// Defaults are a Pioneer 3-DX-like set: the paper gives no numbers.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
 pub struct DiffDriveParams {
     /// Mass of the platform without wheels and motors `m_c` (kg). Default 16.
     pub m_c: f64,

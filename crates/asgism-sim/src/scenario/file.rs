@@ -2,11 +2,11 @@
 //!
 //! See `scenarios/paper.toml` for the documented file; units are SI and radians.
 
+use asgism_core::{BoucWen, DiffDriveParams, DryFriction};
 use serde::{Deserialize, Serialize};
 
 pub use crate::controllers::apf::ApfFile;
 pub use crate::controllers::cbf::CbfFile;
-pub use crate::controllers::dwa::DwaFile;
 pub use crate::controllers::smc::SmcFile;
 pub use crate::controllers::{ControllerFile, BASELINE_LOOKAHEAD};
 
@@ -20,10 +20,11 @@ pub struct ScenarioFile {
     /// Free text.
     #[serde(default)]
     pub description: String,
-    /// Nominal vehicle parameters: what the controller believes (and, unless `[plant]`
-    /// overrides them, the plant too).
+    /// `[vehicle]`: nominal vehicle parameters, what the controller believes (and,
+    /// unless `[plant]` overrides them, the plant too): the keys and defaults of
+    /// [`DiffDriveParams`] (Pioneer 3-DX-like).
     #[serde(default)]
-    pub vehicle: VehicleFile,
+    pub vehicle: DiffDriveParams,
     /// True plant parameters where they differ from `[vehicle]` (absent keys = nominal).
     #[serde(default)]
     pub plant: PlantFile,
@@ -66,7 +67,7 @@ impl Default for ScenarioFile {
         ScenarioFile {
             name: default_name(),
             description: String::new(),
-            vehicle: VehicleFile::default(),
+            vehicle: DiffDriveParams::default(),
             plant: PlantFile::default(),
             disturbance: DisturbanceFile::default(),
             start: StartFile::default(),
@@ -77,44 +78,6 @@ impl Default for ScenarioFile {
             simulation: SimulationFile::default(),
             sensors: SensorsFile::default(),
             map: None,
-        }
-    }
-}
-
-/// `[vehicle]`: nominal physical parameters (Pioneer 3-DX-like defaults).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct VehicleFile {
-    /// Platform mass (kg). Default 16.
-    pub m_c: f64,
-    /// Mass of each wheel with motor (kg). Default 1.5.
-    pub m_w: f64,
-    /// Platform yaw inertia about C (kg m²). Default 0.1307.
-    pub i_c: f64,
-    /// Wheel inertia about its axle (kg m²). Default 0.04.
-    pub i_w: f64,
-    /// Wheel inertia about a diameter (kg m²). Default 0.02.
-    pub i_m: f64,
-    /// Axle midpoint to centre of mass (m). Default 0.04451.
-    pub d: f64,
-    /// Half track width (m). Default 0.1655.
-    pub l: f64,
-    /// Wheel radius (m). Default 0.0975.
-    pub r: f64,
-}
-
-impl Default for VehicleFile {
-    fn default() -> Self {
-        let p = asgism_core::DiffDriveParams::default();
-        VehicleFile {
-            m_c: p.m_c,
-            m_w: p.m_w,
-            i_c: p.i_c,
-            i_w: p.i_w,
-            i_m: p.i_m,
-            d: p.d,
-            l: p.l,
-            r: p.r,
         }
     }
 }
@@ -139,82 +102,25 @@ pub struct PlantFile {
     pub l: Option<f64>,
     /// True wheel radius (m). Default: nominal.
     pub r: Option<f64>,
-    /// `[plant.hysteresis]`: Bouc–Wen hysteretic torque at each wheel. Absent = none.
+    /// `[plant.hysteresis]`: Bouc–Wen hysteretic torque at each wheel,
+    /// `τ_h = −(α k φ + (1 − α) k z)`, `ż = A φ̇ − β|φ̇||z|^{n−1}z − γ φ̇|z|^n` (Bouc
+    /// 1967, Wen 1976): the keys and defaults of [`BoucWen`] (`k` = 4 N m/rad,
+    /// `alpha` = 0, `a` = 1, `beta` = 15, `gamma` = 5, `n` = 1). Valid: `k > 0`,
+    /// `0 ≤ α < 1`, `A > 0`, `β + γ > 0`, `β ≥ γ`, `n ≥ 1` (bounded hysteresis, Ikhouane
+    /// & Rodellar 2007). Absent = none.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub hysteresis: Option<HysteresisFile>,
-    /// `[plant.friction]`: Coulomb + Stribeck + viscous friction at each wheel.
-    /// Absent = none.
+    pub hysteresis: Option<BoucWen>,
+    /// `[plant.friction]`: Coulomb + Stribeck + viscous friction at each wheel,
+    /// `τ_f = −[τ_C + (τ_S − τ_C) exp(−(φ̇/ω_S)²)] tanh(φ̇/ω_ε) − b φ̇`
+    /// (Armstrong-Hélouvry et al. 1994): the keys and defaults of [`DryFriction`]
+    /// (`coulomb` = 0.2 N m, `breakaway` = 0.3 N m, `stribeck_speed` = 0.5 rad/s,
+    /// `viscous` = 0.01 N m s/rad, `width` = 0.01 rad/s, large enough for a stable step:
+    /// `dt (τ_S/ω_ε + b) ≤ 2.5 λ_min(D)`). Absent = none.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub friction: Option<FrictionFile>,
+    pub friction: Option<DryFriction>,
     /// `[plant.actuator]`: first-order actuator lag and rate limit. Absent = none.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub actuator: Option<ActuatorFile>,
-}
-
-/// `[plant.hysteresis]`: `τ_h = −(α k φ + (1 − α) k z)`,
-/// `ż = A φ̇ − β|φ̇||z|^{n−1}z − γ φ̇|z|^n` per wheel (Bouc 1967, Wen 1976; see
-/// [`asgism_core::effects`]). Valid: `k > 0`, `0 ≤ α < 1`, `A > 0`, `β + γ > 0`,
-/// `β ≥ γ`, `n ≥ 1` (bounded hysteresis, Ikhouane & Rodellar 2007).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct HysteresisFile {
-    /// Stiffness `k` (N m/rad). Default 4.
-    pub k: f64,
-    /// Elastic ratio `α` (dimensionless, `0 ≤ α < 1`). Default 0 (pure hysteresis).
-    pub alpha: f64,
-    /// `A` (dimensionless, > 0). Default 1.
-    pub a: f64,
-    /// `β` (rad^−n). Default 15.
-    pub beta: f64,
-    /// `γ` (rad^−n). Default 5.
-    pub gamma: f64,
-    /// Exponent `n` (dimensionless, ≥ 1). Default 1.
-    pub n: f64,
-}
-
-impl Default for HysteresisFile {
-    fn default() -> Self {
-        let b = asgism_core::BoucWen::default();
-        HysteresisFile {
-            k: b.k,
-            alpha: b.alpha,
-            a: b.a,
-            beta: b.beta,
-            gamma: b.gamma,
-            n: b.n,
-        }
-    }
-}
-
-/// `[plant.friction]`: `τ_f = −[τ_C + (τ_S − τ_C) exp(−(φ̇/ω_S)²)] tanh(φ̇/ω_ε) − b φ̇`
-/// per wheel (Armstrong-Hélouvry et al. 1994), regularised by `tanh` of width `ω_ε`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct FrictionFile {
-    /// Coulomb torque `τ_C` (N m, ≥ 0). Default 0.2.
-    pub coulomb: f64,
-    /// Breakaway torque `τ_S` (N m, ≥ `coulomb`). Default 0.3.
-    pub breakaway: f64,
-    /// Stribeck speed `ω_S` (rad/s, > 0). Default 0.5.
-    pub stribeck_speed: f64,
-    /// Viscous coefficient `b` (N m s/rad, ≥ 0). Default 0.01.
-    pub viscous: f64,
-    /// Regularisation width `ω_ε` (rad/s, > 0, large enough for a stable step:
-    /// `dt (τ_S/ω_ε + b) ≤ 2.5 λ_min(D)`). Default 0.01.
-    pub width: f64,
-}
-
-impl Default for FrictionFile {
-    fn default() -> Self {
-        let f = asgism_core::DryFriction::default();
-        FrictionFile {
-            coulomb: f.coulomb,
-            breakaway: f.breakaway,
-            stribeck_speed: f.stribeck_speed,
-            viscous: f.viscous,
-            width: f.width,
-        }
-    }
 }
 
 /// `[plant.actuator]`: `τ̇_a = sat_ρ((τ_c − τ_a)/T_a)` per wheel, `τ_a(0) = 0`.

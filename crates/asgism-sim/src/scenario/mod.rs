@@ -354,7 +354,7 @@ pub fn positive_definite(m: &Matrix2<f64>) -> bool {
 fn vehicle_params(
     c: &Check,
     prefix: &str,
-    v: &file::VehicleFile,
+    v: &DiffDriveParams,
 ) -> Result<DiffDriveParams, ScenarioError> {
     let f = |n: &str| format!("{prefix}.{n}");
     Ok(DiffDriveParams {
@@ -555,7 +555,7 @@ pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> 
     let nominal = vehicle_params(&c, "vehicle", &f.vehicle)?;
     let p = &f.plant;
     let v = &f.vehicle;
-    let plant_file = file::VehicleFile {
+    let plant_file = DiffDriveParams {
         m_c: p.m_c.unwrap_or(v.m_c),
         m_w: p.m_w.unwrap_or(v.m_w),
         i_c: p.i_c.unwrap_or(v.i_c),

@@ -7,9 +7,7 @@ use crate::integrate::PlantWithEffects;
 use crate::metrics::{Metrics, Summary};
 use crate::record::{Recorder, Recording};
 use crate::scenario::effects::{MAX_COUNTS, RK4_STABLE};
-use crate::scenario::file::{
-    ActuatorFile, EncoderFile, FrictionFile, HysteresisFile, ObstacleFile,
-};
+use crate::scenario::file::{ActuatorFile, EncoderFile, ObstacleFile};
 use crate::scenario::Scenario;
 use crate::sensing::{MeasurementChain, NoisySensor};
 use crate::simulation::{simulate, Observer, PerfectSensor, RunStatus, Sensor, Step, Timing};
@@ -396,24 +394,11 @@ impl Campaign {
         sc.scene.penalties.extend(sample.circles.iter().copied());
         if let Some(h) = sample.hysteresis {
             sc.effects.hysteresis = Some(h);
-            sc.file.plant.hysteresis = Some(HysteresisFile {
-                k: h.k,
-                alpha: h.alpha,
-                a: h.a,
-                beta: h.beta,
-                gamma: h.gamma,
-                n: h.n,
-            });
+            sc.file.plant.hysteresis = Some(h);
         }
         if let Some(fr) = sample.friction {
             sc.effects.friction = Some(fr);
-            sc.file.plant.friction = Some(FrictionFile {
-                coulomb: fr.coulomb,
-                breakaway: fr.breakaway,
-                stribeck_speed: fr.stribeck_speed,
-                viscous: fr.viscous,
-                width: fr.width,
-            });
+            sc.file.plant.friction = Some(fr);
         }
         if let Some(t) = sample.actuator_lag {
             let rate_limit = sc.effects.actuator.and_then(|a| a.rate_limit);

@@ -138,6 +138,8 @@ use nalgebra::Vector2;
 
 /// Which objective chooses the sample (see the module documentation).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
 pub enum DwaObjective {
     /// PythonRobotics' `dynamic_window_approach.py`: minimise goal-heading, speed and
     /// inverse-clearance costs over a 3 s Euler rollout (the default).
@@ -160,6 +162,8 @@ impl DwaObjective {
 
 /// Tuning of the dynamic window approach (SI units, radians).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
 pub struct DwaParams {
     /// The objective. Default [`DwaObjective::PythonRobotics`].
     pub objective: DwaObjective,
