@@ -36,9 +36,9 @@ enum Command {
     Run(cmd::run::RunArgs),
     /// Print the built-in paper scenario as TOML, ready to copy and edit.
     Scenario,
-    /// Run ASG-ISM (both outputs), asg-ism-safe and the baselines (APF, CBF, SMC, DWA,
-    /// plan-track) on one scene and write comparison.csv, comparison.md and overlay
-    /// figures.
+    /// Run every registered controller (the paper's ASG-ISM, its variants and the
+    /// baselines: `--controllers` lists them) on one scene and write comparison.csv,
+    /// comparison.md and overlay figures.
     Compare(cmd::compare::CompareArgs),
     /// Run a seeded Monte Carlo robustness campaign (in parallel, resumable,
     /// shardable), or merge its shards: `asgism sweep CAMPAIGN.toml`, `asgism sweep merge DIR...`.

@@ -33,19 +33,8 @@ fn compare_on_the_paper_scene_writes_the_table_and_the_figures() {
         .iter()
         .map(|l| l.split(',').next().unwrap())
         .collect();
-    assert_eq!(
-        names,
-        [
-            "asg-ism/full-state",
-            "asg-ism/look-ahead",
-            "asg-ism-safe",
-            "apf",
-            "cbf",
-            "smc",
-            "dwa",
-            "plan-track"
-        ]
-    );
+    // The registry's list, in its order (a new controller needs no edit here).
+    assert_eq!(names, asgism_sim::controllers::compare_default());
     for l in &lines[1..] {
         assert_eq!(l.split(',').count(), 12, "{l}");
     }

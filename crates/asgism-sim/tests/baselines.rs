@@ -227,8 +227,6 @@ fn controller_names_and_baseline_validation() {
     let e = scenario::from_str("[controller]\nkind = \"pid\"\n", "x.toml", &[])
         .unwrap_err()
         .to_string();
-    assert!(
-        e.contains("must be one of asg-ism, asg-ism-safe, apf, cbf, smc, dwa, plan-track"),
-        "{e}"
-    );
+    let kinds = asgism_sim::controllers::kinds().join(", ");
+    assert!(e.contains(&format!("must be one of {kinds}")), "{e}");
 }

@@ -290,8 +290,10 @@ pub fn serve_blocking(
     })
 }
 
-/// Builds the plans of `plan-track` and `asg-ism-safe` for the page's first scene (the
-/// paper scene as `/api/compare` runs it), so that they are kept before the first Run.
+/// Builds the plans of the controllers that plan ([`Descriptor::builds_plan`](
+/// controllers::Descriptor::builds_plan): `plan-track`, `asg-ism-safe`) for the page's
+/// first scene (the paper scene as `/api/compare` runs it), so that they are kept before
+/// the first Run.
 /// The same plans a request would build (see [`PLAN_CACHE_NODES`]).
 fn prepare_paper_plans() {
     let Ok(mut sc) = scenario::from_str(scenario::PAPER_TOML, "built-in paper scenario", &[])
@@ -301,8 +303,8 @@ fn prepare_paper_plans() {
     if set_footprint(&mut sc, DEFAULT_FOOTPRINT).is_err() {
         return;
     }
-    for name in ["plan-track", "asg-ism-safe"] {
-        if let Ok(one) = sc.with_controller(name) {
+    for d in controllers::descriptors().filter(|d| d.builds_plan) {
+        if let Ok(one) = sc.with_controller(d.name) {
             drop(one.controller());
         }
     }

@@ -153,13 +153,8 @@ pub(crate) fn run_all(
 }
 
 /// How long a controller's run takes relative to the others on the paper scene
-/// (measured with `cargo run --release -p asgism-web --example compare_parts`): only
-/// the order in which the runs' threads start.
+/// ([`Descriptor::cost_rank`](asgism_sim::controllers::Descriptor::cost_rank), from the
+/// registry): only the order in which the runs' threads start.
 fn cost_rank(name: &str) -> u8 {
-    match name {
-        "dwa" => 3,
-        "plan-track" | "asg-ism-safe" | "apf" => 2,
-        "cbf" => 1,
-        _ => 0,
-    }
+    asgism_sim::controllers::descriptor(name).map_or(0, |d| d.cost_rank)
 }

@@ -1,7 +1,7 @@
 //! `apf`: artificial potential field (Khatib 1986) on the look-ahead point, a baseline
 //! (the law: `asgism_core::control::apf`). Table `[controller.apf]`.
 
-use super::{lookahead, ControllerConfig, ControllerSpec, Descriptor, Kind, BASELINE_LOOKAHEAD};
+use super::{lookahead, ControllerConfig, ControllerSpec, Kind, BASELINE_LOOKAHEAD};
 use crate::run::BoxedController;
 use crate::scenario::file::ScenarioFile;
 use crate::scenario::{Check, Scenario, ScenarioError};
@@ -9,16 +9,13 @@ use serde::{Deserialize, Serialize};
 use asgism_core::{Apf, ApfParams, LookAhead, Obstacle};
 
 /// The registry entry.
-pub const KIND: Kind = Kind {
-    kind: "apf",
-    names: &[Descriptor {
-        name: "apf",
-        label: "Artificial potential field (Khatib 1986) on the look-ahead point",
-        select: &[("controller.kind", "apf")],
-        in_compare: true,
-    }],
+pub const KIND: Kind = kind!(
+    "apf",
     validate,
-};
+    label = "Artificial potential field (Khatib 1986) on the look-ahead point",
+    cost_rank = 2,
+    builds_plan = false,
+);
 
 /// The table type of `[controller.apf]`.
 pub type Table = ApfFile;
@@ -71,7 +68,7 @@ pub struct Spec {
 
 impl ControllerConfig for Spec {
     fn name(&self) -> &'static str {
-        "apf"
+        KIND.kind
     }
     fn sliding_dim(&self) -> usize {
         0

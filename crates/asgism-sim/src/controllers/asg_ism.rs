@@ -23,6 +23,8 @@ pub const KIND: Kind = Kind {
                 ("controller.output", "full-state"),
             ],
             in_compare: true,
+            cost_rank: 0,
+            builds_plan: false,
         },
         Descriptor {
             name: "asg-ism/look-ahead",
@@ -32,6 +34,8 @@ pub const KIND: Kind = Kind {
                 ("controller.output", "look-ahead"),
             ],
             in_compare: true,
+            cost_rank: 0,
+            builds_plan: false,
         },
     ],
     validate,

@@ -4,7 +4,7 @@
 //! `asgism_nav`; the guarantee: `docs/safe-variant.md`). Table
 //! `[controller.asg_ism_safe]`.
 
-use super::{lookahead, ControllerConfig, ControllerSpec, Descriptor, Kind};
+use super::{lookahead, ControllerConfig, ControllerSpec, Kind};
 use crate::run::BoxedController;
 use crate::scenario::file::ScenarioFile;
 use crate::scenario::{Check, Scenario, ScenarioError};
@@ -13,16 +13,13 @@ use asgism_nav::{PlanParams, SafeController};
 use serde::{Deserialize, Serialize};
 
 /// The registry entry.
-pub const KIND: Kind = Kind {
-    kind: "asg-ism-safe",
-    names: &[Descriptor {
-        name: "asg-ism-safe",
-        label: "ASG-ISM made safe: geodesic-field nominal, body-disc barrier filter, boundary-layer ISM",
-        select: &[("controller.kind", "asg-ism-safe")],
-        in_compare: true,
-    }],
+pub const KIND: Kind = kind!(
+    "asg-ism-safe",
     validate,
-};
+    label = "ASG-ISM made safe: geodesic-field nominal, body-disc barrier filter, boundary-layer ISM",
+    cost_rank = 2,
+    builds_plan = true,
+);
 
 /// The table type of `[controller.asg_ism_safe]`.
 pub type Table = AsgIsmSafeFile;
@@ -164,7 +161,7 @@ impl Spec {
 
 impl ControllerConfig for Spec {
     fn name(&self) -> &'static str {
-        "asg-ism-safe"
+        KIND.kind
     }
     fn sliding_dim(&self) -> usize {
         2

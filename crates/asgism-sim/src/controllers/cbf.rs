@@ -2,7 +2,7 @@
 //! the look-ahead point, a baseline (the law: `asgism_baselines::cbf`). Table
 //! `[controller.cbf]`.
 
-use super::{lookahead, ControllerConfig, ControllerSpec, Descriptor, Kind, BASELINE_LOOKAHEAD};
+use super::{lookahead, ControllerConfig, ControllerSpec, Kind, BASELINE_LOOKAHEAD};
 use crate::run::BoxedController;
 use crate::scenario::file::ScenarioFile;
 use crate::scenario::{Check, Scenario, ScenarioError};
@@ -11,16 +11,13 @@ use asgism_baselines::{Cbf, CbfParams};
 use asgism_core::{LookAhead, Obstacle};
 
 /// The registry entry.
-pub const KIND: Kind = Kind {
-    kind: "cbf",
-    names: &[Descriptor {
-        name: "cbf",
-        label: "Control-barrier-function QP filter (Ames et al. 2017) over a PD law",
-        select: &[("controller.kind", "cbf")],
-        in_compare: true,
-    }],
+pub const KIND: Kind = kind!(
+    "cbf",
     validate,
-};
+    label = "Control-barrier-function QP filter (Ames et al. 2017) over a PD law",
+    cost_rank = 1,
+    builds_plan = false,
+);
 
 /// The table type of `[controller.cbf]`.
 pub type Table = CbfFile;
@@ -78,7 +75,7 @@ pub struct Spec {
 
 impl ControllerConfig for Spec {
     fn name(&self) -> &'static str {
-        "cbf"
+        KIND.kind
     }
     fn sliding_dim(&self) -> usize {
         0

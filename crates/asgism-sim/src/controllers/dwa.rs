@@ -3,7 +3,7 @@
 //! PythonRobotics' objective by default and asgism's 2026 one as `objective =
 //! "fox1997"`. Table `[controller.dwa]`.
 
-use super::{ControllerConfig, ControllerSpec, Descriptor, Kind};
+use super::{ControllerConfig, ControllerSpec, Kind};
 use crate::run::BoxedController;
 use crate::scenario::file::ScenarioFile;
 use crate::scenario::{Check, Scenario, ScenarioError};
@@ -11,16 +11,13 @@ use asgism_core::control::dwa::DwaObjective;
 use asgism_core::{Dwa, DwaParams, Obstacle};
 
 /// The registry entry.
-pub const KIND: Kind = Kind {
-    kind: "dwa",
-    names: &[Descriptor {
-        name: "dwa",
-        label: "Dynamic window approach (Fox, Burgard, Thrun 1997; PythonRobotics objective) with a wheel-rate PI loop",
-        select: &[("controller.kind", "dwa")],
-        in_compare: true,
-    }],
+pub const KIND: Kind = kind!(
+    "dwa",
     validate,
-};
+    label = "Dynamic window approach (Fox, Burgard, Thrun 1997; PythonRobotics objective) with a wheel-rate PI loop",
+    cost_rank = 3,
+    builds_plan = false,
+);
 
 /// The table type of `[controller.dwa]`: the core's [`DwaParams`] itself (its keys,
 /// units and defaults are documented there; `objective` is `pythonrobotics` or
@@ -36,7 +33,7 @@ pub struct Spec {
 
 impl ControllerConfig for Spec {
     fn name(&self) -> &'static str {
-        "dwa"
+        KIND.kind
     }
     fn sliding_dim(&self) -> usize {
         0

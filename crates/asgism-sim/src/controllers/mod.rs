@@ -32,6 +32,36 @@ pub struct Descriptor {
     pub select: &'static [(&'static str, &'static str)],
     /// Whether `asgism compare` runs it when `--controllers` is not given.
     pub in_compare: bool,
+    /// How long its run takes relative to the others on the paper scene, 0 (the
+    /// cheapest) to 3 (measured with `cargo run --release -p asgism-web --example
+    /// compare_parts`): only the order in which the playground starts the runs'
+    /// threads (the costliest first).
+    pub cost_rank: u8,
+    /// Whether building it computes a plan over the scene (`asgism-nav`), which the
+    /// playground builds for its first scene before the first request.
+    pub builds_plan: bool,
+}
+
+/// The [`Kind`] of a controller with one name, the value of `controller.kind` itself
+/// (selected by `controller.kind = NAME` alone, run by `compare` by default): the name
+/// is written once, here.
+///
+/// `kind!("apf", validate, label = "…", cost_rank = 2, builds_plan = false)`.
+macro_rules! kind {
+    ($name:literal, $validate:expr, label = $label:expr, cost_rank = $cost:expr, builds_plan = $plan:expr $(,)?) => {
+        $crate::controllers::Kind {
+            kind: $name,
+            names: &[$crate::controllers::Descriptor {
+                name: $name,
+                label: $label,
+                select: &[("controller.kind", $name)],
+                in_compare: true,
+                cost_rank: $cost,
+                builds_plan: $plan,
+            }],
+            validate: $validate,
+        }
+    };
 }
 
 /// One value of `controller.kind` and the names it answers to.
@@ -202,8 +232,8 @@ macro_rules! controllers {
 
 controllers!(asg_ism; asg_ism_safe, apf, cbf, smc, dwa, plan_track);
 
-/// Every name users type, in order (`asg-ism/full-state`, `asg-ism/look-ahead`, `apf`,
-/// `cbf`, `smc`, `dwa`).
+/// Every name users type, in the order of [`KINDS`] (`asg-ism/full-state`,
+/// `asg-ism/look-ahead`, then one name per other kind).
 pub fn names() -> Vec<&'static str> {
     descriptors().map(|d| d.name).collect()
 }
@@ -268,37 +298,40 @@ mod tests {
     use crate::scenario::{self, from_str};
     use crate::sweep::controller_overrides;
 
-    /// The one list gives the names, in the order every output prints them.
+    /// The one list gives the names, in the order every output prints them: each
+    /// kind's names in turn, unique, each selected by its own `controller.kind`;
+    /// compare's default is that order filtered. (No list is written here: a new
+    /// controller needs no edit of this test.)
     #[test]
     fn names_kinds_and_compare_default_come_from_the_one_list() {
-        let want = [
-            "asg-ism/full-state",
-            "asg-ism/look-ahead",
-            "asg-ism-safe",
-            "apf",
-            "cbf",
-            "smc",
-            "dwa",
-            "plan-track",
-        ];
-        let all = want.to_vec();
+        let mut all = Vec::new();
+        for k in KINDS {
+            assert!(!k.names.is_empty(), "{}", k.kind);
+            for d in k.names {
+                assert_eq!(d.select[0], ("controller.kind", k.kind), "{}", d.name);
+                assert!(d.name.starts_with(k.kind), "{} of {}", d.name, k.kind);
+                assert!(d.cost_rank <= 3, "{}", d.name);
+                all.push(d.name);
+            }
+        }
         assert_eq!(names(), all);
+        let want: Vec<&str> = descriptors()
+            .filter(|d| d.in_compare)
+            .map(|d| d.name)
+            .collect();
         assert_eq!(compare_default(), want);
-        assert_eq!(
-            kinds(),
-            [
-                "asg-ism",
-                "asg-ism-safe",
-                "apf",
-                "cbf",
-                "smc",
-                "dwa",
-                "plan-track"
-            ]
-        );
+        assert_eq!(names()[..2], ["asg-ism/full-state", "asg-ism/look-ahead"]);
+        assert_eq!(kinds()[0], "asg-ism", "the paper's law first");
+        let kinds: Vec<&str> = KINDS.iter().map(|k| k.kind).collect();
+        assert_eq!(super::kinds(), kinds);
         let mut n = names();
+        n.sort_unstable();
         n.dedup();
         assert_eq!(n.len(), all.len(), "names are unique");
+        let mut k = kinds.clone();
+        k.sort_unstable();
+        k.dedup();
+        assert_eq!(k.len(), kinds.len(), "kinds are unique");
     }
 
     /// Each name selects a scenario whose controller reports that name, through the

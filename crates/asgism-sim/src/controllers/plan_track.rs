@@ -11,7 +11,7 @@
 //! descent does not reach the goal), the run ends with the status `no_path`
 //! ([`ControlError::NoPath`]) at the first update, before the vehicle moves.
 
-use super::{ControllerConfig, ControllerSpec, Descriptor, Kind};
+use super::{ControllerConfig, ControllerSpec, Kind};
 use crate::run::BoxedController;
 use crate::scenario::file::ScenarioFile;
 use crate::scenario::{Check, Scenario, ScenarioError};
@@ -25,16 +25,13 @@ use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
 /// The registry entry.
-pub const KIND: Kind = Kind {
-    kind: "plan-track",
-    names: &[Descriptor {
-        name: "plan-track",
-        label: "Global path (fast marching over the inflated obstacles) tracked by regulated pure pursuit",
-        select: &[("controller.kind", "plan-track")],
-        in_compare: true,
-    }],
+pub const KIND: Kind = kind!(
+    "plan-track",
     validate,
-};
+    label = "Global path (fast marching over the inflated obstacles) tracked by regulated pure pursuit",
+    cost_rank = 2,
+    builds_plan = true,
+);
 
 /// The table type of `[controller.plan_track]`.
 pub type Table = PlanTrackFile;
@@ -135,7 +132,7 @@ impl Spec {
 
 impl ControllerConfig for Spec {
     fn name(&self) -> &'static str {
-        "plan-track"
+        KIND.kind
     }
     fn sliding_dim(&self) -> usize {
         0

@@ -1,7 +1,7 @@
 //! `smc`: conventional sliding mode with a reaching phase on the look-ahead point, a
 //! baseline (the law: `asgism_core::control::smc`). Table `[controller.smc]`.
 
-use super::{lookahead, ControllerConfig, ControllerSpec, Descriptor, Kind, BASELINE_LOOKAHEAD};
+use super::{lookahead, ControllerConfig, ControllerSpec, Kind, BASELINE_LOOKAHEAD};
 use crate::run::BoxedController;
 use crate::scenario::file::ScenarioFile;
 use crate::scenario::{Check, Scenario, ScenarioError};
@@ -9,16 +9,13 @@ use serde::{Deserialize, Serialize};
 use asgism_core::{LookAhead, Smc, SmcParams, Switching};
 
 /// The registry entry.
-pub const KIND: Kind = Kind {
-    kind: "smc",
-    names: &[Descriptor {
-        name: "smc",
-        label: "Conventional sliding mode with a reaching phase (no integral term, no obstacles)",
-        select: &[("controller.kind", "smc")],
-        in_compare: true,
-    }],
+pub const KIND: Kind = kind!(
+    "smc",
     validate,
-};
+    label = "Conventional sliding mode with a reaching phase (no integral term, no obstacles)",
+    cost_rank = 0,
+    builds_plan = false,
+);
 
 /// The table type of `[controller.smc]`.
 pub type Table = SmcFile;
@@ -72,7 +69,7 @@ pub struct Spec {
 
 impl ControllerConfig for Spec {
     fn name(&self) -> &'static str {
-        "smc"
+        KIND.kind
     }
     fn sliding_dim(&self) -> usize {
         2

@@ -5,10 +5,8 @@
 use asgism_core::{BoucWen, DiffDriveParams, DryFriction};
 use serde::{Deserialize, Serialize};
 
-pub use crate::controllers::apf::ApfFile;
-pub use crate::controllers::cbf::CbfFile;
-pub use crate::controllers::smc::SmcFile;
-pub use crate::controllers::{ControllerFile, BASELINE_LOOKAHEAD};
+/// `[controller]` and its per-kind sub-tables: the registry's (`crate::controllers`).
+pub use crate::controllers::ControllerFile;
 
 /// A whole scenario file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
