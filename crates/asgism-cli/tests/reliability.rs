@@ -155,7 +155,13 @@ fn reliability_table_matches_docs() {
     }
     md.push_str(&round2_input_section());
     // round 2: output (its own table: these cases do not fit the form above)
-    md.push_str(&output_cases::section());
+    // The output cases run once per `cargo test`, in tests/reliability_output.rs; their
+    // rows are recomputed here only for the full checks (.ci/run) and for a bless.
+    if common::full_checks() {
+        md.push_str(&output_cases::section());
+    } else {
+        md.push_str(&committed_output_section());
+    }
     let kill = kill_mid_write_trials();
     md.push_str(&format!(
         "\n## A run killed mid-write\n\n`asgism run` writing a 60,000-row `trajectory.csv` over a previous complete run was killed with SIGKILL after {} different delays ({}–{} ms). Had none of those kills landed mid-write, up to 40 more runs would have been killed the moment a temporary file appeared in the output directory (here: {}). Every time, each output file was either byte-identical to the previous run's or the complete new one: {} kills left the old files, {} left complete new ones, {} left a mixture of complete old and new files, and none left a truncated file. {} kills interrupted a write (a temporary file was left behind).\n",
@@ -630,4 +636,19 @@ fn kill_mid_write_trials() -> KillStats {
         }
     }
     stats
+}
+
+/// The output cases' section of the committed `docs/reliability.md` (from its heading
+/// to the kill section), standing in for [`output_cases::section`] when the full checks
+/// are off.
+fn committed_output_section() -> String {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../docs/reliability.md");
+    let doc = std::fs::read_to_string(path).unwrap_or_default();
+    let start = doc
+        .find("\n## Round 2: output directories")
+        .unwrap_or(doc.len());
+    let end = doc[start..]
+        .find("\n## A run killed")
+        .map_or(doc.len(), |i| start + i);
+    doc[start..end].to_string()
 }

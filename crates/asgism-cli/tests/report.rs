@@ -2,7 +2,9 @@
 //! file the README quotes), so the report is deterministic and the committed numbers
 //! are the ones the code gives. `ASGISM_BLESS=1 cargo test --release -p asgism-cli
 //! --test report` rewrites the committed file from this run (its figures come from
-//! `asgism report --out docs`).
+//! `asgism report --out docs`). The full report (its 200-starts section and the
+//! campaign) runs only with `ASGISM_FULL_CHECKS=1` (`.ci/run` sets it) or
+//! `ASGISM_BLESS=1` ([`common::full_checks`]); a plain `cargo test` runs the fast report.
 
 mod common;
 
@@ -34,6 +36,10 @@ const NEEDLES: [&str; 11] = [
 
 #[test]
 fn report_reproduces_the_committed_docs() {
+    if !common::full_checks() {
+        eprintln!("skipped: the full report runs with ASGISM_FULL_CHECKS=1 (.ci/run)");
+        return;
+    }
     let tmp = common::tmp();
     let md = report(&tmp.path().join("full"), false);
     let path = common::workspace_path("docs/reproduction.md");

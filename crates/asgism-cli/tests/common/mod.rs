@@ -119,3 +119,13 @@ pub fn workspace_path(rel: &str) -> std::path::PathBuf {
         .join("../..")
         .join(rel)
 }
+
+/// Whether the slow golden checks run: the full `asgism report` against the committed
+/// `docs/reproduction.md` (`tests/report.rs`) and the output cases' rows of
+/// `docs/reliability.md` (`tests/reliability.rs`; the cases themselves run in
+/// `tests/reliability_output.rs` every time). On with `ASGISM_FULL_CHECKS=1`, which
+/// `.ci/run` sets, and with `ASGISM_BLESS=1`; off in a plain `cargo test`, so that each
+/// case runs once and the default test stays short.
+pub fn full_checks() -> bool {
+    std::env::var_os("ASGISM_FULL_CHECKS").is_some() || std::env::var_os("ASGISM_BLESS").is_some()
+}
