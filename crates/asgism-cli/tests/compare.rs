@@ -158,7 +158,7 @@ fn a_failing_baseline_is_a_row_and_compare_exits_0() {
 
 /// `asgism compare --help` names every controller that compare runs by default (the
 /// list comes from the registry, so a new controller cannot be missing from it), and
-/// the one-line summary of `asgism --help` names the newest kinds.
+/// the one-line summary of `asgism --help` points to that list instead of copying it.
 #[test]
 fn help_lists_every_registered_controller() {
     let out = common::command()
@@ -170,9 +170,11 @@ fn help_lists_every_registered_controller() {
     for name in asgism_sim::controllers::compare_default() {
         assert!(help.contains(name), "{name} missing from:\n{help}");
     }
+    // The one-line summary lists no names that could go stale: it points to the list.
     let out = common::command().arg("--help").output().unwrap();
     let top = String::from_utf8(out.stdout).unwrap();
-    for name in ["asg-ism-safe", "plan-track"] {
-        assert!(top.contains(name), "{name} missing from:\n{top}");
-    }
+    assert!(
+        top.contains("every registered controller") && top.contains("`--controllers` lists them"),
+        "{top}"
+    );
 }
