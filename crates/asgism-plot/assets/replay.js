@@ -18,7 +18,20 @@
     { key: "s", title: "sliding variable ‖s‖", unit: "units of s" },
     { key: "cost", title: "cost F(δ_t)", unit: "m + penalties" }
   ];
+  /* The panels under the scene: the motion. v and ω of the axle midpoint come from the
+   * recorded wheel rates, v = R(φ̇_R + φ̇_L)/2, ω = R(φ̇_R − φ̇_L)/(2L) (the paper's
+   * kinematics, eq. (1)), with the drawn vehicle's R and L; the distance to the goal is
+   * that of the axle midpoint. */
+  var MORE = [
+    { key: "v", title: "speed v", unit: "m/s" },
+    { key: "omega", title: "turn rate ω", unit: "rad/s" },
+    { key: "dphi_r", title: "right wheel rate φ̇_R", unit: "rad/s" },
+    { key: "dphi_l", title: "left wheel rate φ̇_L", unit: "rad/s" },
+    { key: "dist", title: "distance to goal", unit: "m" }
+  ];
   var COLLISION = "#d00000";
+  /* The grown obstacles (drawn at 35 % over white) and the plan's path. */
+  var GROWN = "#f0b070", PLAN = "#3a3a3a";
   /* Smallest drawn vehicle radius (px): a 0.2 m disc is a few pixels on a 20 m scene. */
   var MIN_VEHICLE_PX = 11;
 
@@ -105,9 +118,81 @@
     return { i: i, a: a, x: L(f.x), y: L(f.y), th: L(f.theta), ox: L(f.ox), oy: L(f.oy) };
   }
 
+  /* ---------- GIF89a encoder (no dependencies) ----------
+   * A fixed palette of 6 × 7 × 6 levels of red, green, blue (252 colours; each pixel
+   * takes the nearest level per channel) and LZW as the GIF89a specification gives it
+   * (variable code size 9–12 bits, a clear code when the table is full). */
+  function gifWriter(w, h) {
+    var bytes = [], i;
+    function u8(v) { bytes.push(v & 255); }
+    function u16(v) { u8(v); u8(v >> 8); }
+    function str(t) { for (var k = 0; k < t.length; k++) { u8(t.charCodeAt(k)); } }
+    str("GIF89a"); u16(w); u16(h); u8(0xf7); u8(0); u8(0);
+    for (i = 0; i < 256; i++) {
+      var r = Math.floor(i / 42), g = Math.floor((i % 42) / 6), b = i % 6;
+      if (i < 252) { u8(Math.round(r * 255 / 5)); u8(Math.round(g * 255 / 6)); u8(Math.round(b * 255 / 5)); } else { u8(0); u8(0); u8(0); }
+    }
+    // Loop forever (the NETSCAPE2.0 application extension).
+    u8(0x21); u8(0xff); u8(11); str("NETSCAPE2.0"); u8(3); u8(1); u16(0); u8(0);
+    var dict = new Int16Array(4096 * 256), idx = new Uint8Array(w * h);
+    function frame(rgba, delayCs) {
+      for (var p = 0, q = 0; p < idx.length; p++, q += 4) {
+        idx[p] = Math.round(rgba[q] * 5 / 255) * 42 + Math.round(rgba[q + 1] * 6 / 255) * 6 + Math.round(rgba[q + 2] * 5 / 255);
+      }
+      u8(0x21); u8(0xf9); u8(4); u8(0); u16(delayCs); u8(0); u8(0);
+      u8(0x2c); u16(0); u16(0); u16(w); u16(h); u8(0);
+      u8(8);
+      var out = [], cur = 0, nbits = 0, size = 9, next = 258;
+      function emit(code) {
+        cur |= code << nbits; nbits += size;
+        while (nbits >= 8) { out.push(cur & 255); cur >>>= 8; nbits -= 8; }
+      }
+      dict.fill(0);
+      emit(256);
+      var prefix = idx[0];
+      for (p = 1; p < idx.length; p++) {
+        var k = idx[p], key = prefix * 256 + k, c = dict[key];
+        if (c) { prefix = c; continue; }
+        emit(prefix);
+        prefix = k;
+        if (next === 4096) { emit(256); next = 258; size = 9; dict.fill(0); } else {
+          if (next >= (1 << size)) { size++; }
+          dict[key] = next++;
+        }
+      }
+      emit(prefix); emit(257);
+      if (nbits > 0) { out.push(cur & 255); }
+      for (p = 0; p < out.length; p += 255) {
+        var n = Math.min(255, out.length - p);
+        u8(n);
+        for (var m = 0; m < n; m++) { bytes.push(out[p + m]); }
+      }
+      u8(0);
+    }
+    function finish() { u8(0x3b); return new Uint8Array(bytes); }
+    return { frame: frame, finish: finish };
+  }
+
   function valueAt(run, key, t) {
     var f = run.frames, i = bsearch(f.t, t);
-    return i < 0 ? NaN : f[key][i];
+    return i < 0 || !f[key] ? NaN : f[key][i];
+  }
+
+  /* Adds each run's derived series (v, ω, distance to goal; NaN wheel rates for data
+   * without them) to its frames. */
+  function derive(runs, sc, veh) {
+    var R = veh.wheel_radius, L = veh.half_track;
+    runs.forEach(function (r) {
+      var f = r.frames, n = f.t.length, i;
+      if (!f.dphi_r) { f.dphi_r = f.t.map(function () { return NaN; }); f.dphi_l = f.dphi_r.slice(); }
+      f.v = new Array(n); f.omega = new Array(n); f.dist = new Array(n);
+      for (i = 0; i < n; i++) {
+        var a = f.dphi_r[i], b = f.dphi_l[i];
+        f.v[i] = finite(R) && finite(a) && finite(b) ? R * (a + b) / 2 : NaN;
+        f.omega[i] = finite(R) && L > 0 && finite(a) && finite(b) ? R * (a - b) / (2 * L) : NaN;
+        f.dist[i] = finite(f.x[i]) && finite(f.y[i]) ? Math.hypot(f.x[i] - sc.goal[0], f.y[i] - sc.goal[1]) : NaN;
+      }
+    });
   }
 
   function create(container, data, opts) {
@@ -118,6 +203,7 @@
       var t = r.frames.t;
       if (t.length && finite(t[t.length - 1])) { tEnd = Math.max(tEnd, t[t.length - 1]); }
     });
+    derive(runs, sc, veh);
     var state = { t: 0, playing: false, speed: 1, last: null, raf: 0, draws: 0, hidden: runs.map(function () { return false; }), hoverT: null };
     /* The colour/dash slot of run k: its controller's place in the registry when given. */
     function slotOf(k) { var s = runs[k] && runs[k].slot; return typeof s === "number" && s >= 0 ? s : k; }
@@ -131,10 +217,14 @@
     sceneCv.setAttribute("aria-label", "scene: obstacles, start, goal and each run's path and vehicle at the cursor time");
     var panelsDiv = el("div", "asg-panels", main);
     var panelH = Math.floor(((opts.sceneHeight || 560) - 12) / PANELS.length);
-    var panels = PANELS.map(function (p) {
-      var cv = sized(el("canvas", "asg-panel", panelsDiv), opts.panelWidth || 560, panelH);
+    var moreDiv = el("div", "asg-panels asg-more", container);
+    moreDiv.setAttribute("aria-label", "motion panels: v, ω, wheel rates, distance to goal");
+    var panels = PANELS.concat(MORE).map(function (p, k) {
+      var more = k >= PANELS.length;
+      var cv = sized(el("canvas", "asg-panel", more ? moreDiv : panelsDiv), more ? Math.round((opts.panelWidth || 560) * 0.72) : opts.panelWidth || 560, more ? Math.min(panelH, 120) : panelH);
       cv.setAttribute("role", "img");
       cv.setAttribute("aria-label", p.title + " (" + p.unit + ") against time; values at the cursor in the readout below");
+      cv.dataset.key = p.key;
       return { spec: p, cv: cv, bg: null, map: null };
     });
     var controls = el("div", "asg-controls", container);
@@ -166,6 +256,8 @@
     trueCb.type = "checkbox"; el("span", null, trueLbl, " true-scale vehicle");
     var pngBtn = el("button", "asg-png", controls, "PNG");
     pngBtn.type = "button"; pngBtn.title = "save the scene as drawn now (PNG)";
+    var gifBtn = el("button", "asg-gif", controls, "GIF");
+    gifBtn.type = "button"; gifBtn.title = "the animation from the start to the end as an animated GIF (at the chosen speed, up to 120 frames, 480 px wide)";
     var webmBtn = el("button", "asg-webm", controls, "WebM");
     webmBtn.type = "button"; webmBtn.title = "record the scene from the start to the end at the chosen speed (WebM video); press again to stop";
     timeLbl.setAttribute("aria-live", "off");
@@ -219,6 +311,73 @@
     function vehicleScale() { return trueScale ? 1 : Math.max(1, MIN_VEHICLE_PX / (bodyTrue * view.s)); }
     var vehScale = vehicleScale();
 
+    /* ---------- layers: the map, the grown obstacles, the plan ---------- */
+    var plan = sc.plan || null, map = sc.map || null;
+    var layers = { map: !!map, grown: !!plan, plan: !!plan };
+    /* Obstacle k is one of the map's rectangles (drawn as the map instead). */
+    function isMapRect(k) { return !!map && layers.map && k >= map.first_obstacle; }
+    /* The map's cells as an image, one pixel a cell, top row first: occupied dark,
+     * unknown light grey (hatched look by alpha), free transparent. */
+    var mapImage = (function () {
+      if (!map || !(map.width > 0 && map.height > 0)) { return null; }
+      var cv = document.createElement("canvas");
+      cv.width = map.width; cv.height = map.height;
+      var g = cv.getContext("2d"), img = g.createImageData(map.width, map.height), d = img.data;
+      var c = map.cells || [], cell = 0, W = map.width, H = map.height;
+      var RGBA = [[0, 0, 0, 0], [64, 64, 64, 255], [150, 150, 150, map.unknown === "free" ? 90 : 200]];
+      for (var q = 0; q + 1 < c.length; q += 2) {
+        var col = RGBA[c[q]] || RGBA[1];
+        for (var n = 0; n < c[q + 1] && cell < W * H; n++, cell++) {
+          var i = cell % W, j = Math.floor(cell / W), o = 4 * ((H - 1 - j) * W + i);
+          d[o] = col[0]; d[o + 1] = col[1]; d[o + 2] = col[2]; d[o + 3] = col[3];
+        }
+      }
+      g.putImageData(img, 0, 0);
+      return cv;
+    })();
+    /* Draws the map and the grown obstacles (each obstacle's Minkowski sum with the
+     * disc of radius keep_out = body + margin: the polygon filled and stroked with
+     * round joins at twice that width, exact for a convex outline). */
+    function drawLayersUnder(g) {
+      if (mapImage && layers.map) {
+        g.save();
+        g.translate(view.X(map.origin[0]), view.Y(map.origin[1]));
+        g.rotate(-(map.origin[2] || 0));
+        g.scale(view.s * map.resolution, view.s * map.resolution);
+        g.imageSmoothingEnabled = false;
+        g.drawImage(mapImage, 0, -map.height);
+        g.restore();
+      }
+      if (plan && layers.grown && plan.keep_out > 0) {
+        var lay = sized(document.createElement("canvas"), sceneBg.w, sceneBg.h), h = lay.getContext("2d");
+        h.fillStyle = h.strokeStyle = GROWN; h.lineJoin = "round"; h.lineCap = "round";
+        h.lineWidth = 2 * plan.keep_out * view.s;
+        (sc.obstacles || []).forEach(function (o) {
+          if (o.outline.length < 3) { return; }
+          h.beginPath();
+          o.outline.forEach(function (p, i) { if (i === 0) { h.moveTo(view.X(p[0]), view.Y(p[1])); } else { h.lineTo(view.X(p[0]), view.Y(p[1])); } });
+          h.closePath(); h.fill(); h.stroke();
+        });
+        g.save(); g.setTransform(1, 0, 0, 1, 0, 0); g.globalAlpha = 0.35; g.drawImage(lay, 0, 0); g.restore();
+      }
+    }
+    /* The plan's path from the start (the descent of the field the planners follow). */
+    function drawPlan(g) {
+      if (!plan || !layers.plan || !plan.path || plan.path.length < 2) { return; }
+      g.save();
+      g.strokeStyle = PLAN; g.lineWidth = 1.75; g.setLineDash([7, 3, 1.5, 3]);
+      g.beginPath();
+      plan.path.forEach(function (p, i) { if (i === 0) { g.moveTo(view.X(p[0]), view.Y(p[1])); } else { g.lineTo(view.X(p[0]), view.Y(p[1])); } });
+      g.stroke(); g.restore();
+    }
+    /* Shows or hides a layer ("map", "grown", "plan"). */
+    function setLayer(name, on) {
+      if (!(name in layers)) { return; }
+      layers[name] = !!on;
+      legend.querySelectorAll("input[data-layer]").forEach(function (cb) { cb.checked = layers[cb.dataset.layer]; });
+      drawSceneBg(); render();
+    }
+
     /* Static background of the scene: axes, obstacles, start, goal. */
     var sceneBg = sized(document.createElement("canvas"), sceneCv.w, sceneCv.h);
     function drawSceneBg() {
@@ -243,8 +402,9 @@
       g.textBaseline = "middle"; g.fillText("y (m)", 0, 0); g.restore();
       // Everything in the scene is clipped to the plot (zoomed in, it may reach beyond).
       g.save(); g.beginPath(); g.rect(M.l, M.t, W - M.l - M.r, H - M.t - M.b); g.clip();
+      drawLayersUnder(g);
       (sc.obstacles || []).forEach(function (o, k) {
-        if (o.outline.length < 3) { return; }
+        if (o.outline.length < 3 || isMapRect(k)) { return; }
         g.beginPath();
         o.outline.forEach(function (p, i) {
           if (i === 0) { g.moveTo(view.X(p[0]), view.Y(p[1])); } else { g.lineTo(view.X(p[0]), view.Y(p[1])); }
@@ -257,6 +417,7 @@
         g.fillStyle = "#444"; g.textAlign = "center"; g.textBaseline = "middle";
         g.fillText("#" + (k + 1), view.X(cx / o.outline.length), view.Y(cy / o.outline.length));
       });
+      drawPlan(g);
       // Goal and its tolerance.
       g.setLineDash([5, 4]); g.strokeStyle = "#2a8a2a"; g.lineWidth = 1.5;
       g.beginPath(); g.arc(view.X(sc.goal[0]), view.Y(sc.goal[1]), Math.max(2, sc.goal_tolerance * view.s), 0, 2 * Math.PI); g.stroke();
@@ -456,6 +617,25 @@
         el("span", null, s, text);
       }
       item({ background: "rgba(110,110,110,0.28)", borderColor: "#555" }, "obstacle (forbidden area)");
+      function layerBox(name, css, text) {
+        var s = el("span", "asg-layer", legend), lab = el("label", null, s), cb = el("input", null, lab);
+        cb.type = "checkbox"; cb.checked = layers[name]; cb.dataset.layer = name;
+        cb.addEventListener("change", function () { setLayer(name, cb.checked); });
+        var sw = el("span", "sw", lab);
+        Object.keys(css).forEach(function (k) { sw.style[k] = css[k]; });
+        el("span", null, lab, text);
+      }
+      if (map) {
+        layerBox("map", { background: "#404040", borderColor: "#404040" },
+          "map " + map.width + " × " + map.height + " cells of " + fmt(map.resolution, 3) + " m (dark: occupied, grey: unknown, " +
+          (map.unknown === "free" ? "free" : "an obstacle") + ")");
+      }
+      if (plan) {
+        layerBox("grown", { background: "rgba(240,176,112,0.35)", borderColor: "#c08040" },
+          "grown obstacles: + body " + fmt(plan.body, 2) + " m + margin " + fmt(plan.margin, 2) + " m (axle midpoint keeps out)");
+        layerBox("plan", { background: "#fff", borderColor: PLAN, borderStyle: "dashed", height: "0", borderWidth: "2px 0 0 0" },
+          "plan of " + plan.controller + " (descent of its field from the start" + (plan.reached ? "" : "; does not reach the goal") + ")");
+      }
       item({ borderRadius: "50%", borderStyle: "dashed", borderColor: "#2a8a2a", background: "#fff" },
         "goal, tolerance " + fmt(sc.goal_tolerance) + " m");
       item({ borderRadius: "50%", background: "#fff", borderColor: "#1f77b4", width: "8px", height: "8px" }, "output (look-ahead) point");
@@ -488,7 +668,8 @@
       state.hidden = runs.map(function (r, j) { return alone ? false : j !== k; });
       syncBoxes(); redrawPanels();
     }
-    var READ = [["x", "x (m)", 3], ["y", "y (m)", 3], ["theta", "θ (rad)", 3]].concat(PANELS.map(function (p) { return [p.key, p.title.split(" ").pop() + " (" + p.unit + ")", 3]; }));
+    var READ = [["x", "x (m)", 3], ["y", "y (m)", 3], ["theta", "θ (rad)", 3]].concat(PANELS.map(function (p) { return [p.key, p.title.split(" ").pop() + " (" + p.unit + ")", 3]; }),
+      [["v", "v (m/s)", 3], ["omega", "ω (rad/s)", 3], ["dphi_r", "φ̇_R (rad/s)", 2], ["dphi_l", "φ̇_L (rad/s)", 2], ["dist", "to goal (m)", 3]]);
     /* Every shown run's values at time t: [{label, values: {key: number}}]. */
     function valuesAt(t) {
       var out = [];
@@ -600,6 +781,43 @@
         recordWebm.stop = stop;
       });
     }
+    var gifBusy = false;
+    /* The animation as an animated GIF blob: `frames` frames (default up to 120) evenly
+     * spaced from t = 0 to the end, the scene scaled to `width` CSS px (default ≤ 480),
+     * each frame shown for its share of the replay at the chosen speed. */
+    function exportGif(o) {
+      o = o || {};
+      if (gifBusy) { return Promise.reject(new Error("already making a GIF")); }
+      gifBusy = true;
+      var n = Math.max(2, Math.min(o.frames || 120, 600)), k = Math.min(1, (o.width || 480) / sceneCv.w);
+      var w = Math.max(16, Math.round(sceneCv.w * k)), h = Math.max(16, Math.round(sceneCv.h * k));
+      var small = document.createElement("canvas"); small.width = w; small.height = h;
+      var sg = small.getContext("2d", { willReadFrequently: true }), enc = gifWriter(w, h), t0 = state.t, wasPlaying = state.playing;
+      var delay = Math.max(2, Math.round(100 * tEnd / (n - 1) / state.speed));
+      pause();
+      gifBtn.textContent = "GIF 0 %";
+      return new Promise(function (ok, fail) {
+        var f = 0;
+        function step() {
+          try {
+            seek(tEnd * f / (n - 1));
+            sg.fillStyle = "#fff"; sg.fillRect(0, 0, w, h);
+            sg.drawImage(sceneCv, 0, 0, w, h);
+            enc.frame(sg.getImageData(0, 0, w, h).data, delay);
+            f++;
+            gifBtn.textContent = "GIF " + Math.round(100 * f / n) + " %";
+            if (f < n) { setTimeout(step, 0); return; }
+            gifBusy = false; gifBtn.textContent = "GIF";
+            seek(t0); if (wasPlaying) { play(); }
+            ok(new Blob([enc.finish()], { type: "image/gif" }));
+          } catch (e) { gifBusy = false; gifBtn.textContent = "GIF"; fail(e); }
+        }
+        step();
+      });
+    }
+    gifBtn.addEventListener("click", function () {
+      exportGif().then(function (b) { save(b, "replay.gif"); }, function (e) { gifBtn.title = String(e.message || e); });
+    });
     pngBtn.addEventListener("click", function () {
       exportPng().then(function (b) { save(b, "replay-t" + state.t.toFixed(2) + "s.png"); });
     });
@@ -687,8 +905,8 @@
       get speed() { return state.speed; },
       get draws() { return state.draws; },
       get hidden() { return state.hidden.slice(); },
-      setShown: setShown, solo: soloRun, valuesAt: valuesAt, slotOf: slotOf,
-      exportPng: exportPng, recordWebm: recordWebm, setView: setView,
+      setShown: setShown, solo: soloRun, setLayer: setLayer, get layers() { return Object.assign({}, layers); }, valuesAt: valuesAt, slotOf: slotOf,
+      exportPng: exportPng, exportGif: exportGif, recordWebm: recordWebm, setView: setView,
       get view() { return { cx: view.cx, cy: view.cy, s: view.s }; },
       tEnd: tEnd, data: data, sceneCanvas: sceneCv, panels: panels.map(function (p) { return p.cv; }),
       destroy: function () {

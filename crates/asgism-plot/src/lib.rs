@@ -25,6 +25,7 @@ use asgism_sim::{Recording, Scene};
 pub mod atomic;
 mod charts;
 mod data;
+pub mod layers;
 mod render;
 pub mod replay;
 

@@ -225,6 +225,10 @@ fn run_json(run: &ReplayRun<'_>, scene: &Scene, budget: usize) -> Value {
         ("s", &|i| norm_s(rec, i)),
         ("cost", &|i| smp(i).cost),
     ];
+    // Wheel rates: the page derives v and ω from them (with `L`, `R`); no bands (the
+    // rates are integrated, smooth at a frame's scale), to keep the page light.
+    frames.insert("dphi_r".into(), col(&|i| sig4(smp(i).dphi[0])));
+    frames.insert("dphi_l".into(), col(&|i| sig4(smp(i).dphi[1])));
     let decimated = idx.len() < n;
     for (name, f) in series {
         frames.insert(name.into(), col(&|i| sig4(f(i))));
@@ -374,14 +378,11 @@ fn escape_html(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-/// The whole self-contained page.
-pub fn replay_html(
-    runs: &[ReplayRun<'_>],
-    scene: &Scene,
-    vehicle: VehicleShape,
-    title: &str,
-) -> String {
-    let data = replay_json(runs, scene, vehicle, title);
+/// The whole self-contained page of replay data `value` ([`replay_value`], perhaps
+/// with [`crate::layers::add_layers`]).
+pub fn replay_html_of_value(value: &Value) -> String {
+    let title = value["title"].as_str().unwrap_or("replay");
+    let data = script_safe(&serde_json::to_string(value).unwrap_or_else(|_| "null".into()));
     fill_shell(&[
         ("<!--TITLE-->", &escape_html(title)),
         ("<!--CSS-->", &REPLAY_CSS.replace("</", "<\\/")),
@@ -391,6 +392,30 @@ pub fn replay_html(
             &REPLAY_JS.replace("</script", "<\\/script"),
         ),
     ])
+}
+
+/// Writes [`replay_html_of_value`] to `dir/file_name` as [`write_replay`] does.
+pub fn write_replay_value(
+    value: &Value,
+    dir: &Path,
+    file_name: &str,
+) -> Result<PathBuf, PlotError> {
+    let stem = file_name.strip_suffix(".html").unwrap_or(file_name);
+    crate::render::check_stem(stem)?;
+    std::fs::create_dir_all(dir)?;
+    let dest = dir.join(file_name);
+    crate::atomic::write_bytes(&dest, replay_html_of_value(value).as_bytes())?;
+    Ok(dest)
+}
+
+/// The whole self-contained page.
+pub fn replay_html(
+    runs: &[ReplayRun<'_>],
+    scene: &Scene,
+    vehicle: VehicleShape,
+    title: &str,
+) -> String {
+    replay_html_of_value(&replay_value(runs, scene, vehicle, title))
 }
 
 /// The page shell with every placeholder replaced, in one left-to-right pass (text
@@ -427,13 +452,7 @@ pub fn write_replay(
     dir: &Path,
     file_name: &str,
 ) -> Result<PathBuf, PlotError> {
-    let stem = file_name.strip_suffix(".html").unwrap_or(file_name);
-    crate::render::check_stem(stem)?;
-    std::fs::create_dir_all(dir)?;
-    let html = replay_html(runs, scene, vehicle, title);
-    let dest = dir.join(file_name);
-    crate::atomic::write_bytes(&dest, html.as_bytes())?;
-    Ok(dest)
+    write_replay_value(&replay_value(runs, scene, vehicle, title), dir, file_name)
 }
 
 #[cfg(test)]

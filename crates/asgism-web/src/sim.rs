@@ -147,7 +147,9 @@ pub(crate) fn run_all(
     if trajectories {
         let entries: Vec<Value> = results.into_iter().filter_map(|(_, e)| e).collect();
         let shape: VehicleShape = sc.plant.into();
-        out["replay"] = replay_value_of_runs(entries, &sc.scene, shape, &sc.name);
+        let mut replay = replay_value_of_runs(entries, &sc.scene, shape, &sc.name);
+        asgism_plot::layers::add_layers(&mut replay, sc, asgism_plot::layers::shows_plan(names));
+        out["replay"] = replay;
     }
     Some(out)
 }

@@ -304,15 +304,12 @@ pub fn main(args: CompareArgs) -> Result<()> {
                 summary: Some(&r.result.summary),
             })
             .collect();
-        asgism_plot::replay::write_replay(
-            &runs,
-            &sc.scene,
-            sc.plant.into(),
-            &sc.name,
-            &dir,
-            "compare.html",
-        )
-        .with_context(|| format!("cannot write the replay into {}", dir.display()))?;
+        // The page also draws the plan and the grown obstacles, and the map (if any).
+        let mut page =
+            asgism_plot::replay::replay_value(&runs, &sc.scene, sc.plant.into(), &sc.name);
+        asgism_plot::layers::add_layers(&mut page, &sc, asgism_plot::layers::shows_plan(&names));
+        asgism_plot::replay::write_replay_value(&page, &dir, "compare.html")
+            .with_context(|| format!("cannot write the replay into {}", dir.display()))?;
     }
     crate::console::print(&table)?;
     outln!("wrote {}", dir.display())?;
