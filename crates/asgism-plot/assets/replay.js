@@ -173,6 +173,38 @@
     return { frame: frame, finish: finish };
   }
 
+  /* A map layer's cells (scene.map of asgism_plot::layers::map_layer) as a canvas,
+   * one pixel a cell, top row first: occupied dark, unknown grey (lighter when unknown
+   * cells are free), free transparent; null without cells. */
+  function mapCanvas(map) {
+    if (!map || !(map.width > 0 && map.height > 0)) { return null; }
+    var cv = document.createElement("canvas");
+    cv.width = map.width; cv.height = map.height;
+    var g = cv.getContext("2d"), img = g.createImageData(map.width, map.height), d = img.data;
+    var c = map.cells || [], cell = 0, W = map.width, H = map.height;
+    var RGBA = [[0, 0, 0, 0], [64, 64, 64, 255], [150, 150, 150, map.unknown === "free" ? 90 : 200]];
+    for (var q = 0; q + 1 < c.length; q += 2) {
+      var col = RGBA[c[q]] || RGBA[1];
+      for (var n = 0; n < c[q + 1] && cell < W * H; n++, cell++) {
+        var i = cell % W, j = Math.floor(cell / W), o = 4 * ((H - 1 - j) * W + i);
+        d[o] = col[0]; d[o + 1] = col[1]; d[o + 2] = col[2]; d[o + 3] = col[3];
+      }
+    }
+    g.putImageData(img, 0, 0);
+    return cv;
+  }
+  /* Draws mapCanvas(map) on g with the map's origin at pixel (ox, oy), s px per metre,
+   * rotated by the origin's yaw. */
+  function drawMap(g, map, img, ox, oy, s) {
+    g.save();
+    g.translate(ox, oy);
+    g.rotate(-(map.origin[2] || 0));
+    g.scale(s * map.resolution, s * map.resolution);
+    g.imageSmoothingEnabled = false;
+    g.drawImage(img, 0, -map.height);
+    g.restore();
+  }
+
   function valueAt(run, key, t) {
     var f = run.frames, i = bsearch(f.t, t);
     return i < 0 || !f[key] ? NaN : f[key][i];
@@ -316,38 +348,12 @@
     var layers = { map: !!map, grown: !!plan, plan: !!plan };
     /* Obstacle k is one of the map's rectangles (drawn as the map instead). */
     function isMapRect(k) { return !!map && layers.map && k >= map.first_obstacle; }
-    /* The map's cells as an image, one pixel a cell, top row first: occupied dark,
-     * unknown light grey (hatched look by alpha), free transparent. */
-    var mapImage = (function () {
-      if (!map || !(map.width > 0 && map.height > 0)) { return null; }
-      var cv = document.createElement("canvas");
-      cv.width = map.width; cv.height = map.height;
-      var g = cv.getContext("2d"), img = g.createImageData(map.width, map.height), d = img.data;
-      var c = map.cells || [], cell = 0, W = map.width, H = map.height;
-      var RGBA = [[0, 0, 0, 0], [64, 64, 64, 255], [150, 150, 150, map.unknown === "free" ? 90 : 200]];
-      for (var q = 0; q + 1 < c.length; q += 2) {
-        var col = RGBA[c[q]] || RGBA[1];
-        for (var n = 0; n < c[q + 1] && cell < W * H; n++, cell++) {
-          var i = cell % W, j = Math.floor(cell / W), o = 4 * ((H - 1 - j) * W + i);
-          d[o] = col[0]; d[o + 1] = col[1]; d[o + 2] = col[2]; d[o + 3] = col[3];
-        }
-      }
-      g.putImageData(img, 0, 0);
-      return cv;
-    })();
+    var mapImage = map ? mapCanvas(map) : null;
     /* Draws the map and the grown obstacles (each obstacle's Minkowski sum with the
      * disc of radius keep_out = body + margin: the polygon filled and stroked with
      * round joins at twice that width, exact for a convex outline). */
     function drawLayersUnder(g) {
-      if (mapImage && layers.map) {
-        g.save();
-        g.translate(view.X(map.origin[0]), view.Y(map.origin[1]));
-        g.rotate(-(map.origin[2] || 0));
-        g.scale(view.s * map.resolution, view.s * map.resolution);
-        g.imageSmoothingEnabled = false;
-        g.drawImage(mapImage, 0, -map.height);
-        g.restore();
-      }
+      if (mapImage && layers.map) { drawMap(g, map, mapImage, view.X(map.origin[0]), view.Y(map.origin[1]), view.s); }
       if (plan && layers.grown && plan.keep_out > 0) {
         var lay = sized(document.createElement("canvas"), sceneBg.w, sceneBg.h), h = lay.getContext("2d");
         h.fillStyle = h.strokeStyle = GROWN; h.lineJoin = "round"; h.lineCap = "round";
@@ -920,5 +926,5 @@
     };
   }
 
-  global.AsgReplay = { create: create, poseAt: poseAt, COLORS: COLORS, DASHES: DASHES, COLLISION: COLLISION, sized: sized, swatch: swatch };
+  global.AsgReplay = { create: create, mapCanvas: mapCanvas, drawMap: drawMap, poseAt: poseAt, COLORS: COLORS, DASHES: DASHES, COLLISION: COLLISION, sized: sized, swatch: swatch };
 })(typeof window !== "undefined" ? window : this);

@@ -216,6 +216,11 @@
     function grow(x, y) { b.x0 = Math.min(b.x0, x); b.x1 = Math.max(b.x1, x); b.y0 = Math.min(b.y0, y); b.y1 = Math.max(b.y1, y); }
     f.obstacles.forEach(function (o) { outline(o).forEach(function (p) { grow(p[0], p[1]); }); });
     grow(f.start.x, f.start.y); grow(f.goal.x, f.goal.y);
+    var mp = state.map;
+    if (mp && f.map) {
+      var c = Math.cos(mp.origin[2] || 0), sn = Math.sin(mp.origin[2] || 0), wx = mp.width * mp.resolution, wy = mp.height * mp.resolution;
+      [[0, 0], [wx, 0], [0, wy], [wx, wy]].forEach(function (p) { grow(mp.origin[0] + c * p[0] - sn * p[1], mp.origin[1] + sn * p[0] + c * p[1]); });
+    }
     var pad = 0.15 * Math.max(b.x1 - b.x0, b.y1 - b.y0, 1) + 1;
     b.x0 -= pad; b.x1 += pad; b.y0 -= pad; b.y1 += pad;
     var s = Math.min(CW / (b.x1 - b.x0), CH / (b.y1 - b.y0));
@@ -239,6 +244,12 @@
     for (v = Math.ceil(w0[0] / step) * step; v <= w1[0]; v += step) { var px = toPx(v, 0)[0]; g.beginPath(); g.moveTo(px, 0); g.lineTo(px, CH); g.stroke(); g.fillText(String(v), px + 2, CH - 4); }
     for (v = Math.ceil(w0[1] / step) * step; v <= w1[1]; v += step) { var py = toPx(0, v)[1]; g.beginPath(); g.moveTo(0, py); g.lineTo(CW, py); g.stroke(); g.fillText(String(v), 2, py - 2); }
     g.fillText("x, y (m)", CW - 60, 12);
+    // The scene's occupancy map (a bundled map scene), under the obstacles.
+    if (state.map && f.map) {
+      if (!state.mapImage) { state.mapImage = AsgReplay.mapCanvas(state.map); }
+      var mo = toPx(state.map.origin[0], state.map.origin[1]);
+      if (state.mapImage) { AsgReplay.drawMap(g, state.map, state.mapImage, mo[0], mo[1], state.view.s); }
+    }
     f.obstacles.forEach(function (o, k) {
       var pts = outline(o);
       if (pts.length < 3) { return; }
@@ -549,6 +560,8 @@
   /* Shows a finished run; `stale`: the scene changed while it ran. */
   function showResult(res, stale) {
     state.last = res; state.stale = !!stale; state.runs++; state.partial = null;
+    // A scene opened from a link has no map layer yet: the run's replay brings it.
+    if (!state.map && res.replay && res.replay.scene && res.replay.scene.map) { state.map = res.replay.scene.map; state.mapImage = null; }
     showTable(res);
     showWarnings(res.warnings);
     if (viewer) { viewer.destroy(); }
@@ -727,7 +740,7 @@
     return api("GET", "/api/scenario/" + encodeURIComponent(name)).then(function (r) {
       if (state.abort) { state.abort.abort(); }
       clearResult();
-      state.file = r.file; state.sel = -1; state.gen++; state.undo = []; $("undo").disabled = true;
+      state.file = r.file; state.map = r.map || null; state.mapImage = null; state.sel = -1; state.gen++; state.undo = []; $("undo").disabled = true;
       fitView(); syncFields(); syncNumbers(); draw();
       state.ready = true;
     }).catch(showError);

@@ -335,14 +335,16 @@ async fn get_scenario(Path(name): Path<String>) -> Result<Json<Value>, ApiError>
         });
     };
     let file = format!("scenarios/{name}.toml");
-    let sc = scenario::from_str(src, &file, &[]).map_err(|e| ApiError {
-        status: StatusCode::INTERNAL_SERVER_ERROR,
-        message: e.to_string(),
-    })?;
+    let sc = scenario::from_str_at(src, &file, &[], Some(std::path::Path::new(MAPS_DIR)))
+        .map_err(|e| ApiError {
+            status: StatusCode::INTERNAL_SERVER_ERROR,
+            message: e.to_string(),
+        })?;
     Ok(Json(json!({
         "name": name,
         "toml": src,
         "file": serde_json::to_value(&sc.file).unwrap_or(Value::Null),
+        "map": asgism_plot::layers::map_layer(&sc),
     })))
 }
 
@@ -425,27 +427,74 @@ fn overrides(v: &Option<Value>) -> Result<Vec<(String, String)>, ApiError> {
 /// The validated scenario of a request, with the CLI's messages.
 fn load(req: &RunRequest) -> Result<Scenario, ApiError> {
     let sets = overrides(&req.overrides)?;
+    if let Some((k, _)) = sets.iter().find(|(k, _)| k.trim() == "map.yaml") {
+        return Err(ApiError::bad(format!(
+            "overrides: {k}: the playground reads only the bundled maps; choose a map scene instead"
+        )));
+    }
     let bad = |e: scenario::ScenarioError| ApiError::bad(e.to_string());
+    let maps = Some(std::path::Path::new(MAPS_DIR));
     match &req.scenario {
         None | Some(Value::Null) => {
             scenario::from_str(scenario::PAPER_TOML, "built-in paper scenario", &sets).map_err(bad)
         }
-        Some(Value::String(src)) => scenario::from_str(src, "scenario", &sets).map_err(bad),
+        Some(Value::String(src)) => {
+            let yaml = toml::from_str::<toml::Value>(src).ok().and_then(|v| {
+                v.get("map")?
+                    .get("yaml")?
+                    .as_str()
+                    .map(|s| bundled_map(s).ok_or_else(|| s.to_string()))
+            });
+            if let Some(Err(y)) = yaml {
+                return Err(not_bundled(&y));
+            }
+            scenario::from_str_at(src, "scenario", &sets, maps).map_err(bad)
+        }
         Some(v @ Value::Object(_)) => {
-            let f: ScenarioFile = serde_path_to_error::deserialize(v)
+            let mut f: ScenarioFile = serde_path_to_error::deserialize(v)
                 .map_err(|e| ApiError::bad(format!("scenario: {}: {}", e.path(), e.inner())))?;
+            if let Some(m) = f.map.as_mut() {
+                m.yaml = bundled_map(&m.yaml).ok_or_else(|| not_bundled(&m.yaml))?;
+            }
             if sets.is_empty() {
                 scenario::validate(f, "scenario").map_err(bad)
             } else {
                 let src = toml::to_string(&f)
                     .map_err(|e| ApiError::bad(format!("scenario: cannot convert to TOML: {e}")))?;
-                scenario::from_str(&src, "scenario", &sets).map_err(bad)
+                scenario::from_str_at(&src, "scenario", &sets, maps).map_err(bad)
             }
         }
         Some(_) => Err(ApiError::bad(
             "scenario: expected TOML text (a string) or the scenario as a JSON object",
         )),
     }
+}
+
+/// The absolute path of the map YAML `yaml` names (relative paths are taken in
+/// [`MAPS_DIR`]) when it is the map of a bundled map scene; `None` for any other file:
+/// the server reads no file a request names but those.
+fn bundled_map(yaml: &str) -> Option<String> {
+    let dir = std::path::Path::new(MAPS_DIR);
+    let want = std::path::absolute(dir.join(yaml)).ok()?;
+    BUNDLED
+        .iter()
+        .filter(|(n, _)| n.starts_with("maps/"))
+        .filter_map(|(_, src)| {
+            let v: toml::Value = toml::from_str(src).ok()?;
+            let y = v.get("map")?.get("yaml")?.as_str()?.to_string();
+            std::path::absolute(dir.join(y)).ok()
+        })
+        .find(|p| *p == want)
+        .map(|p| p.display().to_string())
+}
+
+/// The answer to a scenario naming a map that is not a bundled one.
+fn not_bundled(yaml: &str) -> ApiError {
+    let shown: String = yaml.chars().take(120).collect();
+    ApiError::bad(format!(
+        "scenario: map.yaml = {shown:?}: the playground reads only the maps of its bundled map \
+         scenes (scenarios/maps); load one of them (Scene: maps/…)"
+    ))
 }
 
 /// The controllers asked for, checked as `asgism compare --controllers`.
