@@ -8,8 +8,8 @@
 //!
 //! | request | answer |
 //! |---|---|
-//! | `GET /api/scenarios` | `{"scenarios": [names]}`: the bundled scenes (`scenarios/*.toml`, embedded at build time) |
-//! | `GET /api/scenario/{name}` | `{"name", "toml", "file"}`: the TOML text and the effective file (every default filled) as JSON |
+//! | `GET /api/scenarios` | `{"scenarios": [names]}`: the bundled scenes (`scenarios/*.toml`, and `scenarios/maps/*.toml` as `maps/NAME`, embedded at build time) |
+//! | `GET /api/scenario/{name}` | `{"name", "toml", "file", "map"}`: the TOML text, the effective file (every default filled, a map's `yaml` absolute) as JSON, and the map layer of a map scene ([`asgism_plot::layers::map_layer`], else `null`) |
 //! | `GET /api/controllers` | `{"controllers": [every registered name], "compare_default": [what `asgism compare` runs by default]}` |
 //! | `POST /api/run` | runs the scenario's own controller (or `controllers`) |
 //! | `POST /api/compare` | runs `asgism compare`'s default set (or `controllers`) with the footprint of `asgism compare` (`footprint`, else the scenario's, else 0.2 m) |
@@ -22,7 +22,9 @@
 //! "trajectories": bool}`. Runs answer `{"name", "controllers", "footprint",
 //! "elapsed_ms", "runs": [{"controller", "summary"}], "replay"}`, where `summary` is
 //! `summary.json`'s content and `replay` the data `compare.html` draws
-//! ([`asgism_plot::replay::replay_value`]; omitted with `"trajectories": false`),
+//! ([`asgism_plot::replay::replay_value`] with [`asgism_plot::layers::add_layers`]: the
+//! plan when a planning controller ran, the map of a map scene; omitted with
+//! `"trajectories": false`),
 //! `"refused": [{"controller", "error"}]` for the controllers that refuse the scenario
 //! (e.g. `asg-ism-safe` with an obstacle over the start: a one-line message; the other
 //! controllers still run, and only when every one refuses is the answer a 400), and
@@ -59,8 +61,11 @@
 //! 413; work above [`Limits::max_steps`] integration steps or [`Limits::max_rows`]
 //! recorded rows per request is 400 before anything runs; more than
 //! [`Limits::max_concurrent`] simulating requests at once is 503; a request still
-//! running after [`Limits::time_limit`] is 408 (its runs are stopped). Requests never
-//! touch the file system: scene names are looked up among the embedded scenes only.
+//! running after [`Limits::time_limit`] is 408 (its runs are stopped). Requests read
+//! no file but the maps of the bundled map scenes: scene names are looked up among the
+//! embedded scenes only, a map scene's map is read from [`MAPS_DIR`] (the source tree
+//! the binary was built from), and a scenario whose `map.yaml` is any other file (or an
+//! override of `map.yaml`) is 400 before anything is read.
 //! The server binds loopback unless told otherwise.
 
 use std::net::SocketAddr;

@@ -55,6 +55,7 @@ test("show/hide, solo and the readout of every run", async () => {
   assert.equal(await canvasHash(page, panel), all, "every run drawn again as before");
   // Hover the middle of a panel: the readout gives every run's values at that time,
   // the same as the data at that time.
+  await page.locator(panel).first().scrollIntoViewIfNeeded();
   const box = await page.locator(panel).first().boundingBox();
   await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
   const cap = await page.textContent("#viewer .asg-readout caption");

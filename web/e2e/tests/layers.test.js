@@ -41,7 +41,7 @@ async function comparePage(args, name) {
   return { page, errors, file };
 }
 
-test("compare.html of the paper scene: plan and grown obstacles drawn and togglable, motion panels, ≤ 1 MB", async () => {
+test("compare.html of the paper scene: plan and grown obstacles drawn and togglable, ≤ 1 MB", async () => {
   const { page, errors, file } = await comparePage([], "paper");
   const bytes = fs.statSync(file).size;
   assert.ok(bytes <= 1e6, `compare.html of the paper scene with every controller: ${bytes} bytes`);
@@ -77,6 +77,12 @@ test("compare.html of the paper scene: plan and grown obstacles drawn and toggla
   await page.locator("input[data-layer='grown']").setChecked(false);
   const off = await tint();
   assert.ok(off.every((c) => c > 235), `white without the layer: ${off}`);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test("compare.html: panels of v, ω, the wheel rates and the distance to the goal, and their readout", async () => {
+  const { page, errors } = await comparePage(["--controllers", "asg-ism/look-ahead,smc"], "panels");
   // Nine panels, the five motion panels inked; v and ω as the kinematics give them
   // from the wheel rates, the distance to the goal from the position.
   assert.equal(await page.locator(".asg-panel").count(), 9);

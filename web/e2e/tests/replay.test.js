@@ -22,10 +22,11 @@ test("replay.html from disk draws and plays", async () => {
     page.on("request", (r) => { if (!r.url().startsWith("file:")) requests.push(r.url()); });
     await page.goto("file://" + file);
     await page.waitForFunction(() => window.asgReplay !== undefined);
-    // Everything drawn: the scene (obstacles, trail, vehicle) and the four panels.
+    // Everything drawn: the scene (obstacles, trail, vehicle), the four panels of the
+    // control and the five of the motion.
     assert.ok((await inkedPixels(page, ".asg-scene")) > 20000, "the scene canvas draws");
     const panels = await page.$$(".asg-panel");
-    assert.equal(panels.length, 4);
+    assert.equal(panels.length, 9);
     for (const p of panels) assert.ok((await inkedPixels(page, p)) > 3000, "a panel draws");
     const tEnd = await page.evaluate(() => window.asgReplay.tEnd);
     assert.ok(tEnd > 59, `the run lasts 60 s (${tEnd})`);
