@@ -21,7 +21,9 @@ fn main() {
          /// this binary was built from.\npub const MAPS_DIR: &str = {:?};\n",
         maps_abs.display().to_string()
     );
-    out.push_str("/// The bundled scenes: `(name, TOML text)`, sorted by name (`maps/…`: the map scenes).\n");
+    out.push_str(
+        "/// The bundled scenes: `(name, TOML text)`, sorted by name (`maps/…`: the map scenes).\n",
+    );
     out.push_str("pub const BUNDLED: &[(&str, &str)] = &[\n");
     for (name, path) in &scenes {
         let path = path.canonicalize().unwrap_or(path.clone());

@@ -340,11 +340,12 @@ async fn get_scenario(Path(name): Path<String>) -> Result<Json<Value>, ApiError>
         });
     };
     let file = format!("scenarios/{name}.toml");
-    let sc = scenario::from_str_at(src, &file, &[], Some(std::path::Path::new(MAPS_DIR)))
-        .map_err(|e| ApiError {
+    let sc = scenario::from_str_at(src, &file, &[], Some(std::path::Path::new(MAPS_DIR))).map_err(
+        |e| ApiError {
             status: StatusCode::INTERNAL_SERVER_ERROR,
             message: e.to_string(),
-        })?;
+        },
+    )?;
     Ok(Json(json!({
         "name": name,
         "toml": src,
