@@ -211,6 +211,17 @@ pub fn barrier(ob: &Obstacle, margin: f64, p: &Vector2<f64>, pdot: &Vector2<f64>
                 curvature: 0.0,
             }
         }
+        // A map: its exact signed distance, curvature 0 as for a polygon's face (exact
+        // along a face; ≤ the true, non-negative curvature near a convex corner).
+        Obstacle::Map(m) => {
+            let (d, nh) = m.distance_and_gradient(p);
+            BarrierValue {
+                h: d - margin,
+                h_dot: nh.dot(pdot),
+                grad: nh,
+                curvature: 0.0,
+            }
+        }
     }
 }
 

@@ -46,6 +46,9 @@ pub enum Obstacle {
     /// Convex polygon `{p : n_iᵀp ≤ b_i}`, with `g_i = n_iᵀp − b_i + χ` and
     /// `κ = Σ [g_i]_+²` as the paper's triangle (section 8.1).
     Polygon(Polygon),
+    /// A whole occupancy-grid map: the union of its blocked cell squares, answered by
+    /// its exact distance field (`obstacle_map.rs`; an extension of the paper).
+    Map(crate::obstacle_map::MapObstacle),
 }
 
 /// A convex polygon given by half-planes, with its vertices precomputed for exact
@@ -234,6 +237,7 @@ impl Obstacle {
                 .half_planes()
                 .map(|(n, b)| n.dot(p) - b + poly.chi)
                 .fold(f64::NEG_INFINITY, f64::max),
+            Obstacle::Map(m) => m.distance_and_gradient(p).0,
         }
     }
 
@@ -279,6 +283,7 @@ impl Obstacle {
                 }
                 (kappa, grad)
             }
+            Obstacle::Map(m) => m.level_and_gradient(p),
         }
     }
 
@@ -300,6 +305,7 @@ impl Obstacle {
                 chi,
             } => (p - center).norm() - radius * sqrt(1.0 - chi),
             Obstacle::Polygon(poly) => polygon_signed_distance(p, poly),
+            Obstacle::Map(m) => m.distance_and_gradient(p).0,
         }
     }
 }

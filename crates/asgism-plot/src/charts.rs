@@ -584,6 +584,8 @@ pub(crate) fn obstacle_outline(o: &Obstacle) -> Option<Vec<Pt>> {
             .iter()
             .map(|v| (v.x, v.y))
             .collect(),
+        // A map is drawn by its parts (`Obstacle::for_each_part`).
+        Obstacle::Map(_) => Vec::new(),
     };
     let ok = pts.len() >= 3 && pts.iter().all(|p| p.0.is_finite() && p.1.is_finite());
     ok.then_some(pts)
@@ -620,7 +622,10 @@ impl Figure for SceneFigure<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
         let area = root.titled(&self.title, (FONT, TITLE_SIZE))?;
         let scene = self.scene;
-        let outlines: Vec<Vec<Pt>> = scene.obstacles().filter_map(obstacle_outline).collect();
+        let mut outlines: Vec<Vec<Pt>> = Vec::new();
+        for o in scene.obstacles() {
+            o.for_each_part(&mut |part| outlines.extend(obstacle_outline(part)));
+        }
         let start = (scene.start.x, scene.start.y);
         let goal = (scene.goal.x, scene.goal.y);
         let tol = if scene.goal_tolerance.is_finite() {

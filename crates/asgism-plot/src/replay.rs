@@ -312,23 +312,23 @@ pub fn replay_value_of_runs(
     vehicle: VehicleShape,
     title: &str,
 ) -> Value {
-    let obstacles: Vec<Value> = scene
-        .penalties
-        .iter()
-        .map(|p| {
-            let kind = match p.obstacle {
+    // A map is drawn as its rectangles (polygons), one entry each.
+    let mut obstacles: Vec<Value> = Vec::new();
+    for p in &scene.penalties {
+        p.obstacle.for_each_part(&mut |part| {
+            let kind = match part {
                 asgism_core::Obstacle::Ellipse { .. } => "ellipse",
                 asgism_core::Obstacle::Circle { .. } => "circle",
-                asgism_core::Obstacle::Polygon(_) => "polygon",
+                asgism_core::Obstacle::Polygon(_) | asgism_core::Obstacle::Map(_) => "polygon",
             };
-            let outline: Vec<Value> = crate::charts::obstacle_outline(&p.obstacle)
+            let outline: Vec<Value> = crate::charts::obstacle_outline(part)
                 .unwrap_or_default()
                 .into_iter()
                 .map(|(x, y)| json!([num(round_to(x, 1e-4)), num(round_to(y, 1e-4))]))
                 .collect();
-            json!({ "kind": kind, "outline": outline })
-        })
-        .collect();
+            obstacles.push(json!({ "kind": kind, "outline": outline }));
+        });
+    }
     json!({
         "format": "asgism-replay/1",
         "title": title,

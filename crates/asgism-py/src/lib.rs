@@ -426,7 +426,8 @@ impl PyScenario {
     /// Start, goal and obstacles: `start` (x, y), `start_heading`, `goal`,
     /// `goal_tolerance`, `footprint_radius` and `obstacles`, a list of dicts with `kind`
     /// (`ellipse`: `center`, `a` with the forbidden area `(p−c)ᵀA(p−c) ≤ 1 − chi`;
-    /// `circle`: `center`, `radius`; `polygon`: `vertices`, counter-clockwise) and `chi`.
+    /// `circle`: `center`, `radius`; `polygon`: `vertices`, counter-clockwise) and `chi`;
+    /// a `[map]` is listed as its rectangles of blocked cells (polygons, `chi` 0).
     fn scene<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let s = &self.inner.scene;
         let d = PyDict::new(py);
@@ -435,8 +436,12 @@ impl PyScenario {
         d.set_item("goal", (s.goal.x, s.goal.y))?;
         d.set_item("goal_tolerance", s.goal_tolerance)?;
         d.set_item("footprint_radius", s.footprint_radius)?;
-        let mut obstacles = Vec::new();
+        let mut parts = Vec::new();
         for o in s.obstacles() {
+            o.for_each_part(&mut |part| parts.push(*part));
+        }
+        let mut obstacles = Vec::new();
+        for o in &parts {
             let od = PyDict::new(py);
             match o {
                 Obstacle::Ellipse { center, a, chi } => {
@@ -461,6 +466,7 @@ impl PyScenario {
                     od.set_item("vertices", v)?;
                     od.set_item("chi", p.chi)?;
                 }
+                Obstacle::Map(_) => unreachable!("a map is listed by its parts"),
             }
             obstacles.push(od);
         }

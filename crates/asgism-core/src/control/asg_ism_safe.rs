@@ -321,13 +321,19 @@ pub fn bounding_circle(ob: &Obstacle) -> (Vector2<f64>, f64) {
             }
             (c, sqrt(r2))
         }
+        Obstacle::Map(m) => m.field.bounding_circle(),
     }
 }
 
 /// Exact signed distance `d(a)` and the directional derivative `∇d(a)·e` (central
-/// difference along `e`, step 10⁻⁶ m).
+/// difference along `e`, step 10⁻⁶ m; a map's exact gradient).
 #[inline]
 fn distance_and_slope(ob: &Obstacle, a: &Vector2<f64>, e: &Vector2<f64>) -> (f64, f64) {
+    // A map: its exact gradient (one query instead of three; `obstacle_map.rs`).
+    if let Obstacle::Map(m) = ob {
+        let (d, g) = m.distance_and_gradient(a);
+        return (d, g.dot(e));
+    }
     let d = ob.signed_distance(a);
     let hp = ob.signed_distance(&(a + e * GRADIENT_STEP));
     let hm = ob.signed_distance(&(a - e * GRADIENT_STEP));
@@ -445,9 +451,13 @@ pub fn safety_filter(
             let ob = &obstacles[idx];
             // dγ/dθ = ∇d·e⊥: turn to raise γ when γ < 0 (blocked ahead), to lower it
             // when γ > 0 (blocked behind); x > 0 means "turn left" does that.
-            let lat = (ob.signed_distance(&(a + en * GRADIENT_STEP))
-                - ob.signed_distance(&(a - en * GRADIENT_STEP)))
-                / (2.0 * GRADIENT_STEP);
+            let lat = if let Obstacle::Map(m) = ob {
+                m.distance_and_gradient(a).1.dot(&en)
+            } else {
+                (ob.signed_distance(&(a + en * GRADIENT_STEP))
+                    - ob.signed_distance(&(a - en * GRADIENT_STEP)))
+                    / (2.0 * GRADIENT_STEP)
+            };
             let x = -gamma.signum() * lat;
             // Left when x ≥ 0 or head-on, right when x ≤ −δ, linear in between.
             let shrink = (1.0 + 2.0 * x / CIRCULATION_BLEND).clamp(-1.0, 1.0);

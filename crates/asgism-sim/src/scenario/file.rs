@@ -522,8 +522,8 @@ impl Default for SimulationFile {
 }
 
 /// `[map]`: an occupancy grid in the ROS `map_server` format (see `docs/maps.md` and
-/// [`asgism_map`]). Its blocked cells become exact axis-aligned (or, with the map's
-/// yaw, rotated) rectangles added to `[[obstacles]]`, each a polygon penalty term.
+/// [`asgism_map`]). Its blocked cells become one obstacle after `[[obstacles]]`,
+/// answered by the exact signed distance to the cell squares, one penalty term.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MapFile {
@@ -534,11 +534,11 @@ pub struct MapFile {
     /// What an unknown cell is: `occupied` (default) or `free`.
     #[serde(default = "default_unknown")]
     pub unknown: String,
-    /// Penalty weight `μ` of each map rectangle in the cost (33) (an extension: the
+    /// Penalty weight `μ` of the map in the cost (33) (an extension: the
     /// paper has analytic obstacles only). Default `cost.mu`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mu: Option<f64>,
-    /// Penalty offset `ε` of each map rectangle. Default `cost.eps`.
+    /// Penalty offset `ε` of the map. Default `cost.eps`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub eps: Option<f64>,
 }

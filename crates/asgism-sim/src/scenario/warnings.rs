@@ -18,13 +18,13 @@ impl Scenario {
     pub fn warnings(&self) -> Vec<String> {
         let mut out = Vec::new();
         let r = self.scene.footprint_radius;
-        // Penalties past the file's `[[obstacles]]` are the map's rectangles.
+        // The penalty past the file's `[[obstacles]]` is the map.
         let analytic = self.file.obstacles.len();
         for (k, pen) in self.scene.penalties.iter().enumerate() {
             let what = if k < analytic {
                 format!("obstacles[{k}]")
             } else {
-                format!("the map (its rectangle {})", k - analytic)
+                "the map".to_string()
             };
             let d = pen.obstacle.signed_distance(&self.scene.start) - r;
             if d < 0.0 {

@@ -30,6 +30,7 @@ pub(super) fn bounding_circle(ob: &Obstacle) -> (Vector2<f64>, f64) {
             let r = v.iter().map(|x| (x - c).norm()).fold(0.0, f64::max);
             (c, r)
         }
+        Obstacle::Map(m) => m.field.bounding_circle(),
     }
 }
 
