@@ -45,6 +45,9 @@ pub trait MapField: core::fmt::Debug + Send + Sync {
     /// A circle `(centre, radius)` (m) containing every blocked square.
     fn bounding_circle(&self) -> (Vector2<f64>, f64);
 
+    /// The axis-aligned box `(lower, upper)` (m) of the blocked squares.
+    fn bounding_box(&self) -> (Vector2<f64>, Vector2<f64>);
+
     /// Calls `f` with each rectangle of a set of disjoint rectangles whose union is the
     /// blocked set (for drawing and export; never on the control path).
     fn for_each_rectangle(&self, f: &mut dyn FnMut(&Polygon));
@@ -88,6 +91,29 @@ impl MapObstacle {
 }
 
 impl crate::Obstacle {
+    /// An axis-aligned box `(lower, upper)` (m) containing the forbidden area: a map's
+    /// own box, else the box of `circle`, the shape's bounding circle.
+    pub fn bounding_box(&self, circle: (Vector2<f64>, f64)) -> (Vector2<f64>, Vector2<f64>) {
+        match self {
+            crate::Obstacle::Map(m) => m.field.bounding_box(),
+            _ => {
+                let (c, r) = circle;
+                (c - Vector2::new(r, r), c + Vector2::new(r, r))
+            }
+        }
+    }
+
+    /// [`signed_distance`](crate::Obstacle::signed_distance) where it is below `cap`
+    /// (m), otherwise some value `≥ cap`: a map stops its exact search early far from
+    /// its walls; every other shape returns its exact distance.
+    #[inline]
+    pub fn signed_distance_below(&self, p: &Vector2<f64>, cap: f64) -> f64 {
+        match self {
+            crate::Obstacle::Map(m) => m.field.distance(p, cap).0,
+            other => other.signed_distance(p),
+        }
+    }
+
     /// Calls `f` with the convex pieces of this obstacle: the obstacle itself, or a
     /// map's rectangles as polygons (for drawing and export).
     pub fn for_each_part(&self, f: &mut dyn FnMut(&crate::Obstacle)) {

@@ -21,7 +21,7 @@
 //!    column within the distance, `O(d / h)`.
 //! 3. **Cap.** A query with a cap returns early, marked not exact, once the lower
 //!    bound `D(q) − √2` (in cells) exceeds the cap: the true distance is then at least
-//!    the value returned.
+//!    the value returned. A point inside an obstacle is always answered exactly.
 //!
 //! Inside an obstacle the distance is negative: minus the exact distance to the
 //! nearest free square or to the outside of the map (the map's surroundings are free
@@ -266,10 +266,7 @@ impl Distance {
             }
             let pw = self.w + 2;
             let dq = self.edt_free[(cj as usize + 1) * pw + ci as usize + 1].sqrt();
-            let lower = dq - std::f64::consts::SQRT_2;
-            if lower > cap_cells && lower * lower < best2 {
-                return self.finish(p, -lower, near, false, true);
-            }
+            // (No early return inside: a negative distance is below any cap, exact.)
             let upper = slack(dq + std::f64::consts::FRAC_1_SQRT_2 - 0.5);
             let mut bound2 = best2.min(upper * upper);
             self.scan(u, v, ci, cj, true, &mut best2, &mut bound2, &mut near);

@@ -218,3 +218,34 @@ fn edt_matches_brute_force() {
         }
     }
 }
+
+/// Inside an obstacle a capped query is exact: a negative distance is below any cap
+/// (a dense map, points deep inside blocks).
+#[test]
+fn capped_queries_inside_obstacles_are_exact() {
+    let mut r = Rng(7);
+    let (w, h) = (40, 30);
+    let cells: Vec<Cell> = (0..w * h)
+        .map(|_| {
+            if r.next() < 0.97 {
+                Cell::Occupied
+            } else {
+                Cell::Free
+            }
+        })
+        .collect();
+    let m = OccupancyMap::new(w, h, 0.1, [1.0, -2.0, 0.7], cells);
+    let d = Distance::new(&m, Unknown::Occupied);
+    let blocked = m.blocked(Unknown::Occupied);
+    let mut inside = 0;
+    for _ in 0..2000 {
+        let p = m.to_world(r.next() * 4.0, r.next() * 3.0);
+        let q = d.query(p, 0.01);
+        let b = brute(&m, &blocked, p);
+        if b < 0.0 {
+            inside += 1;
+            assert!(q.exact && (q.distance - b).abs() < 1e-9, "{q:?} vs {b}");
+        }
+    }
+    assert!(inside > 1000, "{inside}");
+}

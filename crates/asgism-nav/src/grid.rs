@@ -48,10 +48,7 @@ impl GridSpec {
         }
         let boxes: Vec<(Vector2<f64>, Vector2<f64>)> = obstacles
             .iter()
-            .map(|ob| {
-                let (c, r) = bounding_circle(ob);
-                (c - Vector2::new(r, r), c + Vector2::new(r, r))
-            })
+            .map(|ob| ob.bounding_box(bounding_circle(ob)))
             .collect();
         if !(lo.x <= hi.x) {
             // No point to cover: the obstacles' box (or the origin).
@@ -180,7 +177,7 @@ pub fn clearance(obstacles: &[Obstacle], spec: &GridSpec, cap: f64) -> Vec<f64> 
                         if (x - centre).norm() - r >= c {
                             continue;
                         }
-                        c = c.min(obstacles[k].signed_distance(&x));
+                        c = c.min(obstacles[k].signed_distance_below(&x, c));
                     }
                     out[j * spec.nx + i] = c;
                 }

@@ -1,9 +1,11 @@
 //! `[map]` scenes (issue #26): the shipped map scenes run with asg-ism-safe (reached,
-//! 0 collisions); the map's rectangles are exactly its cell squares (their least
-//! signed distance is the exact distance of `asgism_map::Distance`); `map.yaml` is
+//! 0 collisions); the map is one obstacle whose distance is the exact distance of
+//! `asgism_map::Distance`, and its rectangles (for drawing) are exactly its cell
+//! squares; its penalty level is `d_+²` with that gradient; `map.yaml` is
 //! relative to the scenario file; a bad map is a one-line error naming the file and
 //! the field.
 
+use asgism_core::{Obstacle, Penalty};
 use asgism_map::{Distance, Unknown};
 use asgism_sim::{run, scenario, RunOptions};
 use nalgebra::Vector2;
@@ -20,8 +22,14 @@ fn shipped_map_scenes_are_reached_without_collision() {
         let sc = scenario::load(&maps_dir().join(format!("{name}.toml")), &[])
             .unwrap_or_else(|e| panic!("{e}"));
         assert!(
-            sc.scene.penalties.len() > 10,
-            "{name}: the map gives its rectangles"
+            matches!(
+                sc.scene.penalties[..],
+                [Penalty {
+                    obstacle: Obstacle::Map(_),
+                    ..
+                }]
+            ),
+            "{name}: the map is one obstacle"
         );
         let r = run(
             &sc,
@@ -37,11 +45,13 @@ fn shipped_map_scenes_are_reached_without_collision() {
     }
 }
 
-/// The rectangles handed to the controllers and the metrics are the map's blocked
-/// squares: outside, their least signed distance is the exact distance to the squares
-/// (`Distance`, itself tested against brute force); inside, both say "inside".
+/// The map obstacle handed to the controllers and the metrics answers the exact
+/// distance to the squares (`Distance`, itself tested against brute force), and its
+/// rectangles (drawn, exported) are the blocked squares: outside, their least signed
+/// distance is that distance; inside, all say "inside". Its penalty level is `d_+²`
+/// and its gradient `2 d ∇d` matches central differences.
 #[test]
-fn map_rectangles_are_the_exact_cell_squares() {
+fn map_obstacle_and_rectangles_are_the_exact_cell_squares() {
     for name in ["office", "maze"] {
         let sc = scenario::load(&maps_dir().join(format!("{name}.toml")), &[]).unwrap();
         let map = asgism_map::load(&maps_dir().join(format!("{name}.yaml"))).unwrap();
@@ -58,14 +68,32 @@ fn map_rectangles_are_the_exact_cell_squares() {
             (state >> 11) as f64 / (1u64 << 53) as f64
         };
         let mut inside = 0;
+        let mut ridges = 0;
         for _ in 0..4000 {
             let p = map.to_world(next() * w, next() * h);
-            let d_rects = sc
-                .scene
-                .obstacles()
-                .map(|o| o.signed_distance(&Vector2::new(p[0], p[1])))
-                .fold(f64::INFINITY, f64::min);
+            let pv = Vector2::new(p[0], p[1]);
+            let mut d_rects = f64::INFINITY;
+            let ob = sc.scene.obstacles().next().unwrap();
+            ob.for_each_part(&mut |r| d_rects = d_rects.min(r.signed_distance(&pv)));
             let q = exact.query(p, f64::INFINITY);
+            assert_eq!(ob.signed_distance(&pv), q.distance, "{name} {p:?}");
+            assert_eq!(
+                ob.signed_distance_below(&pv, 0.5).min(0.5),
+                q.distance.min(0.5)
+            );
+            let (level, grad) = ob.level_and_gradient(&pv);
+            assert_eq!(level, q.distance.max(0.0).powi(2));
+            if q.distance > 1e-3 {
+                let s = 1e-7;
+                let fd = Vector2::new(
+                    ob.level(&(pv + Vector2::x() * s)) - ob.level(&(pv - Vector2::x() * s)),
+                    ob.level(&(pv + Vector2::y() * s)) - ob.level(&(pv - Vector2::y() * s)),
+                ) / (2.0 * s);
+                // Off the ridges (two nearest points) the gradient is the derivative.
+                if (fd - grad).norm() > 1e-4 * (1.0 + grad.norm()) {
+                    ridges += 1;
+                }
+            }
             if q.distance > 0.0 {
                 assert!(
                     (d_rects - q.distance).abs() < 1e-9,
@@ -78,6 +106,10 @@ fn map_rectangles_are_the_exact_cell_squares() {
             }
         }
         assert!(inside > 50, "{name}: {inside}");
+        assert!(
+            ridges < 20,
+            "{name}: gradient off at {ridges} of 4000 points"
+        );
     }
 }
 
@@ -107,13 +139,16 @@ fn map_path_is_relative_to_the_scenario_and_round_trips() {
     let toml = "obstacles = []\n[map]\nyaml = \"maps/m.yaml\"\n[start]\nx = 11.5\ny = 1.5\n[goal]\nx = 12.5\ny = 1.5\n";
     let scene_file = write(&d, "s.toml", toml);
     let sc = scenario::load(&scene_file, &[]).unwrap_or_else(|e| panic!("{e}"));
-    // Cells (0, 2) (top-left) and (3, 0) (bottom-right): two unit squares.
-    assert_eq!(sc.scene.penalties.len(), 2);
-    let d0 = sc
-        .scene
-        .obstacles()
-        .map(|o| o.signed_distance(&Vector2::new(10.5, 2.5)))
-        .fold(f64::INFINITY, f64::min);
+    // Cells (0, 2) (top-left) and (3, 0) (bottom-right): two unit squares, one map.
+    assert_eq!(sc.scene.penalties.len(), 1);
+    let mut parts = 0;
+    sc.scene.penalties[0]
+        .obstacle
+        .for_each_part(&mut |_| parts += 1);
+    assert_eq!(parts, 2);
+    let d0 = sc.scene.penalties[0]
+        .obstacle
+        .signed_distance(&Vector2::new(10.5, 2.5));
     assert!(d0 < 0.0);
     let yaml = &sc.file.map.as_ref().unwrap().yaml;
     assert!(Path::new(yaml).is_absolute(), "{yaml}");
@@ -332,6 +367,12 @@ fn a_campaign_may_use_a_map_scene() {
     let c = asgism_sim::sweep::Campaign::load(&f).unwrap_or_else(|e| panic!("{e}"));
     let direct = scenario::load(&scene, &[]).unwrap();
     assert_eq!(c.base.scene, direct.scene);
-    assert!(c.base.scene.penalties.len() > 10);
+    assert!(matches!(
+        c.base.scene.penalties[..],
+        [Penalty {
+            obstacle: Obstacle::Map(_),
+            ..
+        }]
+    ));
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -100,6 +100,7 @@ pub struct MapDistance {
     distance: asgism_map::Distance,
     rectangles: Vec<Polygon>,
     circle: (Vector2<f64>, f64),
+    bbox: (Vector2<f64>, Vector2<f64>),
     fingerprint: u64,
     /// What the fingerprint hashed, compared in full before a field is reused.
     key: (usize, usize, [u64; 4], Vec<bool>),
@@ -125,6 +126,10 @@ impl MapField for MapDistance {
 
     fn bounding_circle(&self) -> (Vector2<f64>, f64) {
         self.circle
+    }
+
+    fn bounding_box(&self) -> (Vector2<f64>, Vector2<f64>) {
+        self.bbox
     }
 
     fn for_each_rectangle(&self, f: &mut dyn FnMut(&Polygon)) {
@@ -205,6 +210,7 @@ pub fn field(
         distance: asgism_map::Distance::new(map, unknown),
         rectangles,
         circle: (c, r * (1.0 + 1e-12) + 1e-12),
+        bbox: (lo, hi),
         fingerprint,
         key,
     }));

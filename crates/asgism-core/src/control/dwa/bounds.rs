@@ -173,7 +173,7 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
             if bounds.lower(i, ob, p) >= best {
                 continue;
             }
-            best = best.min(ob.signed_distance(p));
+            best = best.min(ob.signed_distance_below(p, best));
         }
         best
     }
