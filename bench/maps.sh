@@ -6,8 +6,8 @@
 #   setup  = load the map, merge its rectangles, plan (0.001 s of simulation);
 #   nomap  = the same with smc (no plan): setup − nomap is the planning at reset;
 #   60 s   = a 60 s run at 1 kHz (stop_at_goal off), everything included.
-# User CPU seconds and peak RSS from GNU time; the number of rectangles from
-# summary.json. Needs python3 (scripts/make-maps.py --bench) and /usr/bin/time.
+# User CPU seconds and peak RSS from GNU time; run = 60 s − setup, the run itself
+# excluding the planning. Needs python3 (scripts/make-maps.py --bench) and /usr/bin/time.
 #
 #   bash bench/maps.sh
 set -euo pipefail
@@ -19,17 +19,18 @@ trap 'rm -rf "$tmp"' EXIT
 python3 scripts/make-maps.py --bench "$tmp/maps"
 cp scenarios/maps/warehouse.* "$tmp/maps/"
 echo "nproc $(nproc), $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), load $(cut -d' ' -f1-3 /proc/loadavg)"
-printf "%-18s %10s %16s %16s %16s\n" scene rectangles "setup (s, MB)" "nomap (s, MB)" "60 s run (s, MB)"
+printf "%-18s %16s %16s %16s %8s\n" scene "setup (s, MB)" "nomap (s, MB)" "60 s run (s, MB)" "run (s)"
 for m in warehouse warehouse-ragged warehouse-2000; do
     s="$tmp/maps/$m.toml"
     t() {
         /usr/bin/time -f "%U %M" -o "$tmp/t" "$bin" run "$s" --no-figures --out "$tmp/out-$1" "${@:2}" >/dev/null 2>&1
         read -r u k <"$tmp/t"
+        echo "$u" >"$tmp/u-$1"
         printf "%.2f, %.0f" "$u" "$(echo "$k / 1024" | bc -l)"
     }
     setup=$(t setup --set simulation.duration=0.001 --set simulation.record_period=0.001)
     nomap=$(t nomap --set simulation.duration=0.001 --set simulation.record_period=0.001 --set controller.kind=smc)
     full=$(t full --set simulation.duration=60 --set simulation.stop_at_goal=false)
-    rects=$(python3 -c 'import json,sys; print(len(json.load(open(sys.argv[1]))["min_clearance_per_obstacle"]))' "$tmp/out-setup/summary.json")
-    printf "%-18s %10s %16s %16s %16s\n" "$m" "$rects" "$setup" "$nomap" "$full"
+    run=$(echo "$(cat "$tmp/u-full") - $(cat "$tmp/u-setup")" | bc -l)
+    printf "%-18s %16s %16s %16s %8.2f\n" "$m" "$setup" "$nomap" "$full" "$run"
 done

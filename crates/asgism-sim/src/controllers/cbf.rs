@@ -87,7 +87,13 @@ impl ControllerConfig for Spec {
         self.lookahead
     }
     fn build(&self, sc: &Scenario) -> BoxedController {
-        let obs: Vec<Obstacle> = sc.scene.obstacles().copied().collect();
+        // A map as its convex rectangles: the QP needs one constraint per convex piece
+        // (a single barrier on the distance to the union keeps only the nearest wall
+        // of a concave corner; docs/maps.md).
+        let mut obs: Vec<Obstacle> = Vec::new();
+        for o in sc.scene.obstacles() {
+            o.for_each_part(&mut |part| obs.push(*part));
+        }
         Box::new(Cbf::new(
             self.params,
             sc.nominal,
