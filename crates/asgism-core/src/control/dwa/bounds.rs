@@ -30,6 +30,7 @@ pub(super) fn bounding_circle(ob: &Obstacle) -> (Vector2<f64>, f64) {
             let r = v.iter().map(|x| (x - c).norm()).fold(0.0, f64::max);
             (c, r)
         }
+        Obstacle::Map(m) => m.field.bounding_circle(),
     }
 }
 
@@ -172,7 +173,7 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
             if bounds.lower(i, ob, p) >= best {
                 continue;
             }
-            best = best.min(ob.signed_distance(p));
+            best = best.min(ob.signed_distance_below(p, best));
         }
         best
     }
