@@ -1,9 +1,10 @@
-//! Every scene of `../shared/scenes/hard/` (beside the repository; issue #23) for
+//! Every scene of `scenarios/hard/` (issue #23; copied from the session's shared
+//! `scenes/hard/`) for
 //! `asg-ism-safe` and `plan-track`: reached with no collision, or — for the scenes whose
 //! actuator is limited (torque or rate limits, lags; issue #23 item 4) — listed in
 //! [`SATURATION`] — with no collision and either reached or warned about: the scenario
 //! check must say that the actuator cannot reject the disturbance
-//! (`Scenario::warnings`).
+//! (`Scenario::warnings`). asg-ism-safe (with its anti-windup) must reach those too.
 //! plan-track keeps its own, wider disc (margin 0.15 m): where the only door is
 //! narrower than that disc it must end `no_path` at `t = 0` without moving.
 //!
@@ -30,7 +31,7 @@ const NARROWER_THAN_PLAN_TRACK: [&str; 2] =
     ["gap0.65-no-path", "gap0.7-actuator5ms-rate100-collision"];
 
 fn scenes() -> Vec<PathBuf> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/scenes/hard");
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/hard");
     let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
         .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
         .map(|e| e.unwrap().path())
@@ -64,7 +65,7 @@ fn check(kind: &str) {
         let narrow = kind == "plan-track" && NARROWER_THAN_PLAN_TRACK.contains(&name.as_str());
         let ok = if narrow {
             s.status == Status::NoPath && s.collisions == 0 && s.failure_time == Some(0.0)
-        } else if saturating {
+        } else if saturating && kind != "asg-ism-safe" {
             let warned = sc.warnings().iter().any(|w| w.contains("torque"));
             s.collisions == 0 && s.min_clearance > 0.0 && (s.reached || warned)
         } else {

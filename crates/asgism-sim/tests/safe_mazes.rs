@@ -327,32 +327,44 @@ fn mazes_spirals_and_doors_360() {
     campaign(120, 2323);
 }
 
+/// The layout of the 360 in which plan-track's fixed 0.6 m look-ahead cut a U-turn
+/// around a wall's end (round 2: body clearance −0.016 m): with the regulated pure
+/// pursuit it keeps clear, and asg-ism-safe still reaches.
 #[test]
-#[ignore]
-fn debug_one() {
-    let mut rng = Lcg(23);
-    let want = std::env::var("LAYOUT").unwrap();
-    let mut layouts = Vec::new();
-    for _ in 0..12 {
-        layouts.push(maze(&mut rng, false));
-        layouts.push(maze(&mut rng, true));
-        layouts.push(door(&mut rng));
-    }
-    let l = layouts.iter().find(|l| l.label.contains(&want)).unwrap();
-    println!("{}", l.label);
-    std::fs::write("/tmp/safe/layout.toml", toml(l, "asg-ism-safe")).unwrap();
-    let sc = scenario::from_str(&toml(l, "asg-ism-safe"), "layout", &[]).unwrap();
-    let r = run(
-        &sc,
-        RunOptions {
-            record: true,
-            ..RunOptions::default()
-        },
-    );
-    for (k, s) in r.recording.samples.iter().enumerate() {
-        if k % 200 == 0 {
-            println!("t={:.1} q=({:.3},{:.3},{:.2})", s.t, s.q[0], s.q[1], s.q[2]);
+fn the_u_turn_plan_track_cut() {
+    let mut rng = Lcg(2323);
+    let mut found = None;
+    for _ in 0..120 {
+        let l = maze(&mut rng, false);
+        let _ = maze(&mut rng, true);
+        let _ = door(&mut rng);
+        if l.label.contains("corridor=0.881 wall=0.136") {
+            found = Some(l);
+            break;
         }
     }
-    println!("goal {:?} walls {:?}", l.goal, l.walls);
+    let l = found.expect("the layout is among the 360");
+    let run_with = |sets: &[(&str, &str)]| {
+        let sets: Vec<(String, String)> = sets
+            .iter()
+            .map(|(k, v)| (format!("controller.plan_track.{k}"), v.to_string()))
+            .collect();
+        let sc = scenario::from_str(&toml(&l, "plan-track"), "layout", &sets).unwrap();
+        run(&sc, RunOptions::default()).summary
+    };
+    // Round 1's law: a fixed 0.6 m look-ahead, no regulation (the arc check cannot
+    // shorten a look-ahead whose bounds coincide). Printed, not asserted: whether it
+    // collides depends on the plan too.
+    let fixed = run_with(&[
+        ("min_look_ahead", "0.6"),
+        ("min_turn_radius", "0"),
+        ("proximity_distance", "0"),
+        ("min_speed", "0"),
+    ]);
+    let s = run_with(&[]);
+    println!(
+        "{}: plan-track, fixed 0.6 m look-ahead: clearance {:.3} collisions {}; regulated: {:?} reached {} clearance {:.3} collisions {}",
+        l.label, fixed.min_clearance, fixed.collisions, s.status, s.reached, s.min_clearance, s.collisions
+    );
+    assert!(s.collisions == 0 && s.min_clearance > 0.0);
 }

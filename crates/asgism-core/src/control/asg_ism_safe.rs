@@ -298,6 +298,17 @@ pub struct Filtered {
 }
 
 /// A disc containing the obstacle's forbidden area: centre and radius (m).
+///
+/// A twin of `dwa::bounds::bounding_circle`, kept apart on purpose: this one bounds a
+/// circle by its full `radius` (not `radius·√(1 − χ)`, the forbidden area) and
+/// computes an ellipse's smallest eigenvalue as `tr/2 − √(tr²/4 − det)`, so it is a
+/// little looser and rounds differently. Both are sound (each disc contains the
+/// forbidden area), but they decide which obstacles are skipped: the planner's grid
+/// (`asgism-nav`, per-tile pre-filter), the barrier filter, plan-track's arc check
+/// and the report's random starts use this one, and DWA's distance bounds the other,
+/// under its bit-for-bit parity tests (`dwa_parity`). Unifying them would change
+/// which obstacles the planner evaluates near the rounding limit, and so possibly
+/// the plans and every number derived from them; it was left undone.
 #[inline]
 pub fn bounding_circle(ob: &Obstacle) -> (Vector2<f64>, f64) {
     match ob {

@@ -10,6 +10,10 @@
 //! disc of radius `body_radius + margin` decides whether a path exists; if not (or if the
 //! descent does not reach the goal), the run ends with the status `no_path`
 //! ([`ControlError::NoPath`]) at the first update, before the vehicle moves.
+//!
+//! The law sees the scenario's obstacles: it checks the arc to its look-ahead point for
+//! the body disc `body_radius` plus `collision_margin` and slows down within
+//! `proximity_distance` of them (regulated pure pursuit, Macenski et al. 2023).
 
 use super::{ControllerConfig, ControllerSpec, Descriptor, Kind};
 use crate::run::BoxedController;
@@ -43,8 +47,25 @@ pub type Table = PlanTrackFile;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PlanTrackFile {
-    /// Look-ahead distance of pure pursuit (m), > 0. Default 0.6.
+    /// Largest look-ahead distance of pure pursuit (m), > 0 and ≥ `min_look_ahead`.
+    /// Default 0.6.
     pub look_ahead: f64,
+    /// Smallest look-ahead distance (m), > 0. Default 0.3.
+    pub min_look_ahead: f64,
+    /// Look-ahead time (s), ≥ 0: the look-ahead is speed × time, clamped to
+    /// [`min_look_ahead`, `look_ahead`]. Default 1.2.
+    pub look_ahead_time: f64,
+    /// Below this radius of the pursuit arc the speed is scaled by radius / it (m),
+    /// ≥ 0 (0: off). Default 0.9.
+    pub min_turn_radius: f64,
+    /// Floor of the regulated speed (m/s), ≥ 0. Default 0.25.
+    pub min_speed: f64,
+    /// Below this body clearance the speed is scaled by clearance / it (m), ≥ 0
+    /// (0: off). Default 0.3.
+    pub proximity_distance: f64,
+    /// Clearance the arc to the look-ahead point must keep beyond the body disc (m),
+    /// ≥ 0. Default 0.05.
+    pub collision_margin: f64,
     /// Largest forward speed (m/s), > 0. Default 1.
     pub v_max: f64,
     /// Largest yaw rate (rad/s), > 0. Default 1.5.
@@ -58,7 +79,8 @@ pub struct PlanTrackFile {
     pub rotate_threshold: f64,
     /// Within this distance of the goal the speed target is zero (m), ≥ 0. Default 0.05.
     pub stop_radius: f64,
-    /// Radius of the vehicle's body disc for the plan (m), > 0. Default 0.2.
+    /// Radius of the vehicle's body disc for the plan and the law's collision check
+    /// (m), > 0. Default 0.2.
     pub body_radius: f64,
     /// Clearance kept beyond the body disc by the plan (m), ≥ 0. Default 0.15.
     pub margin: f64,
@@ -78,13 +100,19 @@ impl Default for PlanTrackFile {
         let p = PlanTrackParams::default();
         PlanTrackFile {
             look_ahead: p.look_ahead,
+            min_look_ahead: p.min_look_ahead,
+            look_ahead_time: p.look_ahead_time,
+            min_turn_radius: p.min_turn_radius,
+            min_speed: p.min_speed,
+            proximity_distance: p.proximity_distance,
+            collision_margin: p.collision_margin,
             v_max: p.v_max,
             omega_max: p.omega_max,
             accel: p.accel,
             yaw_accel: p.yaw_accel,
             rotate_threshold: p.rotate_threshold,
             stop_radius: p.stop_radius,
-            body_radius: 0.2,
+            body_radius: p.body_radius,
             margin: 0.15,
             grid_step: 0.05,
             padding: 3.0,
@@ -160,13 +188,14 @@ impl ControllerConfig for Spec {
 #[derive(Clone, Debug)]
 pub struct PlanTrackController {
     plan: Plan,
-    law: PlanTrack<Vec<Vector2<f64>>>,
+    law: PlanTrack<Vec<Vector2<f64>>, Vec<Obstacle>>,
     reach: Option<Reach>,
     path_seconds: f64,
 }
 
 impl PlanTrackController {
-    /// Plans towards `goal` among `obstacles` now (the grid covers `include` too).
+    /// Plans towards `goal` among `obstacles` now (the grid covers `include` too); the
+    /// law checks its look-ahead arc against the same obstacles.
     pub fn new(
         params: PlanTrackParams,
         model: DiffDriveParams,
@@ -178,7 +207,7 @@ impl PlanTrackController {
         let plan = Plan::new(obstacles, &goal, include, plan);
         PlanTrackController {
             plan,
-            law: PlanTrack::new(params, model, Vec::new()),
+            law: PlanTrack::with_obstacles(params, model, Vec::new(), obstacles.to_vec()),
             reach: None,
             path_seconds: 0.0,
         }
@@ -195,7 +224,7 @@ impl PlanTrackController {
     }
 
     /// The law.
-    pub fn law(&self) -> &PlanTrack<Vec<Vector2<f64>>> {
+    pub fn law(&self) -> &PlanTrack<Vec<Vector2<f64>>, Vec<Obstacle>> {
         &self.law
     }
 
@@ -245,6 +274,13 @@ fn validate(c: &Check, f: &ScenarioFile) -> Result<ControllerSpec, ScenarioError
     let f = |n: &str| format!("controller.plan_track.{n}");
     let params = PlanTrackParams {
         look_ahead: c.positive(&f("look_ahead"), d.look_ahead)?,
+        min_look_ahead: c.positive(&f("min_look_ahead"), d.min_look_ahead)?,
+        look_ahead_time: c.non_negative(&f("look_ahead_time"), d.look_ahead_time)?,
+        min_turn_radius: c.non_negative(&f("min_turn_radius"), d.min_turn_radius)?,
+        min_speed: c.non_negative(&f("min_speed"), d.min_speed)?,
+        proximity_distance: c.non_negative(&f("proximity_distance"), d.proximity_distance)?,
+        body_radius: c.positive(&f("body_radius"), d.body_radius)?,
+        collision_margin: c.non_negative(&f("collision_margin"), d.collision_margin)?,
         v_max: c.positive(&f("v_max"), d.v_max)?,
         omega_max: c.positive(&f("omega_max"), d.omega_max)?,
         accel: c.positive(&f("accel"), d.accel)?,
@@ -255,9 +291,13 @@ fn validate(c: &Check, f: &ScenarioFile) -> Result<ControllerSpec, ScenarioError
         ki: c.non_negative(&f("ki"), d.ki)?,
     };
     if let Err(e) = params.validate() {
-        return Err(c.fail(&f(e.field), "", e.message));
+        let value = match e.field {
+            "look_ahead" => d.look_ahead.to_string(),
+            _ => String::new(),
+        };
+        return Err(c.fail(&f(e.field), value, e.message));
     }
-    let body_radius = c.positive(&f("body_radius"), d.body_radius)?;
+    let body_radius = params.body_radius;
     let margin = c.non_negative(&f("margin"), d.margin)?;
     let grid_step = c.positive(&f("grid_step"), d.grid_step)?;
     if grid_step > body_radius {

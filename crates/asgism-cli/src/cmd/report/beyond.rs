@@ -1,7 +1,8 @@
 //! Section 8 of `asgism report`, "Beyond the paper: asg-ism-safe": the variant that
 //! keeps the seed's integral sliding mode and replaces its desired dynamics and its
 //! `sign` switching (`docs/safe-variant.md`), next to the literal law and every
-//! baseline, on four scenes, from random starts and in the robustness campaign.
+//! baseline, on four scenes, from random starts, in the robustness campaign and on the
+//! hard scenes of issue #23 (`scenarios/hard/`).
 //!
 //! Everything here is deterministic: the scenes and the campaign are compiled in, the
 //! random starts come from a fixed seed, and no wall-clock time is printed.
@@ -37,6 +38,59 @@ pub const SCENES: [(&str, &str); 4] = [
         include_str!("../../../../../scenarios/dead-end.toml"),
     ),
 ];
+
+/// The hard scenes of issue #23 (`scenarios/hard/`, compiled in): name and TOML source.
+pub const HARD: [(&str, &str); 11] = [
+    (
+        "bigscene-gap0.9-no-path",
+        include_str!("../../../../../scenarios/hard/bigscene-gap0.9-no-path.toml"),
+    ),
+    (
+        "channel-mouth-g0.8",
+        include_str!("../../../../../scenarios/hard/channel-mouth-g0.8.toml"),
+    ),
+    (
+        "cylinder-field",
+        include_str!("../../../../../scenarios/hard/cylinder-field.toml"),
+    ),
+    (
+        "gap0.65-no-path",
+        include_str!("../../../../../scenarios/hard/gap0.65-no-path.toml"),
+    ),
+    (
+        "gap0.7-actuator5ms-rate100-collision",
+        include_str!("../../../../../scenarios/hard/gap0.7-actuator5ms-rate100-collision.toml"),
+    ),
+    (
+        "goal-in-band-limit-cycle",
+        include_str!("../../../../../scenarios/hard/goal-in-band-limit-cycle.toml"),
+    ),
+    (
+        "maze-c1.0-w0.2",
+        include_str!("../../../../../scenarios/hard/maze-c1.0-w0.2.toml"),
+    ),
+    (
+        "paper-tl3-collision",
+        include_str!("../../../../../scenarios/hard/paper-tl3-collision.toml"),
+    ),
+    (
+        "paper-x2-tl5-collision",
+        include_str!("../../../../../scenarios/hard/paper-x2-tl5-collision.toml"),
+    ),
+    (
+        "spiral-c1.0",
+        include_str!("../../../../../scenarios/hard/spiral-c1.0.toml"),
+    ),
+    (
+        "thinwall-2cm-60m",
+        include_str!("../../../../../scenarios/hard/thinwall-2cm-60m.toml"),
+    ),
+];
+
+/// Horizon of every run on the hard scenes (s), each stopping at its goal: asg-ism-safe
+/// reaches all of them within 64 s; a controller that has not reached by then is
+/// reported as not reached (this keeps the section's cost bounded).
+pub const HARD_HORIZON: f64 = 70.0;
 
 /// The campaign of the section (the committed one, with fewer samples).
 const CAMPAIGN: &str = include_str!("../../../../../campaigns/paper-robustness.toml");
@@ -253,5 +307,63 @@ pub fn section(dir: &Path, fast: bool) -> anyhow::Result<String> {
     writeln!(w, "`campaigns/paper-robustness.toml` (±30 % masses and inertias, Bouc–Wen hysteresis, dry friction, actuator lag 0–10 ms, 500–4096-count encoders, the scaled viscous force plus random and sinusoidal torques, sensor noise, control periods 1–5 ms, torque limits none/40/25 N m, start pose, up to three random circles), its first {samples} samples; the full 1,000 are in the README (`asgism sweep campaigns/paper-robustness.toml`).\n")?;
     w.push_str(&report::markdown_controllers(&r));
     w.push('\n');
+
+    hard_scenes(&mut w, fast)?;
     Ok(w)
+}
+
+/// Section 8.4: every controller on the hard scenes of issue #23.
+fn hard_scenes(w: &mut String, fast: bool) -> anyhow::Result<()> {
+    let names = controllers::compare_default();
+    let horizon = if fast { 10.0 } else { HARD_HORIZON };
+    let cases: Vec<(usize, &str)> = (0..HARD.len())
+        .flat_map(|k| names.iter().map(move |c| (k, *c)))
+        .collect();
+    let results: Vec<asgism_sim::Summary> = cases
+        .par_iter()
+        .map(|&(k, c)| {
+            let (name, src) = HARD[k];
+            let mut s = scene(src, name).with_controller(c).expect("registered");
+            s.sim.duration = s.sim.duration.min(horizon);
+            s.stop_at_goal = true;
+            run(
+                &s,
+                RunOptions {
+                    record: false,
+                    ..RunOptions::default()
+                },
+            )
+            .summary
+        })
+        .collect();
+    writeln!(
+        w,
+        "### 8.4 The hard scenes of issue #23, every controller
+"
+    )?;
+    writeln!(w, "`scenarios/hard/`: a 0.9 m gap in a large scene, a 0.8 m channel mouth after a wide turn, 279 touching cylinders of 0.075 m, a 0.65 m door, a 0.7 m door behind a 5 ms actuator with a 100 N m/s rate limit, a goal 0.4 m from a wall, a 5 × 5 maze of 1 m corridors, the paper scene with a 3 N m torque limit and with the disturbance doubled at 5 N m, a square spiral of 1 m corridors, a 2 cm × 60 m wall. Each cell: reached (time to goal, s) or the status; min body clearance (m); collisions. Horizon: the scene's, at most {} s, stopping at the goal. plan-track plans for its own disc (0.2 m + 0.15 m), wider than either door of 0.65–0.7 m.\n", f3(horizon))?;
+    write!(w, "| scene |")?;
+    for c in &names {
+        write!(w, " {c} |")?;
+    }
+    writeln!(w)?;
+    write!(w, "|---|")?;
+    for _ in &names {
+        write!(w, "---|")?;
+    }
+    writeln!(w)?;
+    for (k, (name, _)) in HARD.iter().enumerate() {
+        write!(w, "| {name} |")?;
+        for (j, _) in names.iter().enumerate() {
+            let m = &results[k * names.len() + j];
+            let head = match m.time_to_goal {
+                Some(t) if m.reached => format!("yes {}", f3(t)),
+                _ => format!("no ({})", m.status),
+            };
+            write!(w, " {head}; {}; {} |", f3(m.min_clearance), m.collisions)?;
+        }
+        writeln!(w)?;
+    }
+    w.push('\n');
+    Ok(())
 }

@@ -8,6 +8,11 @@ use libm::sqrt;
 use nalgebra::{Matrix2, Vector2};
 
 /// A circle containing the forbidden area of `ob`: `(centre, radius)`.
+///
+/// Tighter than its twin `asg_ism_safe::bounding_circle` (a circle by
+/// `radius·√(1 − χ)`, an ellipse's eigenvalue in the symmetric form); kept apart because
+/// the DWA's bounds are pinned bit for bit by the `dwa_parity` tests, and the twin's
+/// users (the planner's grid among them) by the committed plans (see the twin's doc).
 pub(super) fn bounding_circle(ob: &Obstacle) -> (Vector2<f64>, f64) {
     match ob {
         Obstacle::Circle {
