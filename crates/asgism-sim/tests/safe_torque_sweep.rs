@@ -122,11 +122,8 @@ fn torque_limit_sweep_down_to_the_smallest_accepted() {
             bad.push(line.clone());
         }
     }
-    if let Some((_, _, _, _)) = rows.first() {
-        let sc = load(None, t_min).unwrap();
-        for w in sc.warnings() {
-            println!("warning at {t_min} N m (paper): {w}");
-        }
+    for w in load(None, t_min).unwrap().warnings() {
+        println!("warning at {t_min} N m (paper): {w}");
     }
     assert!(bad.is_empty(), "failures:\n{}", bad.join("\n"));
 }

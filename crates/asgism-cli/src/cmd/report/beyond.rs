@@ -341,7 +341,7 @@ fn hard_scenes(w: &mut String, fast: bool) -> anyhow::Result<()> {
         "### 8.4 The hard scenes of issue #23, every controller
 "
     )?;
-    writeln!(w, "`scenarios/hard/`: a 0.9 m gap in a large scene, a 0.8 m channel mouth after a wide turn, 279 touching cylinders of 0.075 m, a 0.65 m door, a 0.7 m door behind a 5 ms actuator with a 100 N m/s rate limit, a goal 0.4 m from a wall, a 5 × 5 maze of 1 m corridors, the paper scene with a 3 N m torque limit and with the disturbance doubled at 5 N m, a square spiral of 1 m corridors, a 2 cm × 60 m wall. Each cell: reached (time to goal, s) or the status; min body clearance (m); collisions. Horizon: the scene's, at most {} s, stopping at the goal. plan-track plans for its own disc (0.2 m + 0.15 m), wider than either door of 0.65–0.7 m.\n", f3(horizon))?;
+    writeln!(w, "`scenarios/hard/`: a 0.9 m gap in a large scene, a 0.8 m channel mouth after a wide turn, 279 touching cylinders of 0.075 m, a 0.65 m door, a 0.7 m door behind a 5 ms actuator with a 100 N m/s rate limit, a goal 0.4 m from a wall, a 5 × 5 maze of 1 m corridors, the paper scene with a 3 N m torque limit and with the disturbance doubled at 5 N m, a square spiral of 1 m corridors, a 2 cm × 60 m wall. Each cell: reached (time to goal, s) or the status; min body clearance (m); collisions. Horizon: the scene's, at most {horizon} s, stopping at the goal. plan-track plans for its own disc (0.2 m + 0.15 m), wider than either door of 0.65–0.7 m.\n")?;
     write!(w, "| scene |")?;
     for c in &names {
         write!(w, " {c} |")?;
