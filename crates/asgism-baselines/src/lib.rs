@@ -2,7 +2,8 @@
 //!
 //! Baseline controllers of asgism that need `std`: the control-barrier-function safety
 //! filter [`cbf::Cbf`] (Ames et al. 2017), whose quadratic program is solved at every
-//! update by the exact small solver [`qp::project`]. The `no_std` baselines (artificial potential field,
+//! update by the exact small solver [`qp::project`], and model predictive path integral
+//! control [`mppi::Mppi`] as Nav2 implements it. The `no_std` baselines (artificial potential field,
 //! conventional sliding mode, dynamic window approach) are in
 //! [`asgism_core::control`].
 //!
@@ -10,6 +11,8 @@
 //! vehicle model and its measurements.
 
 pub mod cbf;
+pub mod mppi;
 pub mod qp;
 
 pub use cbf::{Cbf, CbfParams};
+pub use mppi::{Mppi, MppiParams};

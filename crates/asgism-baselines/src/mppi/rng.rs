@@ -1,0 +1,167 @@
+//! The noise source of `mppi`: xoshiro256++ seeded through SplitMix64, and standard
+//! normal deviates by Marsaglia and Tsang's ziggurat.
+//!
+//! Integer arithmetic and the pure-Rust `libm` only, so that a seed gives the same
+//! numbers on every machine.
+//!
+//! # References
+//! D. Blackman, S. Vigna, "Scrambled linear pseudorandom number generators", ACM
+//! Transactions on Mathematical Software 47(4), 2021 (xoshiro256++; SplitMix64 for the
+//! seeding, as the authors recommend). G. Marsaglia, W. W. Tsang, "The ziggurat method
+//! for generating random variables", Journal of Statistical Software 5(8), 2000 (128
+//! layers, `r = 3.442619855899`, `v = 9.91256303526217e-3`).
+
+use libm::{exp, log, sqrt};
+
+/// One step of SplitMix64 (Steele, Lea, Flood 2014): advances `x` and returns the mix.
+#[inline]
+fn splitmix64(x: &mut u64) -> u64 {
+    *x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut z = *x;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// Number of ziggurat layers.
+const LAYERS: usize = 128;
+/// Start of the tail, `r`.
+const R: f64 = 3.442_619_855_899;
+/// Area of each layer, `v`.
+const V: f64 = 9.912_563_035_262_17e-3;
+
+/// xoshiro256++ with a ziggurat for normal deviates.
+#[derive(Clone, Debug)]
+pub struct Rng {
+    s: [u64; 4],
+    /// Layer edges `x_0 = v/f(r) > x_1 = r > … > x_128 = 0`.
+    x: [f64; LAYERS + 1],
+    /// `f(x_i) = exp(−x_i²/2)`.
+    f: [f64; LAYERS + 1],
+}
+
+impl Rng {
+    /// A generator whose state is four SplitMix64 outputs of `seed`.
+    pub fn new(seed: u64) -> Self {
+        let mut x = [0.0; LAYERS + 1];
+        let mut f = [0.0; LAYERS + 1];
+        let fr = exp(-0.5 * R * R);
+        x[0] = V / fr;
+        x[1] = R;
+        for i in 1..LAYERS - 1 {
+            let y = V / x[i] + exp(-0.5 * x[i] * x[i]);
+            x[i + 1] = sqrt(-2.0 * log(y));
+        }
+        x[LAYERS] = 0.0;
+        for i in 0..=LAYERS {
+            f[i] = exp(-0.5 * x[i] * x[i]);
+        }
+        let mut rng = Rng { s: [0; 4], x, f };
+        rng.seed(seed);
+        rng
+    }
+
+    /// Restarts the stream from `seed` (no allocation).
+    pub fn seed(&mut self, seed: u64) {
+        let mut z = seed;
+        for v in &mut self.s {
+            *v = splitmix64(&mut z);
+        }
+        if self.s == [0; 4] {
+            self.s[0] = 1;
+        }
+    }
+
+    /// The next 64 random bits (xoshiro256++).
+    #[inline]
+    pub fn next_u64(&mut self) -> u64 {
+        let s = &mut self.s;
+        let result = s[0].wrapping_add(s[3]).rotate_left(23).wrapping_add(s[0]);
+        let t = s[1] << 17;
+        s[2] ^= s[0];
+        s[3] ^= s[1];
+        s[1] ^= s[2];
+        s[0] ^= s[3];
+        s[2] ^= t;
+        s[3] = s[3].rotate_left(45);
+        result
+    }
+
+    /// Uniform on `(0, 1]` with 53 bits.
+    #[inline]
+    fn open_unit(&mut self) -> f64 {
+        ((self.next_u64() >> 11) + 1) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+
+    /// A standard normal deviate.
+    #[inline]
+    pub fn normal(&mut self) -> f64 {
+        loop {
+            let b = self.next_u64();
+            let i = (b & 0x7F) as usize;
+            // Uniform on [−1, 1) from the top 53 bits.
+            let u = (b >> 11) as f64 * (2.0 / (1u64 << 53) as f64) - 1.0;
+            let z = u * self.x[i];
+            if z.abs() < self.x[i + 1] {
+                return z;
+            }
+            if i == 0 {
+                // The tail beyond r (Marsaglia 1964).
+                loop {
+                    let a = -log(self.open_unit()) / R;
+                    let c = -log(self.open_unit());
+                    if 2.0 * c > a * a {
+                        return if u < 0.0 { -(R + a) } else { R + a };
+                    }
+                }
+            }
+            // The wedge between the layer's rectangle and the curve.
+            let y = self.f[i] + self.open_unit() * (self.f[i + 1] - self.f[i]);
+            if y < exp(-0.5 * z * z) {
+                return z;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The first output of xoshiro256++ from the state (1, 2, 3, 4) is
+    /// `(1 + 4) rotl 23 + 1` = 41943041.
+    #[test]
+    fn xoshiro_first_output() {
+        let mut r = Rng::new(0);
+        r.s = [1, 2, 3, 4];
+        assert_eq!(r.next_u64(), 41_943_041);
+    }
+
+    /// The ziggurat's top layer closes at 0 and its deviates have the moments and the
+    /// tail mass of N(0, 1).
+    #[test]
+    fn ziggurat_is_standard_normal() {
+        let r = Rng::new(1);
+        // The recursion's last edge before x_128 = 0: its layer reaches f = 1.
+        let top = V / r.x[LAYERS - 1] + r.f[LAYERS - 1];
+        assert!((top - 1.0).abs() < 1e-9, "{top}");
+        let mut r = Rng::new(7);
+        let n = 1_000_000;
+        let (mut m1, mut m2, mut m4, mut tail) = (0.0, 0.0, 0.0, 0usize);
+        for _ in 0..n {
+            let z = r.normal();
+            m1 += z;
+            m2 += z * z;
+            m4 += z * z * z * z;
+            if z.abs() > R {
+                tail += 1;
+            }
+        }
+        let nf = n as f64;
+        assert!((m1 / nf).abs() < 5e-3, "mean {}", m1 / nf);
+        assert!((m2 / nf - 1.0).abs() < 5e-3, "variance {}", m2 / nf);
+        assert!((m4 / nf - 3.0).abs() < 3e-2, "fourth moment {}", m4 / nf);
+        // P(|Z| > r) = 5.76e-4: 576 expected, sd 24.
+        assert!((tail as f64 - 576.0).abs() < 120.0, "tail {tail}");
+    }
+}
