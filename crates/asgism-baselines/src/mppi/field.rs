@@ -23,7 +23,8 @@ pub struct DistanceField {
     inv_h: f64,
     nx: usize,
     ny: usize,
-    values: Vec<f64>,
+    /// Per node: the distance and a cost of it ([`DistanceField::set_cost`]).
+    values: Vec<[f64; 2]>,
 }
 
 impl DistanceField {
@@ -50,11 +51,11 @@ impl DistanceField {
         hi += Vector2::new(padding, padding);
         let nx = ((hi.x - lo.x) / h).ceil() as usize + 1;
         let ny = ((hi.y - lo.y) / h).ceil() as usize + 1;
-        let mut values = vec![f64::INFINITY; nx * ny];
+        let mut values = vec![[f64::INFINITY, 0.0]; nx * ny];
         for j in 0..ny {
             for i in 0..nx {
                 let p = lo + Vector2::new(i as f64 * h, j as f64 * h);
-                values[j * nx + i] = obstacles
+                values[j * nx + i][0] = obstacles
                     .iter()
                     .map(|o| o.signed_distance(&p))
                     .fold(f64::INFINITY, f64::min);
@@ -75,9 +76,18 @@ impl DistanceField {
         self.h
     }
 
-    /// The bilinear interpolant `d̃(x, y)` (m).
+    /// Stores `cost(d)` of each node's distance `d` as the second channel (the
+    /// costmap of the cost critic: Nav2 reads the inflation cost of a cell, here it is
+    /// interpolated between the nodes).
+    pub fn set_cost(&mut self, cost: impl Fn(f64) -> f64) {
+        for v in &mut self.values {
+            v[1] = cost(v[0]);
+        }
+    }
+
+    /// The bilinear interpolants of the distance `d̃(x, y)` (m) and of the cost.
     #[inline]
-    pub fn at(&self, x: f64, y: f64) -> f64 {
+    pub fn at2(&self, x: f64, y: f64) -> (f64, f64) {
         let gx = ((x - self.origin.x) * self.inv_h).clamp(0.0, (self.nx - 1) as f64);
         let gy = ((y - self.origin.y) * self.inv_h).clamp(0.0, (self.ny - 1) as f64);
         let i = (gx as usize).min(self.nx.saturating_sub(2));
@@ -87,8 +97,18 @@ impl DistanceField {
         let v = &self.values;
         let (a, b) = (v[k], v[k + 1]);
         let (c, d) = (v[k + self.nx], v[k + self.nx + 1]);
-        let low = a + (b - a) * fx;
-        let high = c + (d - c) * fx;
-        low + (high - low) * fy
+        let mut out = [0.0; 2];
+        for (ch, o) in out.iter_mut().enumerate() {
+            let low = a[ch] + (b[ch] - a[ch]) * fx;
+            let high = c[ch] + (d[ch] - c[ch]) * fx;
+            *o = low + (high - low) * fy;
+        }
+        (out[0], out[1])
+    }
+
+    /// The bilinear interpolant `d̃(x, y)` (m).
+    #[inline]
+    pub fn at(&self, x: f64, y: f64) -> f64 {
+        self.at2(x, y).0
     }
 }

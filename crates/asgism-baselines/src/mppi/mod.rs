@@ -24,8 +24,10 @@
 //!    * cost (obstacles): at every `cost_point_step`-th point the distance `d̃` to the
 //!      nearest obstacle ([`field`]); `d̃ ≤ r_in` (`inscribed_radius`) makes `S_k` the
 //!      `collision_cost`; otherwise, unless `L < near_goal_distance`, the inflation cost
-//!      `252 e^{−k (d̃ − r_in)}` for `d̃ ≤ inflation_radius` (the costmap's inflation
-//!      layer) is summed; the sum times `cost_weight / (number of points)`;
+//!      ([`inflation_cost`], the costmap's inflation layer: `252 e^{−k (d − r_in)}` up
+//!      to `inflation_radius`), stored on the grid's nodes and interpolated like the
+//!      distance (Nav2 reads it from the costmap's cell), is summed; the sum times
+//!      `cost_weight / (number of points)`;
 //!    * goal (when `L ≤ goal_threshold`): `goal_weight` × the mean distance of the
 //!      points to the goal;
 //!    * goal angle (when `L ≤ goal_angle_threshold` and a goal heading is set):
@@ -123,33 +125,58 @@ pub fn softmax(costs: &[f64], temperature: f64, out: &mut [f64]) {
     }
 }
 
+/// The inflation cost of the distance `d` (m) from the nearest obstacle: Nav2's
+/// inflation layer `252 e^{−k (d − r_in)}` for `r_in < d ≤ inflation_radius`, 253
+/// (inscribed) for `d ≤ r_in`, 0 beyond.
+pub fn inflation_cost(p: &MppiParams, d: f64) -> f64 {
+    if d <= p.inscribed_radius {
+        253.0
+    } else if d <= p.inflation_radius {
+        252.0 * exp(-p.cost_scaling_factor * (d - p.inscribed_radius))
+    } else {
+        0.0
+    }
+}
+
 /// `(cos δ, sin δ)`: the Taylor series to `δ¹⁴`/`δ¹³` for `|δ| ≤ 0.5` (remainders
-/// below `2·10⁻¹⁷`), `libm` beyond.
+/// below `2·10⁻¹⁷`; to `δ¹⁰`/`δ⁹` for `|δ| ≤ 0.1`), `libm` beyond.
 #[inline]
 fn cos_sin_small(d: f64) -> (f64, f64) {
     if d.abs() > 0.5 {
         return (cos(d), sin(d));
     }
     let d2 = d * d;
-    let s = d
-        * (1.0
-            - d2 / 6.0
-                * (1.0
-                    - d2 / 20.0
-                        * (1.0
-                            - d2 / 42.0
-                                * (1.0 - d2 / 72.0 * (1.0 - d2 / 110.0 * (1.0 - d2 / 156.0))))));
-    let c = 1.0
-        - d2 / 2.0
-            * (1.0
-                - d2 / 12.0
-                    * (1.0
-                        - d2 / 30.0
-                            * (1.0
-                                - d2 / 56.0
-                                    * (1.0
-                                        - d2 / 90.0 * (1.0 - d2 / 132.0 * (1.0 - d2 / 182.0))))));
-    (c, s)
+    // Horner in d², the coefficients 1/(2k(2k+1)) and 1/((2k−1)2k) as products (no
+    // division in the loop).
+    const S: [f64; 6] = [
+        1.0 / 6.0,
+        1.0 / 20.0,
+        1.0 / 42.0,
+        1.0 / 72.0,
+        1.0 / 110.0,
+        1.0 / 156.0,
+    ];
+    const C: [f64; 7] = [
+        1.0 / 2.0,
+        1.0 / 12.0,
+        1.0 / 30.0,
+        1.0 / 56.0,
+        1.0 / 90.0,
+        1.0 / 132.0,
+        1.0 / 182.0,
+    ];
+    // For |δ| ≤ 0.1 (every step at the default limits, |ω Δ| ≤ 0.075) the terms to
+    // δ⁹/δ¹⁰ suffice: the remainders δ¹¹/11! and δ¹²/12! are below 10⁻¹⁸.
+    let terms = if d.abs() <= 0.1 { 4 } else { 6 };
+    let mut s = 1.0;
+    for k in S[..terms].iter().rev() {
+        s = 1.0 - d2 * k * s;
+    }
+    let mut c = 1.0;
+    for k in C[..terms + 1].iter().rev() {
+        c = 1.0 - d2 * k * c;
+    }
+    (c, d * s)
 }
 
 #[inline]
@@ -219,7 +246,8 @@ impl Mppi {
     ) -> Self {
         let mut pts: Vec<Vector2<f64>> = include.to_vec();
         pts.push(goal);
-        let field = DistanceField::new(obstacles, &pts, params.grid_step, GRID_PADDING);
+        let mut field = DistanceField::new(obstacles, &pts, params.grid_step, GRID_PADDING);
+        field.set_cost(|d| inflation_cost(&params, d));
         let (k, n) = (params.batch_size, params.time_steps);
         Mppi {
             params,
@@ -376,8 +404,16 @@ impl Mppi {
         let (c0, s0) = (cos(pose.2), sin(pose.2));
         let goal = self.goal;
         let b = &mut self.batch;
+        let mean_v = &self.mean_v[..n];
+        let mean_w = &self.mean_w[..n];
+        let rng = &mut self.rng;
+        let field = &self.field;
         for k in 0..k_n {
-            let base = k * n;
+            let span = k * n..(k + 1) * n;
+            let bv = &mut b.v[span.clone()];
+            let bw = &mut b.w[span.clone()];
+            let bx = &mut b.x[span.clone()];
+            let by = &mut b.y[span];
             let (mut x, mut y, mut c, mut s, mut th) = (pose.0, pose.1, c0, s0, pose.2);
             let (mut vp, mut wp) = (v0, w0);
             let mut score = 0.0;
@@ -387,12 +423,16 @@ impl Mppi {
             let mut backward = 0.0;
             let mut repulsive = 0.0;
             let mut collided = false;
+            // Steps until the next point of the cost critic (every cost_point_step-th,
+            // from the first).
+            let mut until_check = 0usize;
             for t in 0..n {
-                let uv = self.mean_v[t] + pr.vx_std * self.rng.normal();
-                let uw = self.mean_w[t] + pr.wz_std * self.rng.normal();
+                let uv = mean_v[t] + pr.vx_std * rng.normal();
+                let uw = mean_w[t] + pr.wz_std * rng.normal();
                 constraint += (uv - pr.vx_max).max(0.0) + (pr.vx_min - uv).max(0.0);
-                let v = uv.clamp(pr.vx_min, pr.vx_max).clamp(vp - dv, vp + dv);
-                let w = uw.clamp(-pr.wz_max, pr.wz_max).clamp(wp - dw, wp + dw);
+                // clamp(lo, hi) as max then min (lo ≤ hi; no NaN here).
+                let v = uv.max(pr.vx_min).min(pr.vx_max).max(vp - dv).min(vp + dv);
+                let w = uw.max(-pr.wz_max).min(pr.wz_max).max(wp - dw).min(wp + dw);
                 vp = v;
                 wp = w;
                 x += v * c * dt;
@@ -401,30 +441,32 @@ impl Mppi {
                 let c1 = c * cd - s * sd;
                 s = s * cd + c * sd;
                 c = c1;
-                th += w * dt;
-                b.v[base + t] = v;
-                b.w[base + t] = w;
-                b.x[base + t] = x;
-                b.y[base + t] = y;
-                score += gv * self.mean_v[t] * (v - self.mean_v[t])
-                    + gw * self.mean_w[t] * (w - self.mean_w[t]);
+                bv[t] = v;
+                bw[t] = w;
+                bx[t] = x;
+                by[t] = y;
+                score += gv * mean_v[t] * (v - mean_v[t]) + gw * mean_w[t] * (w - mean_w[t]);
                 backward += (-v).max(0.0);
                 if use_goal {
                     let (ex, ey) = (x - goal.x, y - goal.y);
                     goal_sum += sqrt(ex * ex + ey * ey);
                 }
                 if use_goal_angle {
+                    th += w * dt;
                     angle_sum += wrap(th - goal_heading).abs();
                 }
-                if !collided && t % pr.cost_point_step == 0 {
-                    let d = self.field.at(x, y);
-                    if d <= pr.inscribed_radius {
-                        collided = true;
-                    } else if use_inflation && d <= pr.inflation_radius {
-                        repulsive +=
-                            252.0 * exp(-pr.cost_scaling_factor * (d - pr.inscribed_radius));
+                if until_check == 0 {
+                    until_check = pr.cost_point_step;
+                    if !collided {
+                        let (d, cost) = field.at2(x, y);
+                        if d <= pr.inscribed_radius {
+                            collided = true;
+                        } else if use_inflation {
+                            repulsive += cost;
+                        }
                     }
                 }
+                until_check -= 1;
             }
             score += pr.constraint_weight * constraint * dt;
             if use_forward {
@@ -643,5 +685,24 @@ impl Controller for Mppi {
 
     fn diagnostics(&self) -> Diagnostics {
         self.diag
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The series agrees with `libm` to a few ulps over `|δ| ≤ 0.5`.
+    #[test]
+    fn small_angle_series_matches_libm() {
+        for i in -1000..=1000 {
+            let d = i as f64 * 5e-4;
+            let (c, s) = cos_sin_small(d);
+            assert!((c - cos(d)).abs() <= 4.0 * f64::EPSILON, "{d}");
+            assert!(
+                (s - sin(d)).abs() <= 4.0 * f64::EPSILON * d.abs().max(1e-300),
+                "{d}"
+            );
+        }
     }
 }
