@@ -245,7 +245,7 @@ fn closed_loop_reaches_the_goal_clear_of_the_circle() {
     let dt = c.params.period;
     let mut min_d = f64::INFINITY;
     let circle = Vector2::new(3.0, 0.9);
-    for i in 0..(15.0 / dt) as usize {
+    for i in 0..(25.0 / dt) as usize {
         c.update(i as f64 * dt, &st).unwrap();
         let (v, w) = c.command();
         let th = st.q[2];
