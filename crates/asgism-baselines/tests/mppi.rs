@@ -219,7 +219,7 @@ fn field_error_is_within_the_bound() {
     let mut x = 0.123_f64;
     for _ in 0..20_000 {
         // A cheap deterministic sequence over [−4, 4]².
-        x = (x * 997.0 + 0.318).fract();
+        x = (x * 997.0 + 0.3).fract();
         let px = -4.0 + 8.0 * x;
         x = (x * 991.0 + 0.577).fract();
         let py = -4.0 + 8.0 * x;
