@@ -98,7 +98,7 @@ pub use params::MppiParams;
 use asgism_core::control::dwa::{wheel_rates, WheelRateLoop};
 use asgism_core::{ControlError, Controller, Diagnostics, DiffDriveParams, Obstacle, State};
 use core::f64::consts::PI;
-use libm::{cos, exp, sin, sqrt};
+use libm::{cos, exp, remainder, sin, sqrt};
 use nalgebra::Vector2;
 use rng::Rng;
 
@@ -177,17 +177,6 @@ fn cos_sin_small(d: f64) -> (f64, f64) {
         c = 1.0 - d2 * k * c;
     }
     (c, d * s)
-}
-
-#[inline]
-fn wrap(a: f64) -> f64 {
-    let mut a = a % (2.0 * PI);
-    if a > PI {
-        a -= 2.0 * PI;
-    } else if a < -PI {
-        a += 2.0 * PI;
-    }
-    a
 }
 
 /// The sample buffers, struct of arrays, sample-major (`[k N + t]`).
@@ -453,7 +442,8 @@ impl Mppi {
                 }
                 if use_goal_angle {
                     th += w * dt;
-                    angle_sum += wrap(th - goal_heading).abs();
+                    // The angle difference in [−π, π].
+                    angle_sum += remainder(th - goal_heading, 2.0 * PI).abs();
                 }
                 if until_check == 0 {
                     until_check = pr.cost_point_step;
