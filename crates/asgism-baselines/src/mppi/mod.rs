@@ -167,13 +167,29 @@ fn cos_sin_small(d: f64) -> (f64, f64) {
     ];
     // For |δ| ≤ 0.1 (every step at the default limits, |ω Δ| ≤ 0.075) the terms to
     // δ⁹/δ¹⁰ suffice: the remainders δ¹¹/11! and δ¹²/12! are below 10⁻¹⁸.
-    let terms = if d.abs() <= 0.1 { 4 } else { 6 };
+    if d.abs() <= 0.1 {
+        series::<4, 5>(d, d2, &S, &C)
+    } else {
+        series::<6, 7>(d, d2, &S, &C)
+    }
+}
+
+/// The Horner sums of [`cos_sin_small`] with `TS`/`TC` terms, fixed at compile time so
+/// that the loops unroll (the same operations in the same order as a loop over the
+/// first terms: the result does not depend on the unrolling).
+#[inline(always)]
+fn series<const TS: usize, const TC: usize>(
+    d: f64,
+    d2: f64,
+    s_k: &[f64; 6],
+    c_k: &[f64; 7],
+) -> (f64, f64) {
     let mut s = 1.0;
-    for k in S[..terms].iter().rev() {
+    for k in s_k[..TS].iter().rev() {
         s = 1.0 - d2 * k * s;
     }
     let mut c = 1.0;
-    for k in C[..terms + 1].iter().rev() {
+    for k in c_k[..TC].iter().rev() {
         c = 1.0 - d2 * k * c;
     }
     (c, d * s)
