@@ -86,7 +86,7 @@ impl DistanceField {
     }
 
     /// The bilinear interpolants of the distance `d̃(x, y)` (m) and of the cost.
-    #[inline]
+    #[inline(always)]
     pub fn at2(&self, x: f64, y: f64) -> (f64, f64) {
         let gx = ((x - self.origin.x) * self.inv_h).clamp(0.0, (self.nx - 1) as f64);
         let gy = ((y - self.origin.y) * self.inv_h).clamp(0.0, (self.ny - 1) as f64);

@@ -138,6 +138,28 @@ pub fn inflation_cost(p: &MppiParams, d: f64) -> f64 {
     }
 }
 
+/// Taylor coefficients of `sin δ / δ` as factors of Horner's scheme in `δ²`: the
+/// ratios 1/(2k(2k+1)) of consecutive terms (no division in the loop).
+const S: [f64; 6] = [
+    1.0 / 6.0,
+    1.0 / 20.0,
+    1.0 / 42.0,
+    1.0 / 72.0,
+    1.0 / 110.0,
+    1.0 / 156.0,
+];
+/// Taylor coefficients of `cos δ` as factors of Horner's scheme in `δ²`: the ratios
+/// 1/((2k−1)2k).
+const C: [f64; 7] = [
+    1.0 / 2.0,
+    1.0 / 12.0,
+    1.0 / 30.0,
+    1.0 / 56.0,
+    1.0 / 90.0,
+    1.0 / 132.0,
+    1.0 / 182.0,
+];
+
 /// `(cos δ, sin δ)`: the Taylor series to `δ¹⁴`/`δ¹³` for `|δ| ≤ 0.5` (remainders
 /// below `2·10⁻¹⁷`; to `δ¹⁰`/`δ⁹` for `|δ| ≤ 0.1`), `libm` beyond.
 #[inline]
@@ -146,31 +168,12 @@ fn cos_sin_small(d: f64) -> (f64, f64) {
         return (cos(d), sin(d));
     }
     let d2 = d * d;
-    // Horner in d², the coefficients 1/(2k(2k+1)) and 1/((2k−1)2k) as products (no
-    // division in the loop).
-    const S: [f64; 6] = [
-        1.0 / 6.0,
-        1.0 / 20.0,
-        1.0 / 42.0,
-        1.0 / 72.0,
-        1.0 / 110.0,
-        1.0 / 156.0,
-    ];
-    const C: [f64; 7] = [
-        1.0 / 2.0,
-        1.0 / 12.0,
-        1.0 / 30.0,
-        1.0 / 56.0,
-        1.0 / 90.0,
-        1.0 / 132.0,
-        1.0 / 182.0,
-    ];
     // For |δ| ≤ 0.1 (every step at the default limits, |ω Δ| ≤ 0.075) the terms to
     // δ⁹/δ¹⁰ suffice: the remainders δ¹¹/11! and δ¹²/12! are below 10⁻¹⁸.
     if d.abs() <= 0.1 {
-        series::<4, 5>(d, d2, &S, &C)
+        series::<4, 5>(d, d2)
     } else {
-        series::<6, 7>(d, d2, &S, &C)
+        series::<6, 7>(d, d2)
     }
 }
 
@@ -178,18 +181,13 @@ fn cos_sin_small(d: f64) -> (f64, f64) {
 /// that the loops unroll (the same operations in the same order as a loop over the
 /// first terms: the result does not depend on the unrolling).
 #[inline(always)]
-fn series<const TS: usize, const TC: usize>(
-    d: f64,
-    d2: f64,
-    s_k: &[f64; 6],
-    c_k: &[f64; 7],
-) -> (f64, f64) {
+fn series<const TS: usize, const TC: usize>(d: f64, d2: f64) -> (f64, f64) {
     let mut s = 1.0;
-    for k in s_k[..TS].iter().rev() {
+    for k in S[..TS].iter().rev() {
         s = 1.0 - d2 * k * s;
     }
     let mut c = 1.0;
-    for k in c_k[..TC].iter().rev() {
+    for k in C[..TC].iter().rev() {
         c = 1.0 - d2 * k * c;
     }
     (c, d * s)
@@ -204,6 +202,8 @@ struct Batch {
     /// Rolled-out positions.
     x: Vec<f64>,
     y: Vec<f64>,
+    /// Standard normal deviates of `LANES` samples (`2 LANES N`).
+    noise: Vec<f64>,
     /// Costs and weights.
     cost: Vec<f64>,
     weight: Vec<f64>,
@@ -272,6 +272,7 @@ impl Mppi {
                 w: vec![0.0; k * n],
                 x: vec![0.0; k * n],
                 y: vec![0.0; k * n],
+                noise: vec![0.0; 2 * LANES * n],
                 cost: vec![0.0; k],
                 weight: vec![0.0; k],
             },
@@ -393,103 +394,48 @@ impl Mppi {
     pub fn optimise(&mut self, pose: (f64, f64, f64), v0: f64, w0: f64) -> f64 {
         let pr = self.params;
         let (k_n, n) = (pr.batch_size, pr.time_steps);
-        let dt = pr.model_dt;
         let left = self.path_left();
-        let use_goal = left <= pr.goal_threshold;
-        let use_goal_angle = left <= pr.goal_angle_threshold && pr.goal_heading.is_some();
-        let goal_heading = pr.goal_heading.unwrap_or(0.0);
-        let use_forward = left >= pr.prefer_forward_threshold;
-        let use_inflation = left >= pr.near_goal_distance;
-        let (dv, dw) = (pr.ax_max * dt, pr.az_max * dt);
-        let gv = pr.gamma / (pr.vx_std * pr.vx_std);
-        let gw = pr.gamma / (pr.wz_std * pr.wz_std);
-        let inv_n = 1.0 / n as f64;
-        let n_cost = (n - 1) / pr.cost_point_step + 1;
-        let cost_scale = pr.cost_weight / n_cost as f64;
-        let (c0, s0) = (cos(pose.2), sin(pose.2));
-        let goal = self.goal;
+        let ctx = Rollout {
+            pr,
+            pose,
+            cs0: (cos(pose.2), sin(pose.2)),
+            rates0: (v0, w0),
+            use_goal: left <= pr.goal_threshold,
+            use_goal_angle: left <= pr.goal_angle_threshold && pr.goal_heading.is_some(),
+            use_forward: left >= pr.prefer_forward_threshold,
+            use_inflation: left >= pr.near_goal_distance,
+            goal: self.goal,
+            mean_v: &self.mean_v[..n],
+            mean_w: &self.mean_w[..n],
+            field: &self.field,
+        };
+        // Every |ω_t Δ| ≤ ω_max Δ: the short series of `cos_sin_small` for all of them.
+        let small = pr.wz_max * pr.model_dt <= 0.1;
         let b = &mut self.batch;
-        let mean_v = &self.mean_v[..n];
-        let mean_w = &self.mean_w[..n];
         let rng = &mut self.rng;
-        let field = &self.field;
-        for k in 0..k_n {
-            let span = k * n..(k + 1) * n;
-            let bv = &mut b.v[span.clone()];
-            let bw = &mut b.w[span.clone()];
-            let bx = &mut b.x[span.clone()];
-            let by = &mut b.y[span];
-            let (mut x, mut y, mut c, mut s, mut th) = (pose.0, pose.1, c0, s0, pose.2);
-            let (mut vp, mut wp) = (v0, w0);
-            let mut score = 0.0;
-            let mut constraint = 0.0;
-            let mut goal_sum = 0.0;
-            let mut angle_sum = 0.0;
-            let mut backward = 0.0;
-            let mut repulsive = 0.0;
-            let mut collided = false;
-            // Steps until the next point of the cost critic (every cost_point_step-th,
-            // from the first).
-            let mut until_check = 0usize;
-            for t in 0..n {
-                let uv = mean_v[t] + pr.vx_std * rng.normal();
-                let uw = mean_w[t] + pr.wz_std * rng.normal();
-                constraint += (uv - pr.vx_max).max(0.0) + (pr.vx_min - uv).max(0.0);
-                // clamp(lo, hi) as max then min (lo ≤ hi; no NaN here).
-                let v = uv.max(pr.vx_min).min(pr.vx_max).max(vp - dv).min(vp + dv);
-                let w = uw.max(-pr.wz_max).min(pr.wz_max).max(wp - dw).min(wp + dw);
-                vp = v;
-                wp = w;
-                x += v * c * dt;
-                y += v * s * dt;
-                let (cd, sd) = cos_sin_small(w * dt);
-                let c1 = c * cd - s * sd;
-                s = s * cd + c * sd;
-                c = c1;
-                bv[t] = v;
-                bw[t] = w;
-                bx[t] = x;
-                by[t] = y;
-                score += gv * mean_v[t] * (v - mean_v[t]) + gw * mean_w[t] * (w - mean_w[t]);
-                backward += (-v).max(0.0);
-                if use_goal {
-                    let (ex, ey) = (x - goal.x, y - goal.y);
-                    goal_sum += sqrt(ex * ex + ey * ey);
-                }
-                if use_goal_angle {
-                    th += w * dt;
-                    // The angle difference in [−π, π].
-                    angle_sum += remainder(th - goal_heading, 2.0 * PI).abs();
-                }
-                if until_check == 0 {
-                    until_check = pr.cost_point_step;
-                    if !collided {
-                        let (d, cost) = field.at2(x, y);
-                        if d <= pr.inscribed_radius {
-                            collided = true;
-                        } else if use_inflation {
-                            repulsive += cost;
-                        }
-                    }
-                }
-                until_check -= 1;
-            }
-            score += pr.constraint_weight * constraint * dt;
-            if use_forward {
-                score += pr.prefer_forward_weight * backward * dt;
-            }
-            if use_goal {
-                score += pr.goal_weight * goal_sum * inv_n;
-            }
-            if use_goal_angle {
-                score += pr.goal_angle_weight * angle_sum * inv_n;
-            }
-            score += if collided {
-                pr.collision_cost * cost_scale
+        let chunks = k_n / LANES;
+        for j in 0..chunks + k_n % LANES {
+            // LANES samples at a time, then the rest one by one.
+            let (k0, m) = if j < chunks {
+                (j * LANES, LANES)
             } else {
-                repulsive * cost_scale
+                (chunks * LANES + (j - chunks), 1)
             };
-            b.cost[k] = score;
+            let span = k0 * n..(k0 + m) * n;
+            let out = Lanes {
+                noise: &mut b.noise[..2 * m * n],
+                v: &mut b.v[span.clone()],
+                w: &mut b.w[span.clone()],
+                x: &mut b.x[span.clone()],
+                y: &mut b.y[span],
+                cost: &mut b.cost[k0..k0 + m],
+            };
+            match (m, small) {
+                (LANES, true) => ctx.roll::<LANES, true>(rng, out),
+                (LANES, false) => ctx.roll::<LANES, false>(rng, out),
+                (_, true) => ctx.roll::<1, true>(rng, out),
+                (_, false) => ctx.roll::<1, false>(rng, out),
+            }
         }
         self.score_path();
         let b = &mut self.batch;
@@ -509,6 +455,7 @@ impl Mppi {
             self.smooth();
         }
         // Feasible again from the measured rates.
+        let (dv, dw) = (pr.ax_max * pr.model_dt, pr.az_max * pr.model_dt);
         let (mut vp, mut wp) = (v0, w0);
         for t in 0..n {
             let v = self.next_v[t]
@@ -635,6 +582,166 @@ impl Mppi {
         }
         self.next_v.copy_from_slice(&self.mean_v);
         self.next_w.copy_from_slice(&self.mean_w);
+    }
+}
+
+/// Samples rolled out side by side (lanes) in [`Mppi::optimise`].
+const LANES: usize = 4;
+
+/// What a re-plan's rollouts share (step 2–3 of the law, the critics but the path's).
+struct Rollout<'a> {
+    pr: MppiParams,
+    pose: (f64, f64, f64),
+    /// `(cos θ, sin θ)` of the pose.
+    cs0: (f64, f64),
+    /// The measured `(v, ω)`.
+    rates0: (f64, f64),
+    use_goal: bool,
+    use_goal_angle: bool,
+    use_forward: bool,
+    use_inflation: bool,
+    goal: Vector2<f64>,
+    mean_v: &'a [f64],
+    mean_w: &'a [f64],
+    field: &'a DistanceField,
+}
+
+/// The buffers of `M` consecutive samples (sample-major, `[l N + t]`).
+struct Lanes<'b> {
+    /// Their standard normal deviates, `[2 (l N + t)]` for `v`, `+ 1` for `ω`.
+    noise: &'b mut [f64],
+    v: &'b mut [f64],
+    w: &'b mut [f64],
+    x: &'b mut [f64],
+    y: &'b mut [f64],
+    cost: &'b mut [f64],
+}
+
+impl Rollout<'_> {
+    /// Draws the noise of `M` samples in the order of one sample after the other (so
+    /// the stream, hence every result, does not depend on `M`), then rolls them out
+    /// side by side and scores them; the operations of each sample are those of one
+    /// rollout alone, in the same order (bit-identical for every `M`). `SMALL`: every
+    /// `|ω Δ| ≤ 0.1`, the short series of [`cos_sin_small`] without its branches.
+    #[inline(always)]
+    fn roll<const M: usize, const SMALL: bool>(&self, rng: &mut Rng, out: Lanes<'_>) {
+        let pr = &self.pr;
+        let n = pr.time_steps;
+        let dt = pr.model_dt;
+        let (dv, dw) = (pr.ax_max * dt, pr.az_max * dt);
+        let gv = pr.gamma / (pr.vx_std * pr.vx_std);
+        let gw = pr.gamma / (pr.wz_std * pr.wz_std);
+        let goal_heading = pr.goal_heading.unwrap_or(0.0);
+        let goal = self.goal;
+        for z in out.noise.iter_mut() {
+            *z = rng.normal();
+        }
+        let noise = &*out.noise;
+        let mut x = [self.pose.0; M];
+        let mut y = [self.pose.1; M];
+        let mut c = [self.cs0.0; M];
+        let mut s = [self.cs0.1; M];
+        let mut th = [self.pose.2; M];
+        let mut vp = [self.rates0.0; M];
+        let mut wp = [self.rates0.1; M];
+        let mut score = [0.0; M];
+        let mut constraint = [0.0; M];
+        let mut goal_sum = [0.0; M];
+        let mut angle_sum = [0.0; M];
+        let mut backward = [0.0; M];
+        let mut repulsive = [0.0; M];
+        let mut collided = [false; M];
+        // Steps until the next point of the cost critic (every cost_point_step-th,
+        // from the first).
+        let mut until_check = 0usize;
+        for t in 0..n {
+            let (mv, mw) = (self.mean_v[t], self.mean_w[t]);
+            for l in 0..M {
+                let i = l * n + t;
+                let uv = mv + pr.vx_std * noise[2 * i];
+                let uw = mw + pr.wz_std * noise[2 * i + 1];
+                constraint[l] += (uv - pr.vx_max).max(0.0) + (pr.vx_min - uv).max(0.0);
+                // clamp(lo, hi) as max then min (lo ≤ hi; no NaN here).
+                let v = uv
+                    .max(pr.vx_min)
+                    .min(pr.vx_max)
+                    .max(vp[l] - dv)
+                    .min(vp[l] + dv);
+                let w = uw
+                    .max(-pr.wz_max)
+                    .min(pr.wz_max)
+                    .max(wp[l] - dw)
+                    .min(wp[l] + dw);
+                vp[l] = v;
+                wp[l] = w;
+                x[l] += v * c[l] * dt;
+                y[l] += v * s[l] * dt;
+                let d = w * dt;
+                let (cd, sd) = if SMALL {
+                    series::<4, 5>(d, d * d)
+                } else {
+                    cos_sin_small(d)
+                };
+                let c1 = c[l] * cd - s[l] * sd;
+                s[l] = s[l] * cd + c[l] * sd;
+                c[l] = c1;
+                out.v[i] = v;
+                out.w[i] = w;
+                out.x[i] = x[l];
+                out.y[i] = y[l];
+                score[l] += gv * mv * (v - mv) + gw * mw * (w - mw);
+                backward[l] += (-v).max(0.0);
+            }
+            if self.use_goal {
+                for l in 0..M {
+                    let (ex, ey) = (x[l] - goal.x, y[l] - goal.y);
+                    goal_sum[l] += sqrt(ex * ex + ey * ey);
+                }
+            }
+            if self.use_goal_angle {
+                for l in 0..M {
+                    th[l] += out.w[l * n + t] * dt;
+                    // The angle difference in [−π, π].
+                    angle_sum[l] += remainder(th[l] - goal_heading, 2.0 * PI).abs();
+                }
+            }
+            if until_check == 0 {
+                until_check = pr.cost_point_step;
+                for l in 0..M {
+                    if !collided[l] {
+                        let (d, cost) = self.field.at2(x[l], y[l]);
+                        if d <= pr.inscribed_radius {
+                            collided[l] = true;
+                        } else if self.use_inflation {
+                            repulsive[l] += cost;
+                        }
+                    }
+                }
+            }
+            until_check -= 1;
+        }
+        let inv_n = 1.0 / n as f64;
+        let n_cost = (n - 1) / pr.cost_point_step + 1;
+        let cost_scale = pr.cost_weight / n_cost as f64;
+        for l in 0..M {
+            let mut score = score[l];
+            score += pr.constraint_weight * constraint[l] * dt;
+            if self.use_forward {
+                score += pr.prefer_forward_weight * backward[l] * dt;
+            }
+            if self.use_goal {
+                score += pr.goal_weight * goal_sum[l] * inv_n;
+            }
+            if self.use_goal_angle {
+                score += pr.goal_angle_weight * angle_sum[l] * inv_n;
+            }
+            score += if collided[l] {
+                pr.collision_cost * cost_scale
+            } else {
+                repulsive[l] * cost_scale
+            };
+            out.cost[l] = score;
+        }
     }
 }
 

@@ -94,17 +94,28 @@ impl Rng {
     }
 
     /// A standard normal deviate.
-    #[inline]
+    ///
+    /// The ziggurat's rectangle (about 99 % of the draws) inline; the wedges and the
+    /// tail out of line ([`Rng::normal_rest`]), the same stream either way.
+    #[inline(always)]
     pub fn normal(&mut self) -> f64 {
+        let b = self.next_u64();
+        let i = (b & 0x7F) as usize;
+        // Uniform on [−1, 1) from the top 53 bits.
+        let u = (b >> 11) as f64 * (2.0 / (1u64 << 53) as f64) - 1.0;
+        let z = u * self.x[i];
+        if z.abs() < self.x[i + 1] {
+            return z;
+        }
+        self.normal_rest(i, u, z)
+    }
+
+    /// The rest of [`Rng::normal`] once the candidate `z = u x_i` of layer `i` fell
+    /// outside the layer's rectangle: the tail or the wedge test, then new draws.
+    #[cold]
+    #[inline(never)]
+    fn normal_rest(&mut self, mut i: usize, mut u: f64, mut z: f64) -> f64 {
         loop {
-            let b = self.next_u64();
-            let i = (b & 0x7F) as usize;
-            // Uniform on [−1, 1) from the top 53 bits.
-            let u = (b >> 11) as f64 * (2.0 / (1u64 << 53) as f64) - 1.0;
-            let z = u * self.x[i];
-            if z.abs() < self.x[i + 1] {
-                return z;
-            }
             if i == 0 {
                 // The tail beyond r (Marsaglia 1964).
                 loop {
@@ -118,6 +129,13 @@ impl Rng {
             // The wedge between the layer's rectangle and the curve.
             let y = self.f[i] + self.open_unit() * (self.f[i + 1] - self.f[i]);
             if y < exp(-0.5 * z * z) {
+                return z;
+            }
+            let b = self.next_u64();
+            i = (b & 0x7F) as usize;
+            u = (b >> 11) as f64 * (2.0 / (1u64 << 53) as f64) - 1.0;
+            z = u * self.x[i];
+            if z.abs() < self.x[i + 1] {
                 return z;
             }
         }
