@@ -497,16 +497,7 @@ impl Mppi {
         let mut furthest = start;
         for k in 0..k_n {
             let (x, y) = (b.x[k * n + n - 1], b.y[k * n + n - 1]);
-            let mut best = start;
-            let mut best_d = f64::INFINITY;
-            for (i, p) in path.iter().enumerate().skip(start) {
-                let d = (p.x - x) * (p.x - x) + (p.y - y) * (p.y - y);
-                if d < best_d {
-                    best_d = d;
-                    best = i;
-                }
-            }
-            furthest = furthest.max(best);
+            furthest = furthest.max(nearest(&path[start..], x, y) + start);
         }
         if use_follow {
             let target = self.path[(furthest + pr.path_follow_offset).min(self.path.len() - 1)];
@@ -583,6 +574,46 @@ impl Mppi {
         self.next_v.copy_from_slice(&self.mean_v);
         self.next_w.copy_from_slice(&self.mean_w);
     }
+}
+
+/// The index of the point of `path` nearest to `(x, y)`, the first of equals (0 for an
+/// empty path): four interleaved running minima, merged by (distance, index), so that
+/// the result is that of one pass with a strict `<`.
+#[inline]
+fn nearest(path: &[Vector2<f64>], x: f64, y: f64) -> usize {
+    const W: usize = 4;
+    let mut best_d = [f64::INFINITY; W];
+    let mut best = [0usize; W];
+    let chunks = path.chunks_exact(W);
+    let rest = chunks.remainder();
+    for (c, ps) in chunks.enumerate() {
+        for l in 0..W {
+            let p = ps[l];
+            let d = (p.x - x) * (p.x - x) + (p.y - y) * (p.y - y);
+            if d < best_d[l] {
+                best_d[l] = d;
+                best[l] = c * W + l;
+            }
+        }
+    }
+    let base = path.len() - rest.len();
+    for (l, p) in rest.iter().enumerate() {
+        let d = (p.x - x) * (p.x - x) + (p.y - y) * (p.y - y);
+        if d < best_d[l] {
+            best_d[l] = d;
+            best[l] = base + l;
+        }
+    }
+    let mut i = 0;
+    let (mut d, mut j) = (f64::INFINITY, 0usize);
+    while i < W {
+        if best_d[i] < d || (best_d[i] == d && best[i] < j) {
+            d = best_d[i];
+            j = best[i];
+        }
+        i += 1;
+    }
+    j
 }
 
 /// Samples rolled out side by side (lanes) in [`Mppi::optimise`].
