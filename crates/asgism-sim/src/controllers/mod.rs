@@ -230,7 +230,7 @@ macro_rules! controllers {
     };
 }
 
-controllers!(asg_ism; asg_ism_safe, apf, cbf, smc, dwa, plan_track);
+controllers!(asg_ism; asg_ism_safe, apf, cbf, smc, dwa, plan_track, mppi);
 
 /// Every name users type, in the order of [`KINDS`] (`asg-ism/full-state`,
 /// `asg-ism/look-ahead`, then one name per other kind).
