@@ -434,19 +434,30 @@ fn asg_ism_safe_chatters_least_of_the_controllers_that_reach_through_encoders() 
         }
         reached
     };
-    // Whether asg-ism-safe reaches and chatters strictly least of those that reach.
+    // Whether asg-ism-safe reaches and chatters strictly least of those that reach,
+    // `mppi` apart: the MPPI baseline (issue 28, registered after this claim was made)
+    // re-plans at 30 Hz and tracks through a wheel-rate PI loop; through the same
+    // encoders it chatters less than asg-ism-safe (5.4 against 38.6 N m/s at 4096
+    // counts), which the last check of this test pins, so the claim of issue 24 is
+    // stated against the other controllers (docs/effects.md).
     let least = |reached: &[(&str, f64)]| {
         let safe = reached.iter().find(|(n, _)| *n == "asg-ism-safe")?.1;
         Some(
             reached
                 .iter()
-                .all(|&(name, chat)| name == "asg-ism-safe" || safe < chat),
+                .all(|&(name, chat)| name == "asg-ism-safe" || name == "mppi" || safe < chat),
         )
     };
+    let mut mppi_below = Vec::new();
     for counts in ["4096", "1024", "500"] {
         let reached = ranking(&[("sensors.encoder.counts", counts)]);
         assert_eq!(least(&reached), Some(true), "{counts} counts: {reached:?}");
+        let chat = |n: &str| reached.iter().find(|(m, _)| *m == n).map(|r| r.1);
+        mppi_below
+            .push(matches!((chat("mppi"), chat("asg-ism-safe")), (Some(m), Some(s)) if m < s));
     }
+    // What the docs say of MPPI: it reaches and chatters less at 4096 counts.
+    assert!(mppi_below[0], "mppi at 4096 counts: {mppi_below:?}");
     // The same check with the estimator bypassed does not hold: the claim rests on it.
     let bypassed = ranking(&[
         ("sensors.encoder.counts", "4096"),
