@@ -257,7 +257,7 @@ fn verbatim_cases() -> Vec<Verbatim> {
             want_exit: 2,
         },
         Verbatim {
-            what: "item 1: `compare` holds one recording per controller (8 x 125,001 rows)",
+            what: "item 1: `compare` holds one recording per controller (125,001 rows for each controller)",
             files: &[],
             args: &[
                 "compare",

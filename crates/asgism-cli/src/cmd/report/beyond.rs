@@ -92,6 +92,12 @@ pub const HARD: [(&str, &str); 11] = [
 /// reported as not reached (this keeps the section's cost bounded).
 pub const HARD_HORIZON: f64 = 70.0;
 
+/// The section's cbf runs skip scenes with more obstacles than this: the QP of
+/// `asgism_baselines::cbf` has one constraint per obstacle and is solved by enumerating
+/// active sets, so the dense cylinder field costs minutes of CPU a run (the report would
+/// take a quarter of an hour for one cell).
+const CBF_MAX_OBSTACLES: usize = 100;
+
 /// The campaign of the section (the committed one, with fewer samples).
 const CAMPAIGN: &str = include_str!("../../../../../campaigns/paper-robustness.toml");
 
@@ -319,21 +325,26 @@ fn hard_scenes(w: &mut String, fast: bool) -> anyhow::Result<()> {
     let cases: Vec<(usize, &str)> = (0..HARD.len())
         .flat_map(|k| names.iter().map(move |c| (k, *c)))
         .collect();
-    let results: Vec<asgism_sim::Summary> = cases
+    let results: Vec<Option<asgism_sim::Summary>> = cases
         .par_iter()
         .map(|&(k, c)| {
             let (name, src) = HARD[k];
             let mut s = scene(src, name).with_controller(c).expect("registered");
+            if c == "cbf" && s.scene.obstacles().count() > CBF_MAX_OBSTACLES {
+                return None;
+            }
             s.sim.duration = s.sim.duration.min(horizon);
             s.stop_at_goal = true;
-            run(
-                &s,
-                RunOptions {
-                    record: false,
-                    ..RunOptions::default()
-                },
+            Some(
+                run(
+                    &s,
+                    RunOptions {
+                        record: false,
+                        ..RunOptions::default()
+                    },
+                )
+                .summary,
             )
-            .summary
         })
         .collect();
     writeln!(
@@ -355,7 +366,10 @@ fn hard_scenes(w: &mut String, fast: bool) -> anyhow::Result<()> {
     for (k, (name, _)) in HARD.iter().enumerate() {
         write!(w, "| {name} |")?;
         for (j, _) in names.iter().enumerate() {
-            let m = &results[k * names.len() + j];
+            let Some(m) = &results[k * names.len() + j] else {
+                write!(w, " not run (see below) |")?;
+                continue;
+            };
             let head = match m.time_to_goal {
                 Some(t) if m.reached => format!("yes {}", f3(t)),
                 _ => format!("no ({})", m.status),
@@ -364,6 +378,10 @@ fn hard_scenes(w: &mut String, fast: bool) -> anyhow::Result<()> {
         }
         writeln!(w)?;
     }
+    writeln!(
+        w,
+        "\nNot run: cbf on scenes of more than {CBF_MAX_OBSTACLES} obstacles (the 279 cylinders): its exact QP enumerates active sets over one constraint per obstacle, minutes of CPU per run with the 0.2 m footprint; `asgism run scenarios/hard/cylinder-field.toml --set controller.kind=cbf --set simulation.footprint_radius=0.2` runs it."
+    )?;
     w.push('\n');
     Ok(())
 }
