@@ -79,7 +79,7 @@ use super::{ControlError, Controller, Diagnostics};
 use crate::obstacle::Obstacle;
 use crate::vehicle::{DiffDriveParams, State};
 use core::f64::consts::PI;
-use libm::{atan2, cos, sin, sqrt};
+use libm::{atan2, ceil, cos, sin, sqrt};
 use nalgebra::Vector2;
 
 /// Tuning of `plan-track` (SI units, radians).
@@ -395,7 +395,7 @@ impl<P: AsRef<[Vector2<f64>]>, O: AsRef<[Obstacle]>> PlanTrack<P, O> {
         };
         let len = len.min(PI * d.max(ARC_STEP));
         let kappa = if d > 0.0 { 2.0 * gy / (d * d) } else { 0.0 };
-        let n = (len / ARC_STEP).ceil().clamp(1.0, 256.0) as usize;
+        let n = ceil(len / ARC_STEP).clamp(1.0, 256.0) as usize;
         let (c, s) = (cos(pose.2), sin(pose.2));
         for k in 1..=n {
             let t = len * k as f64 / n as f64;
