@@ -30,7 +30,7 @@ fn mm(v: f64) -> Value {
 /// path the field the controller follows leads along (the controller itself follows
 /// `−∇T` filtered by its barrier, so its trail may differ). `keep_out = body + margin`
 /// is the distance `r + m` the barrier keeps from every obstacle
-/// ([`asgism_core::control::AsgIsmSafeParams::keep_out`]): the page draws each
+/// ([`asgism_core::AsgIsmSafeParams::keep_out`]): the page draws each
 /// obstacle grown by it (its Minkowski sum with that disc), the area the axle
 /// midpoint may not enter. `reached`: the descent ends at the goal. `None` when the
 /// scenario cannot be given that controller.

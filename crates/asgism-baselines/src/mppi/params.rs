@@ -11,24 +11,24 @@ pub struct MppiParams {
     /// Number of sampled control sequences `K` [`batch_size`, 1000]. Default 2000 (the
     /// issue's load; Nav2's documentation quotes 2000 at 30 Hz).
     pub batch_size: usize,
-    /// Number of steps `N` of each sequence [`time_steps`]. Default 56.
+    /// Number of steps `N` of each sequence (Nav2: `time_steps`). Default 56.
     pub time_steps: usize,
-    /// Step `Δ` of the prediction model (s) [`model_dt`]. Default 0.05.
+    /// Step `Δ` of the prediction model (s) (Nav2: `model_dt`). Default 0.05.
     pub model_dt: f64,
     /// Re-planning period `T` (s) [`1 / controller_frequency`, 1/20 in
     /// `controller_server`]. Default 1/30 (30 Hz).
     pub period: f64,
-    /// Temperature `λ` of the weights (cost units) [`temperature`]. Default 0.3.
+    /// Temperature `λ` of the weights (cost units) (Nav2: `temperature`). Default 0.3.
     pub temperature: f64,
-    /// Weight `γ` of the control-cost term `γ uᵀΣ⁻¹ε` [`gamma`]. Default 0.015.
+    /// Weight `γ` of the control-cost term `γ uᵀΣ⁻¹ε` (Nav2: `gamma`). Default 0.015.
     pub gamma: f64,
-    /// Standard deviation `σ_v` of the speed noise (m/s) [`vx_std`]. Default 0.2.
+    /// Standard deviation `σ_v` of the speed noise (m/s) (Nav2: `vx_std`). Default 0.2.
     pub vx_std: f64,
-    /// Standard deviation `σ_ω` of the yaw-rate noise (rad/s) [`wz_std`]. Default 0.4.
+    /// Standard deviation `σ_ω` of the yaw-rate noise (rad/s) (Nav2: `wz_std`). Default 0.4.
     pub wz_std: f64,
     /// Largest forward speed (m/s) [`vx_max`, 0.5]. Default 1 (the project's limit).
     pub vx_max: f64,
-    /// Smallest (most negative) speed (m/s), ≤ 0 [`vx_min`]. Default −0.35.
+    /// Smallest (most negative) speed (m/s), ≤ 0 (Nav2: `vx_min`). Default −0.35.
     pub vx_min: f64,
     /// Largest yaw rate (rad/s) [`wz_max`, 1.9]. Default 1.5 (the project's limit).
     pub wz_max: f64,
@@ -56,55 +56,55 @@ pub struct MppiParams {
     /// Spacing of the distance grid of the cost critic (m). Default 0.05 (Nav2's
     /// costmap resolution in `nav2_bringup`).
     pub grid_step: f64,
-    /// Weight of the cost critic [`CostCritic.cost_weight`]. Default 3.81.
+    /// Weight of the cost critic (Nav2: `CostCritic.cost_weight`). Default 3.81.
     pub cost_weight: f64,
-    /// Cost of a sequence that collides [`CostCritic.collision_cost`]. Default 1e6.
+    /// Cost of a sequence that collides (Nav2: `CostCritic.collision_cost`). Default 1e6.
     pub collision_cost: f64,
     /// Within this path length of the goal the inflation cost is off
-    /// [`CostCritic.near_goal_distance`] (m). Default 0.5.
+    /// (Nav2: `CostCritic.near_goal_distance`) (m). Default 0.5.
     pub near_goal_distance: f64,
-    /// Stride of the points the cost critic checks [`CostCritic.trajectory_point_step`].
+    /// Stride of the points the cost critic checks (Nav2: `CostCritic.trajectory_point_step`).
     /// Default 2.
     pub cost_point_step: usize,
-    /// Weight of the goal critic [`GoalCritic.cost_weight`]. Default 5.
+    /// Weight of the goal critic (Nav2: `GoalCritic.cost_weight`). Default 5.
     pub goal_weight: f64,
     /// Path length to the goal below which the goal critic acts (m)
-    /// [`GoalCritic.threshold_to_consider`]. Default 1.4.
+    /// (Nav2: `GoalCritic.threshold_to_consider`). Default 1.4.
     pub goal_threshold: f64,
-    /// Weight of the goal-angle critic [`GoalAngleCritic.cost_weight`]. Default 3.
+    /// Weight of the goal-angle critic (Nav2: `GoalAngleCritic.cost_weight`). Default 3.
     pub goal_angle_weight: f64,
     /// Path length to the goal below which the goal-angle critic acts (m)
-    /// [`GoalAngleCritic.threshold_to_consider`]. Default 0.5.
+    /// (Nav2: `GoalAngleCritic.threshold_to_consider`). Default 0.5.
     pub goal_angle_threshold: f64,
     /// Heading wanted at the goal (rad); `None` switches the goal-angle critic off (the
     /// scenes' goals are points). Default `None`.
     pub goal_heading: Option<f64>,
-    /// Weight of the path-follow critic [`PathFollowCritic.cost_weight`]. Default 5.
+    /// Weight of the path-follow critic (Nav2: `PathFollowCritic.cost_weight`). Default 5.
     pub path_follow_weight: f64,
     /// Path points beyond the furthest reached one that the path-follow critic aims at
-    /// [`PathFollowCritic.offset_from_furthest`]. Default 6.
+    /// (Nav2: `PathFollowCritic.offset_from_furthest`). Default 6.
     pub path_follow_offset: usize,
     /// Path length to the goal above which the path-follow critic acts (m)
-    /// [`PathFollowCritic.threshold_to_consider`]. Default 1.4.
+    /// (Nav2: `PathFollowCritic.threshold_to_consider`). Default 1.4.
     pub path_follow_threshold: f64,
-    /// Weight of the path-align critic [`PathAlignCritic.cost_weight`]. Default 10.
+    /// Weight of the path-align critic (Nav2: `PathAlignCritic.cost_weight`). Default 10.
     pub path_align_weight: f64,
     /// Reached path points needed before the path-align critic acts
-    /// [`PathAlignCritic.offset_from_furthest`]. Default 20.
+    /// (Nav2: `PathAlignCritic.offset_from_furthest`). Default 20.
     pub path_align_offset: usize,
     /// Stride of the points the path-align critic checks
-    /// [`PathAlignCritic.trajectory_point_step`]. Default 4.
+    /// (Nav2: `PathAlignCritic.trajectory_point_step`). Default 4.
     pub path_align_point_step: usize,
     /// Path length to the goal above which the path-align critic acts (m)
-    /// [`PathAlignCritic.threshold_to_consider`]. Default 0.5.
+    /// (Nav2: `PathAlignCritic.threshold_to_consider`). Default 0.5.
     pub path_align_threshold: f64,
-    /// Weight of the prefer-forward critic [`PreferForwardCritic.cost_weight`].
+    /// Weight of the prefer-forward critic (Nav2: `PreferForwardCritic.cost_weight`).
     /// Default 5.
     pub prefer_forward_weight: f64,
     /// Path length to the goal above which the prefer-forward critic acts (m)
-    /// [`PreferForwardCritic.threshold_to_consider`]. Default 0.5.
+    /// (Nav2: `PreferForwardCritic.threshold_to_consider`). Default 0.5.
     pub prefer_forward_threshold: f64,
-    /// Weight of the constraint critic [`ConstraintCritic.cost_weight`]. Default 4.
+    /// Weight of the constraint critic (Nav2: `ConstraintCritic.cost_weight`). Default 4.
     pub constraint_weight: f64,
     /// Proportional gain `k_p` of the wheel-rate loop (s⁻¹), as `dwa`. Default 10.
     pub kp: f64,

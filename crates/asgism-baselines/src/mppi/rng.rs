@@ -96,7 +96,7 @@ impl Rng {
     /// A standard normal deviate.
     ///
     /// The ziggurat's rectangle (about 99 % of the draws) inline; the wedges and the
-    /// tail out of line ([`Rng::normal_rest`]), the same stream either way.
+    /// tail out of line (`Rng::normal_rest`), the same stream either way.
     #[inline(always)]
     pub fn normal(&mut self) -> f64 {
         let b = self.next_u64();
