@@ -95,7 +95,7 @@ pub mod rng;
 pub use field::DistanceField;
 pub use params::MppiParams;
 
-use asgism_core::control::dwa::{wheel_rates, WheelRateLoop};
+use asgism_core::control::dwa::{wheel_rates, RateRamp, WheelRateLoop};
 use asgism_core::{ControlError, Controller, Diagnostics, DiffDriveParams, Obstacle, State};
 use core::f64::consts::PI;
 use libm::{cos, exp, remainder, sin, sqrt};
@@ -233,7 +233,7 @@ pub struct Mppi {
     plan_time: Option<f64>,
     next_plan: f64,
     command: (f64, f64),
-    ramp: (f64, Vector2<f64>, Vector2<f64>),
+    ramp: RateRamp,
     wheel_loop: WheelRateLoop,
     diag: Diagnostics,
 }
@@ -280,7 +280,7 @@ impl Mppi {
             plan_time: None,
             next_plan: 0.0,
             command: (0.0, 0.0),
-            ramp: (0.0, Vector2::zeros(), Vector2::zeros()),
+            ramp: RateRamp::rest(0.0),
             wheel_loop: WheelRateLoop::new(params.kp, params.ki),
             diag: Diagnostics::default(),
         }
@@ -324,14 +324,7 @@ impl Mppi {
 
     /// The wheel-rate reference `φ̇_ref(t)` and its rate `φ̈_ref(t)` (rad/s, rad/s²).
     fn reference(&self, t: f64) -> (Vector2<f64>, Vector2<f64>) {
-        let (t_plan, from, to) = self.ramp;
-        let period = self.params.period;
-        let x = (t - t_plan) / period;
-        if x < 1.0 {
-            (from + (to - from) * x.max(0.0), (to - from) / period)
-        } else {
-            (to, Vector2::zeros())
-        }
+        self.ramp.at(t, self.params.period)
     }
 
     /// Path length from the vehicle's path point to the goal (m).
@@ -788,7 +781,7 @@ impl Controller for Mppi {
         self.plan_time = None;
         self.next_plan = t0;
         self.command = (0.0, 0.0);
-        self.ramp = (t0, Vector2::zeros(), Vector2::zeros());
+        self.ramp = RateRamp::rest(t0);
         self.wheel_loop = WheelRateLoop::new(self.params.kp, self.params.ki);
         self.diag = Diagnostics::default();
     }
@@ -812,7 +805,7 @@ impl Controller for Mppi {
             self.history.rotate_left(1);
             self.history[3] = cmd;
             let target = wheel_rates(&m, cmd.0, cmd.1);
-            self.ramp = (t, self.reference(t).0, target);
+            self.ramp.retarget(t, target, self.params.period);
             self.diag = Diagnostics {
                 cost: best,
                 ..Diagnostics::default()

@@ -316,7 +316,7 @@ mod pythonrobotics;
 mod tests;
 mod wheel_loop;
 
-pub use wheel_loop::{wheel_rates, WheelRateLoop};
+pub use wheel_loop::{wheel_rates, RateRamp, WheelRateLoop};
 
 /// The dynamic-window controller over obstacles stored in `S`.
 #[derive(Clone, Debug)]
@@ -330,7 +330,7 @@ pub struct Dwa<S> {
     /// Obstacles.
     pub obstacles: S,
     command: (f64, f64),
-    ramp: (f64, Vector2<f64>, Vector2<f64>),
+    ramp: RateRamp,
     next_plan: f64,
     wheel_loop: WheelRateLoop,
     diag: Diagnostics,
@@ -378,7 +378,7 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
             goal,
             obstacles,
             command: (0.0, 0.0),
-            ramp: (0.0, Vector2::zeros(), Vector2::zeros()),
+            ramp: RateRamp::rest(0.0),
             next_plan: 0.0,
             wheel_loop: WheelRateLoop::new(params.kp, params.ki),
             diag: Diagnostics::default(),
@@ -401,14 +401,7 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
 
     /// The wheel-rate reference `φ̇_ref(t)` and its rate `φ̈_ref(t)` (rad/s, rad/s²).
     pub fn reference(&self, t: f64) -> (Vector2<f64>, Vector2<f64>) {
-        let (t_plan, from, to) = self.ramp;
-        let period = self.params.period;
-        let x = (t - t_plan) / period;
-        if x < 1.0 {
-            (from + (to - from) * x.max(0.0), (to - from) / period)
-        } else {
-            (to, Vector2::zeros())
-        }
+        self.ramp.at(t, self.params.period)
     }
 
     /// Searches the dynamic window around the measured `(v, ω)` from `pose`; returns the
@@ -436,7 +429,7 @@ impl<S: AsRef<[Obstacle]>> Dwa<S> {
 impl<S: AsRef<[Obstacle]>> Controller for Dwa<S> {
     fn reset(&mut self, t0: f64, _meas: &State) {
         self.command = (0.0, 0.0);
-        self.ramp = (t0, Vector2::zeros(), Vector2::zeros());
+        self.ramp = RateRamp::rest(t0);
         self.next_plan = t0;
         self.wheel_loop = WheelRateLoop::new(self.params.kp, self.params.ki);
         self.diag = Diagnostics::default();
@@ -455,7 +448,7 @@ impl<S: AsRef<[Obstacle]>> Controller for Dwa<S> {
             let (cmd, score) = self.plan(pose, cv, cw);
             self.command = cmd;
             let target = wheel_rates(m, cmd.0, cmd.1);
-            self.ramp = (t, self.reference(t).0, target);
+            self.ramp.retarget(t, target, self.params.period);
             self.diag = Diagnostics {
                 cost: score.unwrap_or(-1.0),
                 ..Diagnostics::default()

@@ -60,6 +60,50 @@ impl WheelRateLoop {
     }
 }
 
+/// The wheel-rate reference of a tracker that re-plans every `period` (DWA, MPPI): from
+/// its value `from` at the re-plan at `t0` it ramps linearly to the new target `to` over
+/// one period, then holds `to`; the ramp's slope is the feedforward `φ̈_ref`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RateRamp {
+    t0: f64,
+    from: Vector2<f64>,
+    to: Vector2<f64>,
+}
+
+impl RateRamp {
+    /// At rest from `t0`: reference and feedforward zero.
+    pub fn rest(t0: f64) -> Self {
+        RateRamp {
+            t0,
+            from: Vector2::zeros(),
+            to: Vector2::zeros(),
+        }
+    }
+
+    /// The reference `φ̇_ref(t)` and its rate `φ̈_ref(t)` (rad/s, rad/s²) for the
+    /// re-plan period `period` (s).
+    pub fn at(&self, t: f64, period: f64) -> (Vector2<f64>, Vector2<f64>) {
+        let x = (t - self.t0) / period;
+        if x < 1.0 {
+            (
+                self.from + (self.to - self.from) * x.max(0.0),
+                (self.to - self.from) / period,
+            )
+        } else {
+            (self.to, Vector2::zeros())
+        }
+    }
+
+    /// A re-plan at `t` with the new target `to`: the ramp starts from the reference at `t`.
+    pub fn retarget(&mut self, t: f64, to: Vector2<f64>, period: f64) {
+        *self = RateRamp {
+            t0: t,
+            from: self.at(t, period).0,
+            to,
+        };
+    }
+}
+
 /// Wheel rates `(φ̇_R, φ̇_L)` of the body rates `(v, ω)` (rad/s).
 pub fn wheel_rates(model: &DiffDriveParams, v: f64, w: f64) -> Vector2<f64> {
     Vector2::new(
