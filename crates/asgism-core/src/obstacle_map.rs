@@ -55,6 +55,23 @@ pub trait MapField: core::fmt::Debug + Send + Sync {
     /// A 64-bit fingerprint of the map's content (grid, resolution, origin, blocked
     /// cells): two fields with the same fingerprint describe the same blocked set.
     fn fingerprint(&self) -> u64;
+
+    /// The signed distance (m) at every node of the regular grid of `nx × ny` points
+    /// `origin + step·(i, j)`, into `out[j·nx + i]` (`out.len() ≥ nx·ny`), for a field
+    /// that computes a whole grid faster than node by node (the planner's clearance
+    /// grid); the values are those of [`MapField::distance`] without a cap, to
+    /// rounding. Returns `false`, leaving `out` untouched, when the field cannot (the
+    /// default; then query the nodes one by one).
+    fn distance_grid(
+        &self,
+        _origin: &Vector2<f64>,
+        _step: f64,
+        _nx: usize,
+        _ny: usize,
+        _out: &mut [f64],
+    ) -> bool {
+        false
+    }
 }
 
 /// An occupancy-grid map as one obstacle: a `'static` borrow of its [`MapField`].

@@ -172,6 +172,150 @@ fn column_index(
     (up, down)
 }
 
+/// The distance along x (cells) from `u` to the column `x` (zero inside it), as
+/// [`Distance::query`] computes it.
+#[inline]
+fn column_gap(u: f64, x: usize) -> f64 {
+    let xf = x as f64;
+    if u < xf {
+        xf - u
+    } else if u > xf + 1.0 {
+        u - xf - 1.0
+    } else {
+        0.0
+    }
+}
+
+/// The least squared distance along y (cells²) from `v` to the rows `up` and `down`
+/// of a column (`NONE` or outside `0..h`: none), as [`Distance::query`] computes it.
+#[inline]
+fn row_gap2(v: f64, h: usize, up: i32, down: i32) -> f64 {
+    let mut best = f64::INFINITY;
+    for row in [up, down] {
+        if row == NONE || row < 0 || row >= h as i32 {
+            continue;
+        }
+        let yf = row as f64;
+        let dy = if v < yf {
+            yf - v
+        } else if v > yf + 1.0 {
+            v - yf - 1.0
+        } else {
+            0.0
+        };
+        best = best.min(dy * dy);
+    }
+    best
+}
+
+/// The lower envelope over the nodes `us` (increasing) of the functions
+/// `u ↦ column_gap(u, x)² + g[x]` of the columns with a finite `g[x]`, as
+/// `(column, g, first node where it is the least)` (see [`Distance::grid`]).
+fn lower_envelope(g: &[f64], us: &[f64], stack: &mut Vec<(usize, f64, usize)>) {
+    let nx = us.len();
+    stack.clear();
+    if nx == 0 {
+        return;
+    }
+    let du = us.get(1).map_or(1.0, |u1| u1 - us[0]);
+    for (x, &gx) in g.iter().enumerate() {
+        if !gx.is_finite() {
+            continue;
+        }
+        let f = |i: usize| {
+            let d = column_gap(us[i], x);
+            d * d + gx
+        };
+        loop {
+            let Some(&(p, gp, sp)) = stack.last() else {
+                stack.push((x, gx, 0));
+                break;
+            };
+            let pred = |i: usize| {
+                let d = column_gap(us[i], p);
+                f(i) <= d * d + gp
+            };
+            // The first node from `sp` where column x is at most column p (the
+            // predicate is monotone in the node index): from where the two parabolas
+            // between the columns cross, gallop outwards, then bisect.
+            let gap = (x - p) as f64 - 1.0;
+            let cross = if gap > 0.0 {
+                let (a, b) = ((p + 1) as f64, x as f64);
+                (b * b - a * a + gx - gp) / (2.0 * gap)
+            } else {
+                x as f64
+            };
+            let at = (cross - us[0]) / du;
+            let guess = if at.is_nan() {
+                sp
+            } else {
+                at.clamp(sp as f64, (nx - 1) as f64) as usize
+            };
+            let (mut lo, mut hi);
+            if pred(guess) {
+                // The answer is in [sp, guess].
+                (lo, hi) = (guess, guess);
+                let mut d = 1;
+                while lo > sp {
+                    let next = lo.saturating_sub(d).max(sp);
+                    if !pred(next) {
+                        lo = next + 1;
+                        break;
+                    }
+                    (lo, hi) = (next, next);
+                    d *= 2;
+                }
+            } else {
+                // The answer is in (guess, nx].
+                lo = guess;
+                hi = nx;
+                let mut d = 1;
+                while lo < nx {
+                    let next = (lo + d).min(nx);
+                    if next == nx || pred(next) {
+                        hi = next;
+                        lo += 1;
+                        break;
+                    }
+                    lo = next;
+                    d *= 2;
+                }
+            }
+            while lo < hi {
+                let mid = (lo + hi) / 2;
+                if pred(mid) {
+                    hi = mid;
+                } else {
+                    lo = mid + 1;
+                }
+            }
+            if lo == sp {
+                stack.pop();
+                continue;
+            }
+            if lo < nx {
+                stack.push((x, gx, lo));
+            }
+            break;
+        }
+    }
+}
+
+/// The envelope's value (cells²) at node `i`, the nodes visited in increasing order
+/// with the cursor `s` (`INFINITY` for an empty envelope).
+#[inline]
+fn envelope_at(stack: &[(usize, f64, usize)], us: &[f64], i: usize, s: &mut usize) -> f64 {
+    if stack.is_empty() {
+        return f64::INFINITY;
+    }
+    while *s + 1 < stack.len() && stack[*s + 1].2 <= i {
+        *s += 1;
+    }
+    let (x, gx, _) = stack[*s];
+    let d = column_gap(us[i], x);
+    d * d + gx
+}
+
 impl Distance {
     /// The structure for `map` with unknown cells as `unknown` says.
     pub fn new(map: &OccupancyMap, unknown: Unknown) -> Self {
@@ -290,6 +434,94 @@ impl Distance {
             return self.finish(p, f64::INFINITY, (u, v), true, false);
         }
         self.finish(p, best2.sqrt(), near, true, false)
+    }
+
+    /// The exact signed distance (m) at every node of a regular grid of `nx × ny` points
+    /// `(x0 + i·step, y0 + j·step)` (world frame), into `out[j·nx + i]`, when the map's
+    /// yaw is 0 (its rows along the world's x axis); `false` (and `out` untouched) for
+    /// a rotated map, whose nodes must be queried one by one ([`Distance::query`]).
+    ///
+    /// The same separable distance as [`Distance::query`], computed for a whole row of
+    /// nodes at once: for a row at `v`, each map column `x` holding a blocked cell has
+    /// its nearest blocked row (the two index arrays), `g_x = dy²`; the squared
+    /// distance of a node at `u` is `min_x (dx_x(u)² + g_x)`, the lower envelope of
+    /// translates of the one convex function `t ↦ ((|t| − ½)_+)²` plus constants. Two
+    /// such functions cross at most once (their difference is monotone in `u`), so the
+    /// envelope is built as Felzenszwalb & Huttenlocher (2012) build theirs of parabolas,
+    /// the crossing found by bisection among the row's nodes: `O(w log nx + nx)` a row
+    /// instead of `O(d/h)` columns scanned per node. A node inside a blocked square gets
+    /// the same envelope over the free squares, with the four edges of the map (its
+    /// outside is free), negated. The values are those of [`Distance::query`] with no
+    /// cap, to rounding (the bisection could pick, at a tie of two columns, the one
+    /// whose value is an ulp larger; on the random maps of `tests/distance.rs` and the
+    /// shipped maps every node is equal bit for bit).
+    pub fn grid(&self, x0: f64, y0: f64, step: f64, nx: usize, ny: usize, out: &mut [f64]) -> bool {
+        if !(self.sin == 0.0 && self.cos == 1.0) || out.len() < nx * ny {
+            return false;
+        }
+        // Node coordinates as `query` computes them (the rotation terms are ±0 here).
+        let us: Vec<f64> = (0..nx)
+            .map(|i| self.local([x0 + i as f64 * step, y0]).0)
+            .collect();
+        let (w, h) = (self.w, self.h);
+        let mut g = vec![f64::INFINITY; w];
+        let mut stack: Vec<(usize, f64, usize)> = Vec::with_capacity(w);
+        let mut inside = Vec::with_capacity(nx);
+        for j in 0..ny {
+            let v = self.local([x0, y0 + j as f64 * step]).1;
+            let cj = v.floor().clamp(-1.0, h as f64) as i64;
+            // Outside: the nearest blocked square.
+            for (x, gx) in g.iter_mut().enumerate() {
+                let (row_up, row_down) = if cj < 0 {
+                    (self.up_blocked[x], NONE)
+                } else if cj >= h as i64 {
+                    (NONE, self.down_blocked[(h - 1) * w + x])
+                } else {
+                    let c = cj as usize * w + x;
+                    (self.up_blocked[c], self.down_blocked[c])
+                };
+                *gx = row_gap2(v, h, row_up, row_down);
+            }
+            lower_envelope(&g, &us, &mut stack);
+            let row = &mut out[j * nx..(j + 1) * nx];
+            inside.clear();
+            let in_rows = cj >= 0 && cj < h as i64;
+            let mut s = 0;
+            for (i, o) in row.iter_mut().enumerate() {
+                let best2 = envelope_at(&stack, &us, i, &mut s);
+                *o = best2.sqrt() * self.res;
+                if best2 == 0.0 && in_rows {
+                    let fi = us[i].floor();
+                    if fi >= 0.0 && fi < w as f64 && self.blocked[cj as usize * w + fi as usize] {
+                        inside.push(i);
+                    }
+                }
+            }
+            if inside.is_empty() {
+                continue;
+            }
+            // Inside: the nearest free square (the rows outside the map are free
+            // through the four edges, as in `query`).
+            let cj = cj as usize;
+            for (x, gx) in g.iter_mut().enumerate() {
+                let c = cj * w + x;
+                *gx = row_gap2(v, h, self.up_free[c], self.down_free[c]);
+            }
+            lower_envelope(&g, &us, &mut stack);
+            let mut s = 0;
+            for &i in &inside {
+                let u = us[i];
+                let mut best2 = f64::INFINITY;
+                for d in [u, w as f64 - u, v, h as f64 - v] {
+                    if d * d < best2 {
+                        best2 = d * d;
+                    }
+                }
+                best2 = best2.min(envelope_at(&stack, &us, i, &mut s));
+                row[i] = -best2.sqrt() * self.res;
+            }
+        }
+        true
     }
 
     /// Scans the columns outwards from `ci` for the nearest blocked (or, `free`, free)

@@ -249,3 +249,65 @@ fn capped_queries_inside_obstacles_are_exact() {
     }
     assert!(inside > 1000, "{inside}");
 }
+
+/// [`Distance::grid`] (a whole grid of nodes by the lower envelope of each row) gives
+/// the value of [`Distance::query`] at every node of random grids over random maps of
+/// yaw 0 (to 1e-12 relative; the counts of nodes equal bit for bit and not are
+/// printed), and refuses a rotated map.
+#[test]
+fn grid_distance_is_the_query_at_every_node() {
+    let mut r = Rng(0x9e1d);
+    let (mut equal, mut differ, mut inside) = (0usize, 0usize, 0usize);
+    for trial in 0..80 {
+        let (w, h) = (
+            1 + (r.next() * 40.0) as usize,
+            1 + (r.next() * 40.0) as usize,
+        );
+        let res = [0.05, 0.1, 0.37, 1.0][trial % 4];
+        let origin = [r.next() * 10.0 - 5.0, r.next() * 10.0 - 5.0, 0.0];
+        let density = [0.02, 0.2, 0.6, 0.95][(trial / 4) % 4];
+        let cells: Vec<Cell> = (0..w * h)
+            .map(|_| {
+                if r.next() < density {
+                    Cell::Occupied
+                } else {
+                    Cell::Free
+                }
+            })
+            .collect();
+        let m = OccupancyMap::new(w, h, res, origin, cells);
+        let dist = Distance::new(&m, Unknown::Occupied);
+        // A grid over the map and a margin, at a step unrelated to the cells.
+        let step = res * [1.0, 0.37, 1.9, 0.5][(trial / 2) % 4];
+        let (x0, y0) = (
+            origin[0] - (0.3 + r.next()) * w as f64 * res,
+            origin[1] - (0.3 + r.next()) * h as f64 * res,
+        );
+        let nx = (2.0 * w as f64 * res / step) as usize + 2;
+        let ny = (2.0 * h as f64 * res / step) as usize + 2;
+        let mut out = vec![f64::NAN; nx * ny];
+        assert!(dist.grid(x0, y0, step, nx, ny, &mut out));
+        for j in 0..ny {
+            for i in 0..nx {
+                let p = [x0 + i as f64 * step, y0 + j as f64 * step];
+                let q = dist.query(p, f64::INFINITY).distance;
+                let g = out[j * nx + i];
+                if q == g {
+                    equal += 1;
+                } else {
+                    differ += 1;
+                    assert!(
+                        (q - g).abs() <= 1e-12 * q.abs().max(res),
+                        "trial {trial} node ({i}, {j}) {p:?}: grid {g} vs query {q}"
+                    );
+                }
+                inside += usize::from(q < 0.0);
+            }
+        }
+    }
+    println!("{equal} equal, {differ} within rounding, {inside} inside");
+    assert!(inside > 1000 && equal > 100_000, "{equal} {inside}");
+    let rotated = OccupancyMap::new(2, 2, 0.1, [0.0, 0.0, 0.2], vec![Cell::Occupied; 4]);
+    let mut out = vec![0.0; 4];
+    assert!(!Distance::new(&rotated, Unknown::Occupied).grid(0.0, 0.0, 0.1, 2, 2, &mut out));
+}

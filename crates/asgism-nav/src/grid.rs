@@ -154,9 +154,32 @@ impl GridSpec {
 /// (an occupancy map's rectangles, `docs/maps.md`) costs per node only the obstacles
 /// near it. An obstacle left out of a tile is one every node of the tile would skip,
 /// so the values are those of the plain loop over all obstacles, bit for bit.
+///
+/// A map obstacle whose field answers a whole grid at once
+/// ([`asgism_core::obstacle_map::MapField::distance_grid`]: a map of yaw 0, by the
+/// lower envelope of each row of nodes, `docs/maps.md`) is computed that way first,
+/// instead of one capped query per node; its values are the queries' to rounding
+/// (equal bit for bit on the shipped maps, `tests/maps.rs` of `asgism-sim`).
 pub fn clearance(obstacles: &[Obstacle], spec: &GridSpec, cap: f64) -> Vec<f64> {
     let bounds: Vec<(Vector2<f64>, f64)> = obstacles.iter().map(bounding_circle).collect();
     let mut out = vec![cap; spec.len()];
+    let mut per_node: Vec<usize> = Vec::with_capacity(obstacles.len());
+    let mut whole = Vec::new();
+    for (k, ob) in obstacles.iter().enumerate() {
+        if let Obstacle::Map(m) = ob {
+            whole.resize(spec.len(), 0.0);
+            if m.field
+                .distance_grid(&spec.origin, spec.h, spec.nx, spec.ny, &mut whole)
+            {
+                for (o, &d) in out.iter_mut().zip(&whole) {
+                    *o = o.min(d);
+                }
+                continue;
+            }
+        }
+        per_node.push(k);
+    }
+    drop(whole);
     let mut near: Vec<usize> = Vec::with_capacity(obstacles.len());
     for tj in (0..spec.ny).step_by(TILE) {
         for ti in (0..spec.nx).step_by(TILE) {
@@ -165,13 +188,18 @@ pub fn clearance(obstacles: &[Obstacle], spec: &GridSpec, cap: f64) -> Vec<f64> 
             let (centre, half) = ((lo + hi) / 2.0, (hi - lo).norm() / 2.0);
             near.clear();
             near.extend(
-                (0..obstacles.len())
+                per_node
+                    .iter()
+                    .copied()
                     .filter(|&k| (centre - bounds[k].0).norm() - bounds[k].1 - half < cap + 1e-6),
             );
+            if near.is_empty() {
+                continue;
+            }
             for j in tj..j1 {
                 for i in ti..i1 {
                     let x = spec.node(i, j);
-                    let mut c = cap;
+                    let mut c = out[j * spec.nx + i];
                     for &k in &near {
                         let (centre, r) = bounds[k];
                         if (x - centre).norm() - r >= c {

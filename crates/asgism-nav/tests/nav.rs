@@ -395,3 +395,105 @@ fn a_goal_inside_the_keep_out_moves_within_the_slack() {
     assert_eq!(plan.goal(), goal);
     assert!(!plan.reach(&start).exists());
 }
+
+/// The untidy queue of [`asgism_nav::field::fast_march`] against the exact order of
+/// [`asgism_nav::field::fast_march_exact`] on the same slowness (the bay, a room with
+/// a door and 200 random squares and circles): at the nodes of the free space (slowness
+/// below the band's), the untidy `T` is within one bucket width `δ = h/8` of the exact
+/// one (measured: at most 1.4e-3 m, 1.3e-4 relative), and on its own it has no local
+/// minimum but the goal's
+/// cell (every other node has a 4-neighbour of smaller `T`). The largest differences
+/// are printed (`-- --nocapture`).
+#[test]
+fn untidy_queue_stays_within_its_bound_of_the_exact_order() {
+    use asgism_nav::field::{fast_march, fast_march_exact, BUCKETS_PER_STEP};
+    let scenes: Vec<(&str, Vec<Obstacle>, Vector2<f64>, Vector2<f64>)> = vec![
+        (
+            "bay",
+            bay(),
+            Vector2::new(-8.0, 0.0),
+            Vector2::new(8.0, 0.0),
+        ),
+        (
+            "room",
+            room(0.8),
+            Vector2::new(-3.0, 0.0),
+            Vector2::new(3.0, 0.5),
+        ),
+        (
+            "random",
+            {
+                let mut state = 11u64;
+                let mut next = || {
+                    state = state
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    (state >> 11) as f64 / (1u64 << 53) as f64
+                };
+                (0..200)
+                    .map(|k| {
+                        let (x, y, s) = (next() * 20.0, next() * 15.0, 0.05 + next() * 0.4);
+                        if k % 2 == 0 {
+                            rect(x, x + s, y, y + s)
+                        } else {
+                            Obstacle::Circle {
+                                center: Vector2::new(x, y),
+                                radius: s,
+                                chi: 0.0,
+                            }
+                        }
+                    })
+                    .collect()
+            },
+            Vector2::new(-1.0, -1.0),
+            Vector2::new(21.0, 16.0),
+        ),
+    ];
+    let p = PlanParams::default();
+    for (name, obs, start, goal) in scenes {
+        let spec = GridSpec::covering(&obs, &[start, goal], p.padding, p.resolution, p.max_nodes);
+        let k = p.connect_radius;
+        let cap = (k + 3.0 * p.clearance_decay).max(k + 4.0 * spec.h) + spec.h;
+        let slow: Vec<f64> = clearance(&obs, &spec, cap)
+            .iter()
+            .map(|&c| p.slowness(c, spec.h))
+            .collect();
+        let untidy = fast_march(&spec, &slow, &goal);
+        let exact = fast_march_exact(&spec, &slow, &goal);
+        let delta = spec.h / BUCKETS_PER_STEP as f64;
+        let (mut worst_abs, mut worst_rel, mut free) = (0.0f64, 0.0f64, 0);
+        for (kk, (&a, &b)) in untidy.iter().zip(&exact).enumerate() {
+            if slow[kk] >= p.band_slowness {
+                continue;
+            }
+            free += 1;
+            let d = (a - b).abs();
+            worst_abs = worst_abs.max(d);
+            worst_rel = worst_rel.max(d / b.max(spec.h));
+            assert!(d <= delta, "{name}: node {kk}: untidy {a} vs exact {b}");
+        }
+        println!("{name}: {free} free nodes, largest |untidy - exact| {worst_abs:.2e} (relative {worst_rel:.2e})");
+        assert!(free > 10_000, "{name}: {free}");
+        // No local minimum but the goal's cell, in the untidy field on its own.
+        let (gi, gj, _, _) = spec.cell(&goal);
+        for j in 0..spec.ny {
+            for i in 0..spec.nx {
+                if (i == gi || i == gi + 1) && (j == gj || j == gj + 1) {
+                    continue;
+                }
+                let t = untidy[j * spec.nx + i];
+                let lower = [(-1i64, 0i64), (1, 0), (0, -1), (0, 1)]
+                    .iter()
+                    .any(|&(di, dj)| {
+                        let (a, b) = (i as i64 + di, j as i64 + dj);
+                        a >= 0
+                            && b >= 0
+                            && (a as usize) < spec.nx
+                            && (b as usize) < spec.ny
+                            && untidy[b as usize * spec.nx + a as usize] < t
+                    });
+                assert!(lower, "{name}: local minimum at ({i}, {j})");
+            }
+        }
+    }
+}

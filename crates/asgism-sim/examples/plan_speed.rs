@@ -1,5 +1,6 @@
 //! CPU time (of the thread) of the plan at reset, split into its parts (clearance grid, slowness,
-//! connectivity, fast marching, gradient), for asg-ism-safe's and plan-track's
+//! connectivity, fast marching, gradient; and the exact-order fast marching the untidy
+//! queue replaced), for asg-ism-safe's and plan-track's
 //! plans on the paper scene (footprint 0.2 m) and on the map scenes of
 //! `scenarios/maps/`. The numbers of `bench/README.md` ("Plan at reset").
 //!
@@ -44,8 +45,9 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-/// `[clearance, slowness, connectivity, fast march, gradient, Plan::new]` in ms.
-fn parts(obs: &[Obstacle], sc: &Scenario, p: &PlanParams) -> [f64; 6] {
+/// `[clearance, slowness, connectivity, fast march, gradient, Plan::new, exact fast
+/// march]` in ms.
+fn parts(obs: &[Obstacle], sc: &Scenario, p: &PlanParams) -> [f64; 7] {
     let mut pts = vec![sc.scene.start, sc.scene.goal];
     pts.dedup();
     let spec = GridSpec::covering(obs, &pts, p.padding, p.resolution, p.max_nodes);
@@ -73,7 +75,11 @@ fn parts(obs: &[Obstacle], sc: &Scenario, p: &PlanParams) -> [f64; 6] {
     let plan = Plan::new(obs, &sc.scene.goal, &[sc.scene.start], p);
     let f = ms(t);
     std::hint::black_box(plan.spec().len());
-    [a, b, c, d, e, f]
+    let t = cpu();
+    let tx = field::fast_march_exact(&spec, &slow, &sc.scene.goal);
+    let x = ms(t);
+    std::hint::black_box(tx.len());
+    [a, b, c, d, e, f, x]
 }
 
 fn main() {
@@ -82,8 +88,17 @@ fn main() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(5);
     println!(
-        "{:<16} {:<12} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>11}",
-        "scene", "plan", "nodes", "clear", "slow", "connect", "march", "grad", "Plan::new"
+        "{:<16} {:<12} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>11} {:>11}",
+        "scene",
+        "plan",
+        "nodes",
+        "clear",
+        "slow",
+        "connect",
+        "march",
+        "grad",
+        "Plan::new",
+        "exact march"
     );
     for name in ["paper", "maps/office", "maps/maze", "maps/warehouse"] {
         for pname in ["asg-ism-safe", "plan-track"] {
@@ -101,13 +116,13 @@ fn main() {
                     .unwrap()
                     .plan_params_for(&sc),
             };
-            let runs: Vec<[f64; 6]> = (0..reps).map(|_| parts(&obs, &sc, &p)).collect();
-            let m: Vec<f64> = (0..6)
+            let runs: Vec<[f64; 7]> = (0..reps).map(|_| parts(&obs, &sc, &p)).collect();
+            let m: Vec<f64> = (0..7)
                 .map(|i| median(runs.iter().map(|r| r[i]).collect()))
                 .collect();
             let plan = Plan::new(&obs, &sc.scene.goal, &[sc.scene.start], &p);
             println!(
-                "{:<16} {:<12} {:>9} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>11.2}",
+                "{:<16} {:<12} {:>9} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>11.2} {:>11.2}",
                 name,
                 pname,
                 plan.spec().len(),
@@ -116,7 +131,8 @@ fn main() {
                 m[2],
                 m[3],
                 m[4],
-                m[5]
+                m[5],
+                m[6]
             );
         }
     }

@@ -113,6 +113,35 @@ fn map_obstacle_and_rectangles_are_the_exact_cell_squares() {
     }
 }
 
+/// The planner's clearance grid over each shipped map (the office and the warehouse of
+/// yaw 0 by the map's whole-grid distance, the maze of yaw 0.5 node by node) equals
+/// the plain loop of capped queries, node by node, bit for bit.
+#[test]
+fn plan_clearance_of_a_map_is_the_per_node_query() {
+    use asgism_nav::grid::{clearance, GridSpec};
+    for name in ["office", "maze", "warehouse"] {
+        let sc = scenario::load(&maps_dir().join(format!("{name}.toml")), &[]).unwrap();
+        let obs: Vec<Obstacle> = sc.scene.obstacles().copied().collect();
+        let spec = GridSpec::covering(&obs, &[sc.scene.start, sc.scene.goal], 3.0, 0.05, 4_000_000);
+        let cap = 0.95;
+        let grid = clearance(&obs, &spec, cap);
+        let mut below = 0;
+        for (k, &c) in grid.iter().enumerate() {
+            let x = spec.node_at(k);
+            let plain = obs
+                .iter()
+                .fold(cap, |c, o| c.min(o.signed_distance_below(&x, c)));
+            assert_eq!(c.to_bits(), plain.to_bits(), "{name}: node {k} at {x:?}");
+            below += usize::from(c < cap);
+        }
+        assert!(
+            below > spec.len() / 10,
+            "{name}: {below} of {} below the cap",
+            spec.len()
+        );
+    }
+}
+
 fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     std::fs::create_dir_all(dir).unwrap();
     let p = dir.join(name);

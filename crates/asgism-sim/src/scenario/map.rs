@@ -139,6 +139,19 @@ impl MapField for MapDistance {
     fn fingerprint(&self) -> u64 {
         self.fingerprint
     }
+
+    /// [`asgism_map::Distance::grid`]: a map of yaw 0 answers a whole grid by the lower
+    /// envelope of each row.
+    fn distance_grid(
+        &self,
+        origin: &Vector2<f64>,
+        step: f64,
+        nx: usize,
+        ny: usize,
+        out: &mut [f64],
+    ) -> bool {
+        self.distance.grid(origin.x, origin.y, step, nx, ny, out)
+    }
 }
 
 impl MapDistance {
