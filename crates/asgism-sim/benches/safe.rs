@@ -1,8 +1,10 @@
 //! Benchmarks of `asg-ism-safe`: one control update on the paper scene (states along
-//! its own closed-loop run, footprint 0.2 m), and the plan built at reset (clearance
-//! grid, fast marching, connectivity) on each scene.
+//! its own closed-loop run, footprint 0.2 m) and on the map scenes of `scenarios/maps/`
+//! (issue #26: ≤ 2 µs), and the plan built at reset (clearance grid, fast marching,
+//! connectivity) on each scene.
 //!
-//! `cargo bench -p asgism-sim --bench safe`; the numbers are in `docs/safe-variant.md`.
+//! `cargo bench -p asgism-sim --bench safe`; the numbers are in `docs/safe-variant.md`
+//! and, for the maps, `docs/maps.md`.
 
 use asgism_core::control::asg_ism_safe::AsgIsmSafeParams;
 use asgism_core::{Controller, Obstacle, State};
@@ -99,6 +101,35 @@ fn update_paper(bencher: Bencher) {
     });
 }
 
+/// One control update of `asg-ism-safe` on a map scene (the scenario's own controller,
+/// its plan and its one map obstacle), cycling through the states of its own run
+/// (every 10 ms until it stops at the goal).
+#[divan::bench(args = ["maps/office", "maps/maze", "maps/warehouse"], sample_count = 200, sample_size = 1000)]
+fn update_map(bencher: Bencher, name: &str) {
+    let sc = scene(name);
+    let mut states = Every10ms(Vec::new());
+    let mut c = asgism_sim::controllers::build("asg-ism-safe", &sc).unwrap();
+    simulate(
+        &sc.plant(),
+        &mut *c,
+        &mut PerfectSensor,
+        &sc.initial_state(),
+        &sc.sim,
+        Timing::Off,
+        &mut states,
+    );
+    let states = states.0;
+    let mut c = asgism_sim::controllers::build("asg-ism-safe", &sc).unwrap();
+    c.reset(0.0, &states[0]);
+    let mut i = 0usize;
+    bencher.bench_local(move || {
+        let st = &states[i % states.len()];
+        let tau = c.update(i as f64 * 1e-3, black_box(st));
+        i += 1;
+        tau
+    });
+}
+
 /// One control update with the measurement chain in front of it: 1024-count encoders
 /// (dead-reckoned pose), the default observer told the torque, then the update; the
 /// same states as `update_paper`.
@@ -130,7 +161,7 @@ fn update_paper_with_estimator(bencher: Bencher) {
 }
 
 /// The plan built at reset (0.05 m grid), per scene.
-#[divan::bench(args = ["paper", "narrow-passage", "cluttered", "dead-end"], sample_count = 5, sample_size = 1)]
+#[divan::bench(args = ["paper", "narrow-passage", "cluttered", "dead-end", "maps/warehouse"], sample_count = 5, sample_size = 1)]
 fn plan_at_reset(bencher: Bencher, name: &str) {
     let sc = scene(name);
     bencher.bench_local(|| plan(black_box(&sc)));
