@@ -407,7 +407,8 @@ fn a_goal_inside_the_keep_out_moves_within_the_slack() {
 #[test]
 fn untidy_queue_stays_within_its_bound_of_the_exact_order() {
     use asgism_nav::field::{fast_march, fast_march_exact, BUCKETS_PER_STEP};
-    let scenes: Vec<(&str, Vec<Obstacle>, Vector2<f64>, Vector2<f64>)> = vec![
+    type Scene = (&'static str, Vec<Obstacle>, Vector2<f64>, Vector2<f64>);
+    let scenes: Vec<Scene> = vec![
         (
             "bay",
             bay(),
