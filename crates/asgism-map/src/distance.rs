@@ -172,18 +172,23 @@ fn column_index(
     (up, down)
 }
 
-/// The distance along x (cells) from `u` to the column `x` (zero inside it), as
-/// [`Distance::query`] computes it.
+/// The distance (cells) from the coordinate `c` to the cell interval `[lo, lo + 1]`
+/// (zero inside it): along x to a column, along y to a row.
 #[inline]
-fn column_gap(u: f64, x: usize) -> f64 {
-    let xf = x as f64;
-    if u < xf {
-        xf - u
-    } else if u > xf + 1.0 {
-        u - xf - 1.0
+fn gap(c: f64, lo: f64) -> f64 {
+    if c < lo {
+        lo - c
+    } else if c > lo + 1.0 {
+        c - lo - 1.0
     } else {
         0.0
     }
+}
+
+/// The distance along x (cells) from `u` to the column `x`.
+#[inline]
+fn column_gap(u: f64, x: usize) -> f64 {
+    gap(u, x as f64)
 }
 
 /// The least squared distance along y (cells²) from `v` to the rows `up` and `down`
@@ -195,14 +200,7 @@ fn row_gap2(v: f64, h: usize, up: i32, down: i32) -> f64 {
         if row == NONE || row < 0 || row >= h as i32 {
             continue;
         }
-        let yf = row as f64;
-        let dy = if v < yf {
-            yf - v
-        } else if v > yf + 1.0 {
-            v - yf - 1.0
-        } else {
-            0.0
-        };
+        let dy = gap(v, row as f64);
         best = best.min(dy * dy);
     }
     best
@@ -561,13 +559,7 @@ impl Distance {
                     continue;
                 }
                 let xf = x as f64;
-                let dx = if u < xf {
-                    xf - u
-                } else if u > xf + 1.0 {
-                    u - xf - 1.0
-                } else {
-                    0.0
-                };
+                let dx = gap(u, xf);
                 if dx * dx > *best2 {
                     continue;
                 }

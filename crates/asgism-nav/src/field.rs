@@ -200,6 +200,40 @@ impl UntidyQueue {
     }
 }
 
+/// The front of fast marching: the nodes whose value has been lowered, in the order
+/// they are accepted.
+trait Front {
+    /// Node `k` has the new tentative value `v`.
+    fn push(&mut self, v: f64, k: usize);
+    /// The next node to accept (an entry of a node already accepted is skipped by the
+    /// caller).
+    fn pop(&mut self) -> Option<usize>;
+}
+
+impl Front for UntidyQueue {
+    #[inline]
+    fn push(&mut self, v: f64, k: usize) {
+        UntidyQueue::push(self, v, k)
+    }
+    #[inline]
+    fn pop(&mut self) -> Option<usize> {
+        UntidyQueue::pop(self)
+    }
+}
+
+/// The exact order: a binary heap of `(T, index)`. An entry superseded by a smaller
+/// value of its node is popped after that one, when the node is already accepted.
+impl Front for BinaryHeap<Entry> {
+    #[inline]
+    fn push(&mut self, v: f64, k: usize) {
+        BinaryHeap::push(self, Entry(v, k))
+    }
+    #[inline]
+    fn pop(&mut self) -> Option<usize> {
+        BinaryHeap::pop(self).map(|Entry(_, k)| k)
+    }
+}
+
 /// Fast marching from `goal` over the slowness `slow` (one value per node, `≥ 1`
 /// where free), its front ordered by the untidy queue (see the module documentation):
 /// `O(1)` per node instead of a heap's `O(log n)`. The four nodes of the goal's cell
@@ -210,102 +244,55 @@ impl UntidyQueue {
 /// value changes afterwards: every other node has a 4-neighbour of smaller `T`, so `T`
 /// has no local minimum but the goal's cell, whatever the order of acceptance.
 pub fn fast_march(spec: &GridSpec, slow: &[f64], goal: &nalgebra::Vector2<f64>) -> Vec<f64> {
-    let n = spec.len();
-    let mut t = vec![f64::INFINITY; n];
-    let mut known = vec![false; n];
     let s_min = slow.iter().copied().fold(f64::INFINITY, f64::min);
     let s_min = if s_min > 0.0 && s_min.is_finite() {
         s_min
     } else {
         1.0
     };
-    let mut queue = UntidyQueue::new(spec.h * s_min / BUCKETS_PER_STEP as f64);
-    let (gi, gj, _, _) = spec.cell(goal);
-    for (di, dj) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
-        let (i, j) = (gi + di, gj + dj);
-        if i < spec.nx && j < spec.ny {
-            let k = j * spec.nx + i;
-            t[k] = (spec.node(i, j) - goal).norm() * slow[k];
-            queue.push(t[k], k);
-        }
-    }
-    while let Some(k) = queue.pop() {
-        if known[k] {
-            continue;
-        }
-        known[k] = true;
-        let (i, j) = (k % spec.nx, k / spec.nx);
-        let mut nb = [usize::MAX; 4];
-        if i > 0 {
-            nb[0] = k - 1;
-        }
-        if i + 1 < spec.nx {
-            nb[1] = k + 1;
-        }
-        if j > 0 {
-            nb[2] = k - spec.nx;
-        }
-        if j + 1 < spec.ny {
-            nb[3] = k + spec.nx;
-        }
-        for m in nb {
-            if m == usize::MAX || known[m] {
-                continue;
-            }
-            let cand = local_solve(spec, &t, m, slow[m]);
-            if cand < t[m] {
-                t[m] = cand;
-                queue.push(cand, m);
-            }
-        }
-    }
-    t
+    let queue = UntidyQueue::new(spec.h * s_min / BUCKETS_PER_STEP as f64);
+    march(spec, slow, goal, queue)
 }
 
 /// Fast marching as [`fast_march`], its front ordered exactly by a binary heap
 /// (increasing `T`, ties by node index): the reference the untidy queue is measured
 /// against.
 pub fn fast_march_exact(spec: &GridSpec, slow: &[f64], goal: &nalgebra::Vector2<f64>) -> Vec<f64> {
+    march(spec, slow, goal, BinaryHeap::new())
+}
+
+/// Fast marching from `goal` with the front `front`.
+fn march(
+    spec: &GridSpec,
+    slow: &[f64],
+    goal: &nalgebra::Vector2<f64>,
+    mut front: impl Front,
+) -> Vec<f64> {
     let n = spec.len();
     let mut t = vec![f64::INFINITY; n];
     let mut known = vec![false; n];
-    let mut heap = BinaryHeap::new();
     let (gi, gj, _, _) = spec.cell(goal);
     for (di, dj) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
         let (i, j) = (gi + di, gj + dj);
         if i < spec.nx && j < spec.ny {
             let k = j * spec.nx + i;
             t[k] = (spec.node(i, j) - goal).norm() * slow[k];
-            heap.push(Entry(t[k], k));
+            front.push(t[k], k);
         }
     }
-    while let Some(Entry(v, k)) = heap.pop() {
-        if known[k] || v > t[k] {
+    while let Some(k) = front.pop() {
+        if known[k] {
             continue;
         }
         known[k] = true;
-        let (i, j) = (k % spec.nx, k / spec.nx);
-        let mut nb = [usize::MAX; 4];
-        if i > 0 {
-            nb[0] = k - 1;
-        }
-        if i + 1 < spec.nx {
-            nb[1] = k + 1;
-        }
-        if j > 0 {
-            nb[2] = k - spec.nx;
-        }
-        if j + 1 < spec.ny {
-            nb[3] = k + spec.nx;
-        }
-        for m in nb {
+        for m in spec.neighbours(k) {
             if m == usize::MAX || known[m] {
                 continue;
             }
             let cand = local_solve(spec, &t, m, slow[m]);
             if cand < t[m] {
                 t[m] = cand;
-                heap.push(Entry(cand, m));
+                front.push(cand, m);
             }
         }
     }

@@ -115,6 +115,27 @@ impl GridSpec {
         self.origin + Vector2::new(i as f64, j as f64) * self.h
     }
 
+    /// The indices of the 4-neighbours of node `k` (left, right, down, up), `usize::MAX`
+    /// where the grid ends.
+    #[inline]
+    pub fn neighbours(&self, k: usize) -> [usize; 4] {
+        let (i, j) = (k % self.nx, k / self.nx);
+        let mut nb = [usize::MAX; 4];
+        if i > 0 {
+            nb[0] = k - 1;
+        }
+        if i + 1 < self.nx {
+            nb[1] = k + 1;
+        }
+        if j > 0 {
+            nb[2] = k - self.nx;
+        }
+        if j + 1 < self.ny {
+            nb[3] = k + self.nx;
+        }
+        nb
+    }
+
     /// Position of the node with index `k` (m).
     #[inline]
     pub fn node_at(&self, k: usize) -> Vector2<f64> {

@@ -110,21 +110,7 @@ impl Connectivity {
             label[start] = next;
             queue.push_back(start);
             while let Some(k) = queue.pop_front() {
-                let (i, j) = (k % spec.nx, k / spec.nx);
-                let mut nb = [usize::MAX; 4];
-                if i > 0 {
-                    nb[0] = k - 1;
-                }
-                if i + 1 < spec.nx {
-                    nb[1] = k + 1;
-                }
-                if j > 0 {
-                    nb[2] = k - spec.nx;
-                }
-                if j + 1 < spec.ny {
-                    nb[3] = k + spec.nx;
-                }
-                for m in nb {
+                for m in spec.neighbours(k) {
                     if m != usize::MAX && label[m] == u32::MAX && joined(k, m) {
                         label[m] = next;
                         queue.push_back(m);

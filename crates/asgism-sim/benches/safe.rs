@@ -90,15 +90,7 @@ fn update_paper(bencher: Bencher) {
     let sc = paper();
     let plan = plan(&sc);
     let states = reference_states(&sc, &plan);
-    let mut c = controller(&sc, &plan);
-    c.reset(0.0, &states[0]);
-    let mut i = 0usize;
-    bencher.bench_local(move || {
-        let st = &states[i % states.len()];
-        let tau = c.update(i as f64 * 1e-3, black_box(st));
-        i += 1;
-        tau
-    });
+    cycle_updates(bencher, controller(&sc, &plan), states);
 }
 
 /// One control update of `asg-ism-safe` on a map scene (the scenario's own controller,
@@ -120,6 +112,12 @@ fn update_map(bencher: Bencher, name: &str) {
     );
     let states = states.0;
     let mut c = asgism_sim::controllers::build("asg-ism-safe", &sc).unwrap();
+    cycle_updates(bencher, &mut *c, states);
+}
+
+/// Resets `c` at the first state and times one update per call, cycling through
+/// `states` with the time advancing 1 ms per update.
+fn cycle_updates(bencher: Bencher, mut c: impl Controller, states: Vec<State>) {
     c.reset(0.0, &states[0]);
     let mut i = 0usize;
     bencher.bench_local(move || {
