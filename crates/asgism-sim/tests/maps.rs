@@ -405,3 +405,87 @@ fn a_campaign_may_use_a_map_scene() {
     ));
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// `[free_space]`: a campaign over a map scene draws each sample's start and goal in
+/// the scene's free space (exact distance to every cell square ≥ the clearance, ≥
+/// `min_distance` apart, different in every sample, in the `samples.csv` columns and
+/// in the sample's scenario), and asg-ism-safe reaches the goal of each sample that
+/// has a path without a collision. Conflicting or bad settings are one-line errors.
+#[test]
+fn a_campaign_draws_starts_and_goals_in_a_map_free_space() {
+    let d = std::env::temp_dir().join(format!("asgism-maps-free-{}", std::process::id()));
+    let scene = maps_dir().join("office.toml");
+    let text = |extra: &str| {
+        format!(
+            "scenario = \"{}\"\ncontrollers = [\"asg-ism-safe\"]\nsamples = 4\n{extra}",
+            scene.display()
+        )
+    };
+    let f = write(
+        &d,
+        "c.toml",
+        &text("[free_space]\nclearance = 0.35\nmin_distance = 3.0\n"),
+    );
+    let c = asgism_sim::sweep::Campaign::load(&f).unwrap_or_else(|e| panic!("{e}"));
+    let cols = c.value_columns();
+    for k in ["start.x", "start.y", "goal.x", "goal.y"] {
+        assert!(cols.iter().any(|n| n == k), "{k} in {cols:?}");
+    }
+    let obs: Vec<Obstacle> = c.base.scene.obstacles().copied().collect();
+    let mut seen = Vec::new();
+    let mut reached = 0;
+    for i in 0..4 {
+        let s = c.sample(i);
+        let (a, b) = (s.start.0, s.goal);
+        for p in [a, b] {
+            let clear = obs
+                .iter()
+                .map(|o| o.signed_distance(&p))
+                .fold(f64::INFINITY, f64::min);
+            assert!(clear >= 0.35, "sample {i}: {p:?} clears by {clear}");
+        }
+        assert!((a - b).norm() >= 3.0, "sample {i}: {a:?} {b:?}");
+        assert!(!seen.contains(&(a, b)), "sample {i} repeats");
+        seen.push((a, b));
+        let value = |k: &str| s.values.iter().find(|(n, _)| n == k).unwrap().1;
+        assert_eq!([value("start.x"), value("start.y")], [a.x, a.y]);
+        assert_eq!([value("goal.x"), value("goal.y")], [b.x, b.y]);
+        let sc = c.scenario_for(&s, 0);
+        assert_eq!((sc.scene.start, sc.scene.goal), (a, b));
+        if s.path.exists() {
+            let r = run(
+                &sc,
+                RunOptions {
+                    record: false,
+                    ..RunOptions::default()
+                },
+            );
+            assert!(r.summary.reached, "sample {i}: {:?}", r.summary.status);
+            assert_eq!(r.summary.collisions, 0, "sample {i}");
+            reached += 1;
+        }
+    }
+    assert!(reached >= 2, "{reached} samples with a path");
+    for (extra, field) in [
+        ("[free_space]\nclearance = 0\n", "free_space.clearance"),
+        (
+            "[free_space]\nmin_distance = -1\n",
+            "free_space.min_distance",
+        ),
+        (
+            "[free_space]\nregion = [[1, 0], [0, 1]]\n",
+            "free_space.region",
+        ),
+        (
+            "[start]\nx = { uniform = [0, 1] }\n[free_space]\n",
+            "free_space",
+        ),
+    ] {
+        let f = write(&d, "bad.toml", &text(extra));
+        let e = asgism_sim::sweep::Campaign::load(&f)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(field) && !e.contains('\n'), "{extra}: {e}");
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}

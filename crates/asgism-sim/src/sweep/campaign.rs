@@ -9,7 +9,9 @@ use crate::controllers;
 use crate::input::{self, split_key_value, InputError};
 use crate::scenario::effects::{min_eigenvalue, MAX_COUNTS, RK4_STABLE};
 use crate::scenario::{self, Scenario, ScenarioError, PAPER_TOML};
+use asgism_core::control::asg_ism_safe::bounding_circle;
 use asgism_core::{BoucWen, DiffDriveParams, DryFriction};
+use nalgebra::Vector2;
 use std::path::Path;
 
 mod effects;
@@ -162,6 +164,8 @@ pub struct Campaign {
     pub start: Vec<Field>,
     /// The random obstacle field.
     pub obstacles: Option<ObstacleField>,
+    /// `[free_space]`: starts and goals drawn in the base scene's free space.
+    pub free_space: Option<FreeSpace>,
     /// Upper bound of the uncertainty level implied by the `[plant]` distributions.
     pub uncertainty_bound: f64,
 }
@@ -268,6 +272,7 @@ impl Campaign {
         let (control_period, torque_limit) = simulation(&f, &c, &base_sc)?;
         let start = start(&f, &c, &base_sc)?;
         let obstacles = obstacles(&f, &c, &base_sc)?;
+        let free_space = free_space(&f, &c, &base_sc)?;
         let name = name(&f, &c, stem)?;
         Ok(Campaign {
             name,
@@ -296,6 +301,7 @@ impl Campaign {
             torque_limit,
             start,
             obstacles,
+            free_space,
             uncertainty_bound,
         })
     }
@@ -640,6 +646,70 @@ fn start(f: &CampaignFile, c: &Check, base_sc: &Scenario) -> Result<Vec<Field>, 
         }
     }
     Ok(start)
+}
+
+/// The validated `[free_space]` (see [`super::file::FreeSpaceFile`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FreeSpace {
+    /// Least distance of a drawn point to every base obstacle (m).
+    pub clearance: f64,
+    /// Least start–goal distance (m).
+    pub min_distance: f64,
+    /// `[[x_min, y_min], [x_max, y_max]]` (m).
+    pub region: [[f64; 2]; 2],
+}
+
+/// `[free_space]`.
+fn free_space(
+    f: &CampaignFile,
+    c: &Check,
+    base_sc: &Scenario,
+) -> Result<Option<FreeSpace>, CampaignError> {
+    let Some(fs) = &f.free_space else {
+        return Ok(None);
+    };
+    for (key, d) in [("start.x", &f.start.x), ("start.y", &f.start.y)] {
+        if d.is_some() {
+            return Err(c.fail(
+                "free_space",
+                key,
+                "draws the start's x and y itself: leave them out of [start]",
+            ));
+        }
+    }
+    let clearance = c.input.positive(
+        "free_space.clearance",
+        fs.clearance.unwrap_or(base_sc.scene.footprint_radius + 0.1),
+    )?;
+    let min_distance = c
+        .input
+        .non_negative("free_space.min_distance", fs.min_distance)?;
+    let region = match fs.region {
+        Some(r) => r,
+        None => {
+            let mut lo = Vector2::new(f64::INFINITY, f64::INFINITY);
+            let mut hi = -lo;
+            for ob in base_sc.scene.obstacles() {
+                let (a, b) = ob.bounding_box(bounding_circle(ob));
+                lo = lo.inf(&a);
+                hi = hi.sup(&b);
+            }
+            [[lo.x, lo.y], [hi.x, hi.y]]
+        }
+    };
+    let [[x0, y0], [x1, y1]] = region;
+    if ![x0, y0, x1, y1].iter().all(|v| v.is_finite()) || x0 > x1 || y0 > y1 {
+        return Err(c.fail(
+            "free_space.region",
+            format!("[[{x0}, {y0}], [{x1}, {y1}]]"),
+            "must be finite [[x_min, y_min], [x_max, y_max]] with min ≤ max (the default, the obstacles' box, needs an obstacle)",
+        ));
+    }
+    Ok(Some(FreeSpace {
+        clearance,
+        min_distance,
+        region,
+    }))
 }
 
 /// `[obstacles]`: the random circle field.

@@ -95,6 +95,36 @@ pub struct CampaignFile {
     /// A random field of circular obstacles added to the base scenario's.
     #[serde(default)]
     pub obstacles: Option<ObstacleFieldFile>,
+    /// Start and goal of each sample drawn in the free space of the base scene (a map
+    /// scene's, issue #26).
+    #[serde(default)]
+    pub free_space: Option<FreeSpaceFile>,
+}
+
+/// `[free_space]`: each sample's start and goal (x, y) drawn uniformly in `region`
+/// among the points whose exact distance to every obstacle of the base scene (its
+/// map's cell squares, its analytic obstacles) is at least `clearance`, the goal at
+/// least `min_distance` from the start; by rejection with the sample's own generator
+/// (up to 10,000 tries each; a sample without such a point keeps the base's). The
+/// columns `start.x`, `start.y`, `goal.x`, `goal.y` of `samples.csv` hold them.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FreeSpaceFile {
+    /// Least distance of each drawn point to every obstacle (m), > 0. Default: the
+    /// base scene's footprint radius + 0.1.
+    #[serde(default)]
+    pub clearance: Option<f64>,
+    /// Least start–goal distance (m), ≥ 0. Default 2.
+    #[serde(default = "default_min_distance")]
+    pub min_distance: f64,
+    /// `[[x_min, y_min], [x_max, y_max]]` where points are drawn (m). Default: the
+    /// bounding box of the base scene's obstacles.
+    #[serde(default)]
+    pub region: Option<[[f64; 2]; 2]>,
+}
+
+fn default_min_distance() -> f64 {
+    2.0
 }
 
 fn default_scenario() -> String {

@@ -25,6 +25,9 @@ pub const PATH_CHECK_RESOLUTION: f64 = 0.05;
 /// Free border of the path-existence check's grid around the scene (m).
 pub const PATH_CHECK_PADDING: f64 = 1.0;
 
+/// Tries of the rejection sampling of a point of `[free_space]`.
+pub const FREE_SPACE_TRIES: usize = 10_000;
+
 /// One draw of a campaign's distributions: everything that differs between samples.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Sample {
@@ -63,6 +66,9 @@ pub struct Sample {
     pub torque_limit: Option<Option<f64>>,
     /// Start position (m) and heading (rad).
     pub start: (Vector2<f64>, f64),
+    /// Goal position (m): the base scene's, or drawn in its free space
+    /// (`[free_space]`).
+    pub goal: Vector2<f64>,
     /// Random circles added to the obstacles.
     pub circles: Vec<Penalty>,
     /// Whether a collision-free path of the base scene's footprint disc joins the start
@@ -301,11 +307,34 @@ impl Campaign {
             put(&f.name, v);
         }
 
+        let mut goal = self.base.scene.goal;
+        if let Some(fs) = &self.free_space {
+            let mut rng = Rng::stream(seed, "free_space");
+            let [[x0, y0], [x1, y1]] = fs.region;
+            let base: Vec<Obstacle> = self.base.scene.obstacles().copied().collect();
+            let mut draw_point = |away: Option<Vector2<f64>>| {
+                (0..FREE_SPACE_TRIES).find_map(|_| {
+                    let p = Vector2::new(rng.uniform(x0, x1), rng.uniform(y0, y1));
+                    let far = away.is_none_or(|a| (p - a).norm() >= fs.min_distance);
+                    (far && base.iter().all(|o| o.signed_distance(&p) >= fs.clearance)).then_some(p)
+                })
+            };
+            if let Some(a) = draw_point(None) {
+                start.0 = a;
+                if let Some(b) = draw_point(Some(a)) {
+                    goal = b;
+                }
+            }
+            put("start.x", start.0.x);
+            put("start.y", start.0.y);
+            put("goal.x", goal.x);
+            put("goal.y", goal.y);
+        }
+
         let mut circles = Vec::new();
         if let Some(o) = &self.obstacles {
             let mut rng = Rng::stream(seed, "obstacles");
             let count = o.count.sample(0.0, &mut rng).round().max(0.0) as usize;
-            let goal = self.base.scene.goal;
             let shrink = libm::sqrt(1.0 - o.chi);
             let [[x0, y0], [x1, y1]] = o.region;
             for _ in 0..count {
@@ -344,7 +373,7 @@ impl Campaign {
             path_exists(
                 &obstacles,
                 &start.0,
-                &self.base.scene.goal,
+                &goal,
                 self.base.scene.footprint_radius,
                 PATH_CHECK_RESOLUTION,
                 PATH_CHECK_PADDING,
@@ -369,6 +398,7 @@ impl Campaign {
             steps_per_control,
             torque_limit,
             start,
+            goal,
             circles,
             path,
         }
@@ -385,6 +415,7 @@ impl Campaign {
         sc.disturbance = sample.disturbance[0];
         sc.scene.start = sample.start.0;
         sc.scene.start_heading = sample.start.1;
+        sc.scene.goal = sample.goal;
         if let Some(n) = sample.steps_per_control {
             sc.sim.steps_per_control = n;
         }
@@ -449,6 +480,8 @@ impl Campaign {
         f.start.x = sample.start.0.x;
         f.start.y = sample.start.0.y;
         f.start.heading = sample.start.1;
+        f.goal.x = sample.goal.x;
+        f.goal.y = sample.goal.y;
         f.simulation.control_period = sc.sim.control_period();
         f.simulation.torque_limit = sc.sim.torque_limit.unwrap_or(0.0);
         for pen in &sample.circles {
