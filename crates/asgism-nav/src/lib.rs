@@ -57,10 +57,22 @@ use std::sync::{Arc, Mutex};
 ///   `k ≤ c < k + 3L`, and 1 beyond: a smooth preference for clearance in the style
 ///   of Nav2's exponential inflation (costmap_2d's inflation layer), which never closes
 ///   a passage the disc fits through (the cost is finite and at most
-///   `1 + clearance_cost` down to the keep-out itself).
+///   `1 + clearance_cost` down to the keep-out itself);
+/// * plus, where `narrow_cost > 0`, `narrow_cost · (e^{−(c−k)/(h/2)} − e^{−6}) /
+///   (1 − e^{−6})` for `k ≤ c < k + 3h`, and the band's ramp then starts from
+///   `1 + clearance_cost + narrow_cost` at `c = k`: a steep, still finite and
+///   continuous, price on the strip within about one grid step of the keep-out. It
+///   makes the plan prefer a wider way to a passage narrower than `2k + h` (open for
+///   the disc, but narrower than the width for which the loop's deadlock-freedom is
+///   argued), and it lifts the ramp inside the band, so that a gap a little narrower
+///   than the disc, whose centre lies only a little inside the band, is no longer
+///   cheap to cross (with the ramp from `1 + clearance_cost`, a gap 0.02 m narrower
+///   than `2k` cost under 4 per metre: the plan led into it, and the barrier held the
+///   vehicle there; the dense clutter of `crates/asgism-sim/tests/safe_clutter.rs`).
 ///
-/// A free path of length `ℓ` costs at most `(1 + clearance_cost) ℓ`; crossing the band
-/// costs `band_slowness` per metre, an obstacle `obstacle_slowness` per metre.
+/// A free path of length `ℓ` costs at most `(1 + clearance_cost + narrow_cost) ℓ`
+/// (`(1 + clearance_cost) ℓ` where its clearance is `≥ k + 3h`); crossing the band
+/// costs up to `band_slowness` per metre, an obstacle `obstacle_slowness` per metre.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlanParams {
     /// Grid spacing (m), `> 0`. Default 0.05. Above `max_nodes` it is coarsened, with a
@@ -84,6 +96,10 @@ pub struct PlanParams {
     pub band_ramp: f64,
     /// Slowness inside the obstacles and in the grid cells they touch. Default 10⁶.
     pub obstacle_slowness: f64,
+    /// Extra slowness `≥ 0` at the keep-out of the narrow-passage price, which decays
+    /// over half a grid step (see the type's documentation). Default 0 (none); the
+    /// law's plan uses 100.
+    pub narrow_cost: f64,
     /// Radius around the requested goal within which the plan may move its goal (m),
     /// `≥ 0`: a goal whose clearance is below the keep-out is replaced by the nearest
     /// node of clearance `≥ k + h/2` within this radius ("as near as the barrier
@@ -104,6 +120,7 @@ impl Default for PlanParams {
             band_slowness: 1000.0,
             band_ramp: 0.0,
             obstacle_slowness: 1e6,
+            narrow_cost: 0.0,
             goal_slack: 0.0,
             max_nodes: 4_000_000,
         }
@@ -112,12 +129,13 @@ impl Default for PlanParams {
 
 impl PlanParams {
     /// The plan for a law: keep-out `r + m`, clearance decay `plan_margin`, band ramp
-    /// `|ℓ|`.
+    /// `|ℓ|`, narrow-passage price [`NARROW_COST`].
     pub fn for_law(law: &AsgIsmSafeParams, plan_margin: f64) -> Self {
         PlanParams {
             connect_radius: law.keep_out(),
             clearance_decay: plan_margin,
             band_ramp: law.lookahead.abs().min(law.keep_out()),
+            narrow_cost: NARROW_COST,
             ..PlanParams::default()
         }
     }
@@ -131,17 +149,31 @@ impl PlanParams {
         } else if c < k - self.band_ramp {
             self.band_slowness
         } else if c < k {
-            let edge = 1.0 + self.clearance_cost;
-            edge * (self.band_slowness / edge).powf((k - c) / self.band_ramp)
-        } else if self.clearance_decay > 0.0 && c < k + 3.0 * self.clearance_decay {
-            let floor = (-3.0f64).exp();
-            let x = ((-(c - k) / self.clearance_decay).exp() - floor) / (1.0 - floor);
-            1.0 + self.clearance_cost * x
+            let edge = 1.0 + self.clearance_cost + self.narrow_cost;
+            edge * (self.band_slowness / edge)
+                .max(1.0)
+                .powf((k - c) / self.band_ramp)
         } else {
-            1.0
+            let mut s = 1.0;
+            if self.clearance_decay > 0.0 && c < k + 3.0 * self.clearance_decay {
+                let floor = (-3.0f64).exp();
+                let x = ((-(c - k) / self.clearance_decay).exp() - floor) / (1.0 - floor);
+                s += self.clearance_cost * x;
+            }
+            if self.narrow_cost > 0.0 && c < k + 3.0 * h {
+                let floor = (-6.0f64).exp();
+                let x = ((-(c - k) / (0.5 * h)).exp() - floor) / (1.0 - floor);
+                s += self.narrow_cost * x;
+            }
+            s
         }
     }
 }
+
+/// The narrow-passage price of the law's plan ([`PlanParams::for_law`],
+/// [`PlanParams::narrow_cost`]): 100, so that crossing a passage narrower than
+/// `2k + h` costs about as much as a detour of 10–20 m.
+pub const NARROW_COST: f64 = 100.0;
 
 /// The plans a process keeps for reuse, most recently used last.
 struct PlanCache {
