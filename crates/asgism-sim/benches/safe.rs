@@ -129,8 +129,21 @@ fn update_paper_with_estimator(bencher: Bencher) {
     });
 }
 
-/// The plan built at reset (0.05 m grid), per scene.
-#[divan::bench(args = ["paper", "narrow-passage", "cluttered", "dead-end"], sample_count = 5, sample_size = 1)]
+/// The plan built at reset (0.05 m grid), per scene: the four scenes and the hard
+/// scenes of `scenarios/hard/` (issue #23: "the plan at reset stays within 2×").
+#[divan::bench(args = [
+    "paper",
+    "narrow-passage",
+    "cluttered",
+    "dead-end",
+    "hard/bigscene-gap0.9-no-path",
+    "hard/channel-mouth-g0.8",
+    "hard/cylinder-field",
+    "hard/gap0.65-no-path",
+    "hard/maze-c1.0-w0.2",
+    "hard/spiral-c1.0",
+    "hard/thinwall-2cm-60m",
+], sample_count = 5, sample_size = 1)]
 fn plan_at_reset(bencher: Bencher, name: &str) {
     let sc = scene(name);
     bencher.bench_local(|| plan(black_box(&sc)));

@@ -5,9 +5,9 @@
 //! square spirals, and rooms whose only way in is a door or a channel (0.65–1.0 m wide,
 //! 0.02–3 m deep) — all at random offsets to the planning grid. Among the layouts in
 //! which the independent flood fill (`asgism_nav::reach::path_exists`, 0.02 m grid)
-//! finds a path for the disc `r + m = 0.3 m`, asg-ism-safe must reach the goal with no
-//! collision and never end `no_path`; plan-track (its own disc 0.35 m) must never
-//! collide.
+//! finds a path for the disc `r + m = 0.3 m`, asg-ism-safe must never collide and never
+//! end `no_path`, and reach the goal in all of them (the 36) or at least 99.5 % (the
+//! 360: issue #23's criterion); plan-track (its own disc 0.35 m) must never collide.
 //!
 //! `cargo test --release -p asgism-sim --test safe_mazes -- --nocapture` (36 layouts);
 //! `cargo test --release -p asgism-sim --test safe_mazes -- --ignored --nocapture`
@@ -252,8 +252,9 @@ fn toml(l: &Layout, kind: &str) -> String {
     s
 }
 
-/// One layout for both controllers: `(path exists, safe ok, plan-track ok, line)`.
-fn check(l: &Layout) -> (bool, bool, bool, String) {
+/// One layout for both controllers: `(path exists, safe collision-free and no false
+/// no_path, safe reached, plan-track ok, line)`.
+fn check(l: &Layout) -> (bool, bool, bool, bool, String) {
     let sc = scenario::from_str(&toml(l, "asg-ism-safe"), "layout", &[]).unwrap();
     let obs: Vec<_> = sc.scene.obstacles().copied().collect();
     let s = Vector2::new(l.start.0, l.start.1);
@@ -264,7 +265,7 @@ fn check(l: &Layout) -> (bool, bool, bool, String) {
     let pt = run(&sc, RunOptions::default()).summary;
     let safe_ok = safe.collisions == 0
         && safe.min_clearance > 0.0
-        && (!exists || (safe.reached && safe.status != Status::NoPath));
+        && (!exists || safe.status != Status::NoPath);
     let pt_ok = pt.collisions == 0 && pt.min_clearance > 0.0;
     let line = format!(
         "{}: path {exists}; asg-ism-safe {:?} reached {} clearance {:.3} collisions {}; plan-track {:?} reached {} clearance {:.3} collisions {}",
@@ -278,10 +279,13 @@ fn check(l: &Layout) -> (bool, bool, bool, String) {
         pt.min_clearance,
         pt.collisions
     );
-    (exists, safe_ok, pt_ok, line)
+    (exists, safe_ok, safe.reached, pt_ok, line)
 }
 
-fn campaign(per_kind: usize, seed: u64) {
+/// `per_kind` layouts of each kind from `seed`: no collision of either controller, no
+/// false `no_path`, and asg-ism-safe reaches at least `min_rate` of the layouts with a
+/// path.
+fn campaign(per_kind: usize, seed: u64, min_rate: f64) {
     let mut rng = Lcg(seed);
     let mut layouts = Vec::new();
     for _ in 0..per_kind {
@@ -289,7 +293,7 @@ fn campaign(per_kind: usize, seed: u64) {
         layouts.push(maze(&mut rng, true));
         layouts.push(door(&mut rng));
     }
-    let results: Vec<(bool, bool, bool, String)> = std::thread::scope(|sc| {
+    let results: Vec<(bool, bool, bool, bool, String)> = std::thread::scope(|sc| {
         let chunks: Vec<&[Layout]> = layouts.chunks(layouts.len().div_ceil(2)).collect();
         let handles: Vec<_> = chunks
             .into_iter()
@@ -301,30 +305,36 @@ fn campaign(per_kind: usize, seed: u64) {
             .collect()
     });
     let with_path = results.iter().filter(|r| r.0).count();
+    let reached = results.iter().filter(|r| r.0 && r.2).count();
     let mut bad = Vec::new();
     for r in &results {
-        println!("{}", r.3);
-        if !r.1 || !r.2 {
-            bad.push(r.3.clone());
+        println!("{}", r.4);
+        if !r.1 || !r.3 {
+            bad.push(r.4.clone());
+        } else if r.0 && !r.2 {
+            println!("not reached: {}", r.4);
         }
     }
     println!(
-        "{} layouts, {with_path} with a path for the 0.3 m disc; failures: {}",
+        "{} layouts, {with_path} with a path for the 0.3 m disc, asg-ism-safe reached {reached}; failures: {}",
         results.len(),
         bad.len()
     );
+    if (reached as f64) < min_rate * with_path as f64 {
+        bad.push(format!("reached {reached} of {with_path}"));
+    }
     assert!(bad.is_empty(), "failures:\n{}", bad.join("\n"));
 }
 
 #[test]
 fn mazes_spirals_and_doors() {
-    campaign(12, 23);
+    campaign(12, 23, 1.0);
 }
 
 #[test]
 #[ignore]
 fn mazes_spirals_and_doors_360() {
-    campaign(120, 2323);
+    campaign(120, 2323, 0.995);
 }
 
 /// The layout of the 360 in which plan-track's fixed 0.6 m look-ahead cut a U-turn

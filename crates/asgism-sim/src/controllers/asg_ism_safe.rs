@@ -190,15 +190,39 @@ impl ControllerConfig for Spec {
                 &format!("must satisfy k_v * simulation.control_period <= 1 (control period {t} s)"),
             ));
         }
-        if let Some(limit) = sc.sim.torque_limit {
-            // The torque per wheel that accelerates the nominal vehicle straight ahead
-            // at the reference rate `ref_accel` from rest (both wheels alike:
-            // φ̈ = ref_accel / R): below it the law cannot follow its own reference.
+        // The torque per wheel that accelerates the nominal vehicle straight ahead at
+        // the reference rate `ref_accel` from rest (both wheels alike:
+        // φ̈ = ref_accel / R).
+        let need = {
             let dm = sc.nominal.d_matrix();
             let per = p.ref_accel / sc.nominal.r;
-            let need = ((dm[(0, 0)] + dm[(0, 1)]) * per)
+            ((dm[(0, 0)] + dm[(0, 1)]) * per)
                 .abs()
-                .max(((dm[(1, 0)] + dm[(1, 1)]) * per).abs());
+                .max(((dm[(1, 0)] + dm[(1, 1)]) * per).abs())
+        };
+        if let Some(rate) = sc.effects.actuator.and_then(|a| a.rate_limit) {
+            // The actuator must swing that torque from accelerating to braking
+            // (2 · need) within the velocity loop's time constant 1/k_v; slower, the
+            // barrier's braking arrives too late (measured: collisions in the 0.65 m
+            // and 0.7 m doors at 40 N m/s, none from 50 N m/s up;
+            // `tests/safe_actuator_sweep.rs`).
+            let rate_need = 2.0 * need * p.k_v;
+            if rate < rate_need {
+                return Err(c.fail(
+                    "plant.actuator.rate_limit",
+                    rate,
+                    &format!(
+                        "too low for asg-ism-safe: swinging the {need:.3} N m per wheel that \
+                         accelerates at controller.asg_ism_safe.ref_accel = {} m/s² from \
+                         accelerating to braking within 1/k_v (k_v = {} 1/s) needs \
+                         {rate_need:.3} N m/s (0 = no rate limit)",
+                        p.ref_accel, p.k_v
+                    ),
+                ));
+            }
+        }
+        if let Some(limit) = sc.sim.torque_limit {
+            // Below `need` the law cannot follow its own reference.
             if limit < need {
                 return Err(c.fail(
                     "simulation.torque_limit",
