@@ -4,7 +4,9 @@
 //! `scenarios/maps/`. The numbers of `bench/README.md` ("Plan at reset").
 //!
 //! `cargo run --release -p asgism-sim --example plan_speed [REPEATS]` (default 5; the
-//! median of the repeats is printed, in ms). Not a test: the numbers depend on the
+//! median of the repeats is printed, in ms). With `--safe` (after `REPEATS`):
+//! asg-ism-safe's plan on the four scenes and the hard scenes, with and without the
+//! narrow-passage price (`no-narrow`; `docs/safe-variant.md`, "Speed"). Not a test: the numbers depend on the
 //! machine and its load.
 
 use asgism_core::Obstacle;
@@ -85,11 +87,48 @@ fn main() {
         "{:<16} {:<12} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>11}",
         "scene", "plan", "nodes", "clear", "slow", "connect", "march", "grad", "Plan::new"
     );
-    for name in ["paper", "maps/office", "maps/maze", "maps/warehouse"] {
-        for pname in ["asg-ism-safe", "plan-track"] {
-            let sc = scene(name, pname);
+    // With `--safe`: asg-ism-safe's plan only, on the four scenes and the hard scenes,
+    // also without the narrow-passage price (the plan of main before it).
+    let safe_only = std::env::args().any(|a| a == "--safe");
+    let names: &[&str] = if safe_only {
+        &[
+            "paper",
+            "narrow-passage",
+            "cluttered",
+            "dead-end",
+            "hard/bigscene-gap0.9-no-path",
+            "hard/channel-mouth-g0.8",
+            "hard/cylinder-field",
+            "hard/gap0.65-no-path",
+            "hard/maze-c1.0-w0.2",
+            "hard/spiral-c1.0",
+            "hard/thinwall-2cm-60m",
+        ]
+    } else {
+        &["paper", "maps/office", "maps/maze", "maps/warehouse"]
+    };
+    let kinds: &[&str] = if safe_only {
+        &["asg-ism-safe", "no-narrow"]
+    } else {
+        &["asg-ism-safe", "plan-track"]
+    };
+    for &name in names {
+        for &pname in kinds {
+            let kind = if pname == "no-narrow" {
+                "asg-ism-safe"
+            } else {
+                pname
+            };
+            let sc = scene(name, kind);
             let obs: Vec<Obstacle> = sc.scene.obstacles().copied().collect();
             let p = match pname {
+                "no-narrow" => PlanParams {
+                    narrow_cost: 0.0,
+                    ..sc.controller
+                        .get::<asg_ism_safe::Spec>()
+                        .unwrap()
+                        .plan_params(&sc)
+                },
                 "asg-ism-safe" => sc
                     .controller
                     .get::<asg_ism_safe::Spec>()

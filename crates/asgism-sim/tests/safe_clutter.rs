@@ -461,7 +461,8 @@ fn campaign(n: usize, seed: u64, min_rate: f64) {
         circles = circles.max(wd.circles.len());
         least_safe = least_safe.min(r.safe.min_clearance);
         least_pt = least_pt.min(r.plan_track.min_clearance);
-        let collided = |s: &Summary| s.collisions > 0 || !(s.min_clearance > 0.0);
+        let collided =
+            |s: &Summary| s.collisions > 0 || s.min_clearance.is_nan() || s.min_clearance <= 0.0;
         if collided(&r.safe) {
             bad.push(format!("collision: {}", r.line));
         }
