@@ -19,10 +19,12 @@
 //!
 //! `cargo test --release -p asgism-sim --test safe_actuator_sweep -- --nocapture`
 
+mod safe_common;
+
 use asgism_sim::run::{run, RunOptions};
-use asgism_sim::scenario::{self, Scenario};
+use asgism_sim::scenario::Scenario;
 use rayon::prelude::*;
-use std::path::PathBuf;
+use safe_common::sweep_scene;
 
 /// The scenes: name and path below the repository (`None`: the built-in paper scene).
 const SCENES: [(&str, Option<&str>); 7] = [
@@ -42,27 +44,13 @@ const SCENES: [(&str, Option<&str>); 7] = [
 ];
 
 fn load(path: Option<&str>, lag: f64, rate: f64) -> Result<Scenario, String> {
-    let sets: Vec<(String, String)> = [
-        ("controller.kind", "asg-ism-safe".to_string()),
-        ("simulation.footprint_radius", "0.2".to_string()),
-        ("simulation.stop_at_goal", "true".to_string()),
-        ("simulation.duration", "120".to_string()),
-        ("plant.actuator.time_constant", lag.to_string()),
-        ("plant.actuator.rate_limit", rate.to_string()),
-    ]
-    .into_iter()
-    .map(|(k, v)| (k.to_string(), v))
-    .collect();
-    match path {
-        None => scenario::from_str(scenario::PAPER_TOML, "paper", &sets),
-        Some(p) => scenario::load(
-            &PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-                .join("../..")
-                .join(p),
-            &sets,
-        ),
-    }
-    .map_err(|e| e.to_string())
+    sweep_scene(
+        path,
+        &[
+            ("plant.actuator.time_constant", lag.to_string()),
+            ("plant.actuator.rate_limit", rate.to_string()),
+        ],
+    )
 }
 
 /// The smallest value in `(lo, hi)` (to 10⁻⁶ relative, rounded up to 4 significant

@@ -441,17 +441,7 @@ fn campaign(n: usize, seed: u64, min_rate: f64) {
         worlds.push(cellular(&mut rng));
         worlds.push(rooms(&mut rng));
     }
-    let rows: Vec<Row> = std::thread::scope(|sc| {
-        let chunks: Vec<&[World]> = worlds.chunks(worlds.len().div_ceil(2)).collect();
-        let handles: Vec<_> = chunks
-            .into_iter()
-            .map(|c| sc.spawn(move || c.iter().map(check).collect::<Vec<_>>()))
-            .collect();
-        handles
-            .into_iter()
-            .flat_map(|h| h.join().unwrap())
-            .collect()
-    });
+    let rows: Vec<Row> = safe_common::on_two_threads(&worlds, check);
     let mut bad = Vec::new();
     let mut known = 0;
     let (mut with_path, mut reached, mut marginal, mut marginal_reached) = (0, 0, 0, 0);

@@ -13,6 +13,8 @@
 //! `cargo test --release -p asgism-sim --test safe_mazes -- --ignored --nocapture`
 //! (360 layouts).
 
+mod safe_common;
+
 use asgism_nav::reach::path_exists;
 use asgism_sim::metrics::Status;
 use asgism_sim::run::{run, RunOptions};
@@ -293,17 +295,8 @@ fn campaign(per_kind: usize, seed: u64, min_rate: f64) {
         layouts.push(maze(&mut rng, true));
         layouts.push(door(&mut rng));
     }
-    let results: Vec<(bool, bool, bool, bool, String)> = std::thread::scope(|sc| {
-        let chunks: Vec<&[Layout]> = layouts.chunks(layouts.len().div_ceil(2)).collect();
-        let handles: Vec<_> = chunks
-            .into_iter()
-            .map(|c| sc.spawn(move || c.iter().map(check).collect::<Vec<_>>()))
-            .collect();
-        handles
-            .into_iter()
-            .flat_map(|h| h.join().unwrap())
-            .collect()
-    });
+    let results: Vec<(bool, bool, bool, bool, String)> =
+        safe_common::on_two_threads(&layouts, check);
     let with_path = results.iter().filter(|r| r.0).count();
     let reached = results.iter().filter(|r| r.0 && r.2).count();
     let mut bad = Vec::new();

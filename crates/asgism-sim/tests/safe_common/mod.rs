@@ -220,3 +220,44 @@ pub fn from_start(sc: &Scenario, (x, y, th): (f64, f64, f64), duration: f64) -> 
     s.sim.duration = duration;
     s
 }
+
+/// A scene of the sweeps (`None`: the built-in paper scene; else a path below the
+/// repository) with asg-ism-safe, footprint 0.2 m, stopping at the goal, a 120 s
+/// horizon and the `--set` pairs `extra`; the check's message on refusal.
+pub fn sweep_scene(path: Option<&str>, extra: &[(&str, String)]) -> Result<Scenario, String> {
+    let mut sets: Vec<(String, String)> = [
+        ("controller.kind", "asg-ism-safe"),
+        ("simulation.footprint_radius", "0.2"),
+        ("simulation.stop_at_goal", "true"),
+        ("simulation.duration", "120"),
+    ]
+    .iter()
+    .map(|(k, v)| (k.to_string(), v.to_string()))
+    .collect();
+    sets.extend(extra.iter().map(|(k, v)| (k.to_string(), v.clone())));
+    match path {
+        None => scenario::from_str(scenario::PAPER_TOML, "paper", &sets),
+        Some(p) => scenario::load(
+            &std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+                .join("../..")
+                .join(p),
+            &sets,
+        ),
+    }
+    .map_err(|e| e.to_string())
+}
+
+/// `f` over `items` on two threads (the items split in two halves), in order.
+pub fn on_two_threads<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    let f = &f;
+    std::thread::scope(|sc| {
+        let handles: Vec<_> = items
+            .chunks(items.len().div_ceil(2).max(1))
+            .map(|c| sc.spawn(move || c.iter().map(f).collect::<Vec<_>>()))
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap())
+            .collect()
+    })
+}
