@@ -17,6 +17,8 @@ native module ``asgism._native``; nothing is implemented twice.
 * :class:`Controller`, :class:`Plant` -- any controller of a scenario, to close the
   loop around your own plant, and the scenario's own plant (the reduced dynamics (28)
   with the true parameters and the disturbance, integrated by the Rust RK4 step);
+* :class:`Sensor` -- the scenario's measurement chain (encoders, estimator, noise) on
+  its own, for a plant of your own;
 * :mod:`asgism.mujoco` -- the same controllers on a MuJoCo contact-physics vehicle.
 
 Units are SI and radians. ``q = (x_a, y_a, θ, φ_R, φ_L)``, ``dphi = (φ̇_R, φ̇_L)``.
@@ -45,6 +47,7 @@ __all__ = [
     "Run",
     "Scenario",
     "ScenarioError",
+    "Sensor",
     "compare",
     "load_scenario",
     "run",
@@ -493,3 +496,46 @@ class Plant:
 
     def __repr__(self) -> str:
         return f"Plant(scenario={self.scenario.name!r}, t={self.t!r})"
+
+
+class Sensor:
+    """The scenario's measurement chain on its own: ``[sensors.encoder]`` (wheel
+    angles quantised to ``2π/counts``, the pose dead-reckoned or exact),
+    ``[sensors.estimator]`` (the wheel rates; the recommended observer when encoders
+    are on and none is named) and ``[sensors.noise]``, the same chain as ``asgism
+    run`` and :meth:`Plant.measure`, for a plant you step yourself (MuJoCo's vehicle
+    in :func:`asgism.mujoco.cosimulate`). Without encoders and noise it returns the
+    state it is given.
+
+    Per control update, in time order: ``q_m, dphi_m = sensor.measure(t, q, dphi)`` of
+    the TRUE state, the controller's update on them, then ``sensor.command(tau)`` with
+    the torque held over the period (the observer uses it)."""
+
+    __slots__ = ("_s", "scenario")
+
+    def __init__(self, scenario: Union[Scenario, str, "os.PathLike[str]", None] = None) -> None:
+        self.scenario = _scenario(scenario)
+        self._s = _native.Sensor(self.scenario._s)
+
+    @property
+    def active(self) -> bool:
+        """Whether the chain changes the state (encoders or noise)."""
+        return self._s.active
+
+    def reset(self, q: ArrayLike, dphi: ArrayLike) -> None:
+        """Restarts the chain at the true state ``(q, dphi)``: the encoders count from
+        its wheel angles, the estimator and the noise start over."""
+        self._s.reset(_vec("q", q, 5), _vec("dphi", dphi, 2))
+
+    def measure(self, t: float, q: ArrayLike, dphi: ArrayLike) -> Tuple[np.ndarray, np.ndarray]:
+        """What the controller reads at ``t`` (s) of the true state ``(q, dphi)``."""
+        qm, dm = self._s.measure(float(t), _vec("q", q, 5), _vec("dphi", dphi, 2))
+        return np.array(qm), np.array(dm)
+
+    def command(self, tau: ArrayLike) -> None:
+        """Tells the estimator the torque ``tau`` (N m, after the saturation) held
+        over the coming control period."""
+        self._s.command(_vec("tau", tau, 2))
+
+    def __repr__(self) -> str:
+        return f"Sensor(scenario={self.scenario.name!r}, active={self.active!r})"

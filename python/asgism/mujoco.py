@@ -200,11 +200,13 @@ def mjcf(
 class MujocoPlant:
     """The vehicle of :func:`mjcf` in MuJoCo, with the scenario's disturbance.
 
-    :meth:`measure` gives ``(q, dphi)`` as the controller sees them; :meth:`step`
+    :meth:`measure` gives the true ``(q, dphi)`` of the MuJoCo vehicle; :meth:`step`
     advances one physics step with a held wheel torque, applying ``F̄`` and sampling
-    the contact metrics. A scenario with an unmodelled-effect table
-    (``[plant.hysteresis]``, ``[plant.friction]``, ``[plant.actuator]``) or
-    ``[sensors.encoder]`` is refused with a ValueError naming them: this vehicle does
+    the contact metrics. The scenario's sensor (``[sensors.encoder]``,
+    ``[sensors.estimator]``, ``[sensors.noise]``) is not part of the plant: a
+    controller reads it through :class:`asgism.Sensor`, as :func:`cosimulate` does. A
+    scenario with a plant effect table (``[plant.hysteresis]``, ``[plant.friction]``,
+    ``[plant.actuator]``) is refused with a ValueError naming them: this vehicle does
     not model them (MuJoCo's own contact friction is the ``friction`` argument).
     """
 
@@ -216,10 +218,10 @@ class MujocoPlant:
         settle: float = 0.3,
     ) -> None:
         self.scenario = _scenario(scenario)
-        tables = [k for k, v in self.scenario.effects.items() if v is not None]
+        tables = [k for k, v in self.scenario.effects.items()
+                  if v is not None and k != "encoder"]
         if tables:
-            names = ", ".join(f"[sensors.{k}]" if k == "encoder" else f"[plant.{k}]"
-                              for k in tables)
+            names = ", ".join(f"[plant.{k}]" for k in tables)
             raise ValueError(
                 f"MujocoPlant: scenario {self.scenario.name!r} has {names}; the MuJoCo "
                 "vehicle does not model these effects (use asgism.Plant, or remove them)")
@@ -287,9 +289,9 @@ class MujocoPlant:
         return self._theta
 
     def measure(self) -> Tuple[list, list]:
-        """The measured ``q = (x_a, y_a, θ, φ_R, φ_L)`` and ``φ̇ = (φ̇_R, φ̇_L)``
-        (from the joint positions and velocities: the platform's free joint sits at
-        the axle midpoint A)."""
+        """The true ``q = (x_a, y_a, θ, φ_R, φ_L)`` and ``φ̇ = (φ̇_R, φ̇_L)`` (from the
+        joint positions and velocities: the platform's free joint sits at the axle
+        midpoint A); :class:`asgism.Sensor` turns them into what the controller reads."""
         qp, qv = self.data.qpos, self.data.qvel
         q = [float(qp[0]), float(qp[1]), self._theta, float(qp[self._qadr[0]]), float(qp[self._qadr[1]])]
         return q, [float(qv[self._vadr[0]]), float(qv[self._vadr[1]])]
@@ -406,8 +408,12 @@ def cosimulate(
 ) -> Run:
     """Runs the scenario's controller (or ``controller``, one of
     :data:`asgism.CONTROLLERS`) on the MuJoCo vehicle for ``duration`` s (default:
-    the scenario's). Returns a :class:`asgism.Run` with ``plant = "mujoco"``, the
-    Rust summary of the recorded steps and :attr:`Run.contact`."""
+    the scenario's). The controller reads the vehicle through the scenario's
+    measurement chain (:class:`asgism.Sensor`: with ``[sensors.encoder]`` MuJoCo's
+    wheel joint angles quantised to the counts, the dead-reckoned pose and the
+    estimator's wheel rates; ``[sensors.noise]``), exactly as in ``asgism run``; the
+    metrics see the true state. Returns a :class:`asgism.Run` with ``plant =
+    "mujoco"``, the Rust summary of the recorded steps and :attr:`Run.contact`."""
     sc = _scenario(scenario)
     if controller is not None:
         sc = sc.with_controller(controller)
@@ -427,8 +433,10 @@ def cosimulate(
     monitor = _native.Monitor(sc._s, sim["record_every"] * sub)
     limit = sim["torque_limit"]
     bound = sim["divergence_bound"]
+    sensor = _native.Sensor(sc._s)
     q, dphi = plant.measure()
-    ctl.reset(0.0, q, dphi)
+    sensor.reset(q, dphi)
+    ctl.reset(0.0, *sensor.measure(0.0, q, dphi))
     tau = (0.0, 0.0)
     status, t_end = "completed", None
     k = 0
@@ -438,12 +446,13 @@ def cosimulate(
         update = k % every == 0
         if update:
             try:
-                u = ctl.update(t, q, dphi)
+                u = ctl.update(t, *sensor.measure(t, q, dphi))
             except _native.ControlError as e:
                 monitor.observe(t, 0.0, q, dphi, list(tau), False, ctl)
                 status, t_end = _FAILURES.get(e.kind, "control_failed"), t
                 break
             tau = (u if limit is None else tuple(min(max(v, -limit), limit) for v in u))
+            sensor.command(list(tau))
         if monitor.observe(t, ts, q, dphi, list(tau), update, ctl):
             status, t_end = "stopped", t
             break

@@ -119,8 +119,10 @@ def markdown(sc: asgism.Scenario, pairs, args) -> str:
         f"(friction coefficient {c0['friction']:g}), two frictionless casters "
         f"{am.CASTER_OFFSET:g} m ahead of and behind the axle, physics step "
         f"{1000 * c0['timestep']:g} ms, the controller updated every "
-        f"{1000 * sim['dt'] * sim['steps_per_control']:g} ms from the measured q, φ̇ (the "
-        "scenario has no sensor noise), its torque saturated as in Rust and held, the "
+        f"{1000 * sim['dt'] * sim['steps_per_control']:g} ms from the measured q, φ̇ "
+        + (f"(through the scenario's sensor, `asgism.Sensor`, with {', '.join(args.set)})"
+           if args.set else "(the scenario has no sensor noise)")
+        + ", its torque saturated as in Rust and held, the "
         "disturbance F̄ applied as generalised forces on the wheel joints. Footprint disc "
         f"{sc.scene['footprint_radius']:g} m, as `asgism compare`. The summary columns come "
         "from the Rust metrics over the recorded steps of either plant.\n")
@@ -204,6 +206,8 @@ def command(a) -> str:
         c += ["--span", f"{a.span:g}"]
     if a.friction != 1.0:
         c += ["--friction", f"{a.friction:g}"]
+    for kv in a.set:
+        c += ["--set", kv]
     return " ".join(c + ["--markdown", "docs/mujoco-table.md"])
 
 
@@ -228,6 +232,10 @@ def main(argv: Optional[List[str]] = None) -> None:
     ap.add_argument("--controllers", default="asg-ism/look-ahead,asg-ism/full-state")
     ap.add_argument("--all", action="store_true", help="every controller of the registry")
     ap.add_argument("--friction", type=float, default=1.0)
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a scenario override as in `asgism run --set` (repeatable), e.g. "
+                         "sensors.encoder.counts=4096: the controller then reads MuJoCo "
+                         "through the scenario's encoders and estimator (asgism.Sensor)")
     ap.add_argument("--markdown", default=None, metavar="FILE",
                     help="write the deterministic fragment of docs/reproduction.md to FILE")
     a = ap.parse_args(argv)
@@ -235,7 +243,17 @@ def main(argv: Optional[List[str]] = None) -> None:
         d = os.path.dirname(os.path.abspath(a.markdown))
         if not os.path.isdir(d):
             ap.error(f"--markdown {a.markdown}: directory {d} does not exist")
-    sc = asgism.load_scenario(a.scenario, {"simulation.duration": a.duration})
+    sets = {"simulation.duration": a.duration}
+    for kv in a.set:
+        k, eq, v = kv.partition("=")
+        if not eq or not k:
+            ap.error(f"--set {kv}: expected KEY=VALUE")
+        sets[k] = v
+    try:
+        sc = asgism.load_scenario(a.scenario, sets)
+    except asgism.ScenarioError as e:
+        print(f"cosim: {e}", file=sys.stderr)
+        sys.exit(2)
     fp = asgism._footprint(sc, None)
     sc = sc.with_overrides({"simulation.footprint_radius": fp})
     names = list(asgism.CONTROLLERS) if a.all else a.controllers.split(",")

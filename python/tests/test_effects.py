@@ -167,8 +167,65 @@ def test_no_path_status_reaches_python():
         m.finish("nopath", 0.0)
 
 
-def test_mujoco_refuses_effect_tables():
+def test_mujoco_refuses_plant_effect_tables_not_the_sensor():
     am = pytest.importorskip("asgism.mujoco")
-    for sets, name in [(EFFECTS, "[plant.hysteresis]"), (ENCODER, "[sensors.encoder]")]:
-        with pytest.raises(ValueError, match=r"MujocoPlant: .* has .*" + name.replace("[", r"\[").replace("]", r"\]")):
-            am.MujocoPlant(asgism.load_scenario(None, sets))
+    with pytest.raises(ValueError, match=r"MujocoPlant: .* has .*\[plant\.hysteresis\]"):
+        am.MujocoPlant(asgism.load_scenario(None, EFFECTS))
+    # The sensor is not the plant's: cosimulate reads MuJoCo through asgism.Sensor.
+    am.MujocoPlant(asgism.load_scenario(None, {**ENCODER, "sensors.noise.wheel_rate": 0.05}))
+
+
+def sensor_loop(sc):
+    """`closed_loop` with the controller reading the TRUE state through
+    `asgism.Sensor` (as `asgism.mujoco.cosimulate` does) instead of `Plant.measure`."""
+    sim = sc.sim
+    plant = asgism.Plant(sc)
+    sensor = asgism.Sensor(sc)
+    ctl = asgism.Controller(sc)
+    dt, every, rec = sim["dt"], sim["steps_per_control"], sim["record_every"]
+    n = round(sim["duration"] / dt)
+    sensor.reset(plant.q, plant.dphi)
+    ctl.reset(0.0, *sensor.measure(0.0, plant.q, plant.dphi))
+    tau = np.zeros(2)
+    rows = []
+    for i in range(n):
+        t = i * dt
+        if i % every == 0:
+            tau = ctl.update(t, *sensor.measure(t, plant.q, plant.dphi))
+            sensor.command(tau)
+        if i % rec == 0:
+            rows.append([t, *plant.q, *plant.dphi, *tau])
+        plant.step(tau, dt)
+    rows.append([n * dt, *plant.q, *plant.dphi, *tau])
+    return np.array(rows)
+
+
+@pytest.mark.parametrize("sets", [ENCODER, {**ENCODER, "sensors.noise.wheel_rate": 0.05},
+                                  {"sensors.noise.position": 0.01}],
+                         ids=["encoder", "encoder+noise", "noise"])
+def test_sensor_is_the_measurement_chain_of_asgism_run(cli, tmp_path, sets):
+    """asgism.Sensor on the true state reproduces `asgism run` bit for bit (the
+    observer told the commanded torque, the noise seeded as in the run)."""
+    sets = {**BASE, **sets}
+    sc = asgism.load_scenario(None, sets)
+    assert asgism.Sensor(sc).active
+    mine = sensor_loop(sc)
+    theirs = cli_trajectory(cli, tmp_path, sets)
+    assert mine.shape == theirs.shape
+    err = np.abs(mine - theirs).max()
+    assert err <= 1e-12, err
+    # Without the chain (the exact state) the loop ends elsewhere.
+    exact = asgism.load_scenario(None, BASE)
+    assert not asgism.Sensor(exact).active
+    plain = sensor_loop(exact)
+    assert np.abs(plain[:, 8:10] - mine[:, 8:10]).max() > 1e-3
+
+
+def test_sensor_bad_arguments():
+    s = asgism.Sensor(asgism.load_scenario(None, ENCODER))
+    with pytest.raises(ValueError, match="q"):
+        s.measure(0.0, [0.0] * 4, [0.0, 0.0])
+    with pytest.raises(ValueError, match="tau"):
+        s.command([0.0])
+    with pytest.raises(ValueError, match="t"):
+        s.measure(math.nan, [0.0] * 5, [0.0, 0.0])

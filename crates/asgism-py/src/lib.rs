@@ -37,8 +37,10 @@ use std::sync::{Mutex, MutexGuard};
 
 mod monitor;
 mod plant;
+mod sensor;
 use monitor::PyMonitor;
 use plant::PyPlant;
+use sensor::PySensor;
 
 create_exception!(
     asgism,
@@ -663,6 +665,7 @@ fn asgism_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyController>()?;
     m.add_class::<PyPlant>()?;
     m.add_class::<PyMonitor>()?;
+    m.add_class::<PySensor>()?;
     m.add_function(wrap_pyfunction!(load_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(controller_names, m)?)?;
     m.add_function(wrap_pyfunction!(compare_default, m)?)?;

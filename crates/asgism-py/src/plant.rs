@@ -3,6 +3,7 @@
 //! Rust run, measured through the scenario's measurement chain.
 
 use super::*;
+use crate::sensor::ChainTemplate;
 
 struct PlantState {
     /// The extended state `(q, φ̇, z_R, z_L, τ_a,R, τ_a,L)`; with every effect off only
@@ -32,11 +33,9 @@ impl PlantState {
 pub(crate) struct PyPlant {
     plant: Plant<Disturbance>,
     effects: Effects,
-    encoder: Option<EncoderSpec>,
-    /// The scenario's measurement chain as built for its start (a template: each
-    /// reset takes a fresh copy with the encoders started at the reset's state).
-    chain: Option<MeasurementChain>,
-    nominal: DiffDriveParams,
+    /// The scenario's measurement chain as built for its start (each reset takes a
+    /// fresh copy with the encoders started at the reset's state).
+    chain: ChainTemplate,
     torque_limit: Option<f64>,
     initial: State,
     state: Mutex<PlantState>,
@@ -51,12 +50,7 @@ impl PyPlant {
             t_base: t,
             n: 0,
             dt: 0.0,
-            sensor: self.chain.clone().map(|mut c| {
-                c.encoder = self
-                    .encoder
-                    .map(|e| EncoderSensor::new(e, &self.nominal, x0));
-                c
-            }),
+            sensor: self.chain.fresh(x0),
         }
     }
 
@@ -76,9 +70,7 @@ impl PyPlant {
         let mut p = PyPlant {
             plant: sc.plant(),
             effects: sc.effects,
-            encoder: sc.encoder,
-            chain: sc.sensor(),
-            nominal: sc.nominal,
+            chain: ChainTemplate::new(sc),
             torque_limit: sc.sim.torque_limit,
             initial,
             state: Mutex::new(PlantState {
