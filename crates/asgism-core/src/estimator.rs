@@ -39,7 +39,22 @@
 //!   bounds `|φ̈|` (rad/s²), the wheels' whole acceleration: the differentiator knows
 //!   no model.
 //!
-//! The estimators read the angles only; the pose comes from the encoders' odometry.
+//! *Quantised angles.* The encoders report `φ̃ = ⌊φ/Δ⌋Δ`: the true angle lies in
+//! `[φ̃, φ̃ + Δ)`. Told `Δ` ([`WheelRateEstimator::with_quantum`]), the observer's
+//! innovation is the signed distance of its prediction to that interval,
+//! `ε = φ̃ − φ⁻` below it, `φ̃ + Δ − φ⁻` above it, and 0 inside it: a prediction that
+//! agrees with the counts is not corrected. A linear innovation `φ̃ − φ⁻` instead
+//! pulls the estimate towards the interval's lower end at every update and jumps it by
+//! `l₁Δ` (rates by `l₂Δ/h`) each time a count flips; a wheel resting on a count
+//! boundary then flips the count back and forth and the estimate (and every torque
+//! fed from it) with it. The dead zone is the set-membership reading of a quantised
+//! measurement (Delchamps 1990, IEEE TAC 35(8); for encoders Merry, van de Molengraft
+//! & Steinbuch 2010, Mechatronics 20(1)); outside the interval the observer is the
+//! linear one above, so its error converges to a band of width `Δ` around the
+//! interval instead of to 0 (measured: `docs/effects.md`).
+//!
+//! The estimators read the angles only; the chain dead-reckons the pose from the
+//! estimated angles [`WheelRateEstimator::angles`] (`asgism_sim::sensing`).
 
 use crate::vehicle::{solve2, DiffDriveParams};
 use libm::{exp, sqrt};
@@ -49,6 +64,12 @@ use nalgebra::Vector2;
 pub const LEVANT_LAMBDA0: f64 = 1.1;
 /// Levant's gain `λ₁` (of `|σ|^{1/2}` in `ż₀`), Levant 2003.
 pub const LEVANT_LAMBDA1: f64 = 1.5;
+
+/// The recommended observer bandwidth `ω₀` (rad/s): the lowest of 10, 15, 20, 30 rad/s
+/// at which every controller that reaches the paper scene's goal with exact
+/// measurements reaches it through 500–4,096-count encoders within 1 % of its exact
+/// time (at 10 rad/s plan-track takes 33.3 s instead of 27.9 s; `docs/effects.md`).
+pub const RECOMMENDED_BANDWIDTH: f64 = 15.0;
 
 /// Which estimator, with its one setting.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -69,11 +90,13 @@ pub enum EstimatorKind {
 
 impl EstimatorKind {
     /// The recommended estimator (used when encoders are on and none is named): the
-    /// model-based observer at 30 rad/s. Fed the commanded torque, it follows the
-    /// modelled part of the wheel acceleration without lag, so its bandwidth only has
-    /// to follow the unknown part; lower bandwidths pass less quantisation
-    /// (`docs/effects.md` gives the measurements).
-    pub const RECOMMENDED: EstimatorKind = EstimatorKind::Observer { bandwidth: 30.0 };
+    /// model-based observer at [`RECOMMENDED_BANDWIDTH`]. Fed the commanded torque, it
+    /// follows the modelled part of the wheel acceleration without lag, so its
+    /// bandwidth only has to follow the unknown part; lower bandwidths pass less
+    /// quantisation (`docs/effects.md` gives the measurements and the choice).
+    pub const RECOMMENDED: EstimatorKind = EstimatorKind::Observer {
+        bandwidth: RECOMMENDED_BANDWIDTH,
+    };
 
     /// Checks the setting for control period `period` (s); on failure the field's
     /// name (`bandwidth` or `lipschitz`), its value and the valid range.
@@ -127,6 +150,9 @@ pub struct WheelRateEstimator {
     accel: Vector2<f64>,
     /// Time of the last update.
     last_t: Option<f64>,
+    /// Encoder quantum `Δ` (rad) the observer's innovation knows (0: the angles are
+    /// taken as exact).
+    quantum: f64,
 }
 
 impl WheelRateEstimator {
@@ -139,7 +165,22 @@ impl WheelRateEstimator {
             rate: Vector2::zeros(),
             accel: Vector2::zeros(),
             last_t: None,
+            quantum: 0.0,
         }
+    }
+
+    /// The estimator for angles quantised by `⌊φ/Δ⌋Δ` (`quantum` = `Δ`, rad): the
+    /// observer's innovation is then the distance of its prediction to the interval
+    /// `[φ̃, φ̃ + Δ)` the true angle lies in (see the module documentation).
+    pub fn with_quantum(mut self, quantum: f64) -> Self {
+        self.quantum = quantum.max(0.0);
+        self
+    }
+
+    /// The estimated wheel angles `φ̂` (rad): the observer's (smooth, within a count of
+    /// the true angle), Levant's `z₀`, or the last measured angle.
+    pub fn angles(&self) -> Vector2<f64> {
+        self.phi
     }
 
     /// The estimator's kind.
@@ -185,7 +226,18 @@ impl WheelRateEstimator {
                 let acc = b + self.accel;
                 let phi_p = self.phi + self.rate * h + acc * (0.5 * h * h);
                 let rate_p = self.rate + acc * h;
-                let eps = phi - phi_p;
+                // The innovation: the distance of the prediction to the interval
+                // [φ̃, φ̃ + Δ) the true angle lies in (Δ = 0: to φ̃ itself).
+                let d = self.quantum;
+                let eps = (phi - phi_p).map(|lo| {
+                    if lo > 0.0 {
+                        lo
+                    } else if lo + d < 0.0 {
+                        lo + d
+                    } else {
+                        0.0
+                    }
+                });
                 let (l1, l2, l3) = observer_gains(bandwidth, h);
                 self.phi = phi_p + eps * l1;
                 self.rate = rate_p + eps * (l2 / h);

@@ -42,7 +42,7 @@ pub use control::{ControlError, Controller, Diagnostics};
 pub use cost::{Cost, Penalty, PenaltyCost, Subgradient};
 pub use disturbance::{Disturbance, DisturbanceModel};
 pub use effects::{Actuator, BoucWen, DryFriction, Effects, ExtStateVector};
-pub use estimator::{EstimatorKind, WheelRateEstimator};
+pub use estimator::{EstimatorKind, WheelRateEstimator, RECOMMENDED_BANDWIDTH};
 pub use obstacle::{Obstacle, Polygon};
 pub use obstacle_map::{MapField, MapObstacle};
 pub use output::{FullState, LookAhead, SlidingOutput};

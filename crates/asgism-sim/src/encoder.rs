@@ -74,6 +74,20 @@ impl EncoderSensor {
         }
     }
 
+    /// The pose `(x, y, θ)` advanced by the wheel-angle increments `(Δφ_R, Δφ_L)`
+    /// (rad): the midpoint odometry of the dead reckoning, on the nominal `r`, `l`.
+    pub fn odometry(&self, pose: (f64, f64, f64), dr: f64, dl: f64) -> (f64, f64, f64) {
+        let ds = 0.5 * self.r * (dr + dl);
+        let dth = 0.5 * self.r / self.l * (dr - dl);
+        let (s, c) = libm::sincos(pose.2 + 0.5 * dth);
+        (pose.0 + ds * c, pose.1 + ds * s, pose.2 + dth)
+    }
+
+    /// Whether the pose is dead-reckoned (`pose = "dead-reckoning"`).
+    pub fn dead_reckons(&self) -> bool {
+        self.spec.pose == PoseSource::DeadReckoning
+    }
+
     /// The count of an angle `phi` (rad): `⌊φ/Δ⌋`.
     pub fn count(&self, phi: f64) -> i64 {
         libm::floor(phi / self.spec.resolution()) as i64
@@ -91,13 +105,9 @@ impl Sensor for EncoderSensor {
             Some((t0, c0, prev)) => {
                 let dr = (counts[0] - c0[0]) as f64 * d;
                 let dl = (counts[1] - c0[1]) as f64 * d;
-                let ds = 0.5 * self.r * (dr + dl);
-                let dth = 0.5 * self.r / self.l * (dr - dl);
-                let (x, y, th) = (prev.q[0], prev.q[1], prev.q[2]);
-                let (s, c) = libm::sincos(th + 0.5 * dth);
                 let h = t - t0;
                 (
-                    (x + ds * c, y + ds * s, th + dth),
+                    self.odometry((prev.q[0], prev.q[1], prev.q[2]), dr, dl),
                     Vector2::new(dr / h, dl / h),
                 )
             }

@@ -45,7 +45,13 @@ impl Scenario {
             // channel carries the noise): no estimator stage for it.
             self.estimator
                 .filter(|k| *k != EstimatorKind::BackwardDifference)
-                .map(|k| WheelRateEstimator::new(k, self.nominal)),
+                .map(|k| {
+                    let e = WheelRateEstimator::new(k, self.nominal);
+                    match self.encoder {
+                        Some(enc) => e.with_quantum(enc.resolution()),
+                        None => e,
+                    }
+                }),
             self.noise
                 .map(|(sigma, seed)| NoisySensor::new(seed, sigma)),
         ))

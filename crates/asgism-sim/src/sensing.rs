@@ -37,6 +37,9 @@ pub struct MeasurementChain {
     pub noise: Option<NoisySensor>,
     /// The torque commanded over the current control period (N m).
     tau: Vector2<f64>,
+    /// The odometry on the estimated wheel angles: the pose and the angles `φ̂` it was
+    /// last advanced to (`None` until the first measurement).
+    odometry: Option<((f64, f64, f64), Vector2<f64>)>,
 }
 
 impl MeasurementChain {
@@ -51,6 +54,7 @@ impl MeasurementChain {
             estimator,
             noise,
             tau: Vector2::zeros(),
+            odometry: None,
         }
     }
 }
@@ -61,11 +65,27 @@ impl Sensor for MeasurementChain {
             Some(e) => e.measure(t, state),
             None => *state,
         };
+        let counted = (m.q[0], m.q[1], m.q[2]);
         if let Some(n) = self.noise.as_mut() {
             m = n.measure(t, &m);
         }
         if let Some(est) = self.estimator.as_mut() {
             m.dphi = est.update(t, &Vector2::new(m.q[3], m.q[4]), &self.tau);
+            // Dead reckoning on the estimated angles rather than the raw counts: the
+            // counted pose jumps by a count's arc at every flip (a wheel resting on a
+            // count boundary flips it back and forth), the estimate does not. The pose
+            // noise the reading carried is kept.
+            if let Some(enc) = self.encoder.as_ref().filter(|e| e.dead_reckons()) {
+                let phi = est.angles();
+                let pose = match self.odometry {
+                    None => counted,
+                    Some((pose, prev)) => enc.odometry(pose, phi.x - prev.x, phi.y - prev.y),
+                };
+                self.odometry = Some((pose, phi));
+                m.q[0] = pose.0 + (m.q[0] - counted.0);
+                m.q[1] = pose.1 + (m.q[1] - counted.1);
+                m.q[2] = pose.2 + (m.q[2] - counted.2);
+            }
         }
         m
     }

@@ -330,7 +330,8 @@ fn bad_effect_parameters_are_one_line_errors_naming_field_value_and_range() {
 /// 60 s at 1 kHz, only the counts changed; then with a 5 ms actuator and wheel-rate
 /// noise): chattering, peak torque, time to goal, collisions, body clearance. With the
 /// estimator bypassed (`kind = "backward-difference"`) the 4096-count chattering is
-/// above 20,000 N m/s: the test fails without the estimator (break-check).
+/// above 1,000 N m/s (measured 8,903; through the estimator 0.9): the test fails
+/// without the estimator (break-check).
 #[test]
 fn asg_ism_safe_meets_the_encoder_targets_through_the_default_estimator() {
     let go = |pairs: &[(&str, &str)]| {
@@ -392,20 +393,21 @@ fn asg_ism_safe_meets_the_encoder_targets_through_the_default_estimator() {
         ("sensors.encoder.counts", "4096"),
         ("sensors.estimator.kind", "backward-difference"),
     ]);
-    assert!(s.chattering > 20_000.0, "bypassed: {}", s.chattering);
+    assert!(s.chattering > 1_000.0, "bypassed: {}", s.chattering);
 }
 
 /// Issue 24: "asg-ism-safe's chattering is the lowest of every controller that reaches
 /// the goal, with the same encoders and estimator" (paper scene, footprint 0.2 m, 60 s at
 /// 1 kHz; every controller of `asgism compare`, each on the scenario's one measurement
-/// chain: 4096, 1024 and 500 counts, the default observer). Measured at this change
-/// (`asgism compare --set simulation.footprint_radius=0.2 --set
-/// sensors.encoder.counts=N`): the others that reach are smc (with a collision) and
-/// plan-track, 186.1 / 290.3 / 232.1 N m/s against asg-ism-safe's 38.6 / 128.8 /
-/// 231.8 (at 500 counts the margin is 0.1 %). With the estimator bypassed
-/// (`sensors.estimator.kind = "backward-difference"`, 4096 counts) asg-ism-safe's
-/// 23,736 N m/s is the highest of the three (plan-track 2,239, smc 2,706): the claim
-/// then fails, and the test checks that it does (a break-check kept in the test).
+/// chain: 4096, 1024 and 500 counts, the default observer with its interval innovation
+/// and the odometry on its angles). Measured at this change (`asgism compare --set
+/// simulation.footprint_radius=0.2 --set sensors.encoder.counts=N`): the others that
+/// reach are plan-track 1.3 / 3.4 / 5.7 N m/s, mppi 3.6 / 3.7 / 3.9 and smc (with a
+/// collision) ~4,150, against asg-ism-safe's 0.9 / 2.2 / 3.8 (at 500 counts the margin
+/// to mppi is 3 %: mppi's own floor, its 30 Hz re-plans, is 3.4 N m/s with exact
+/// states). With the estimator bypassed (`sensors.estimator.kind =
+/// "backward-difference"`, 4096 counts) the claim fails, and the test checks that it
+/// does (a break-check kept in the test).
 #[test]
 fn asg_ism_safe_chatters_least_of_the_controllers_that_reach_through_encoders() {
     let ranking = |extra: &[(&str, &str)]| {
@@ -434,30 +436,21 @@ fn asg_ism_safe_chatters_least_of_the_controllers_that_reach_through_encoders() 
         }
         reached
     };
-    // Whether asg-ism-safe reaches and chatters strictly least of those that reach,
-    // `mppi` apart: the MPPI baseline (issue 28, registered after this claim was made)
-    // re-plans at 30 Hz and tracks through a wheel-rate PI loop; through the same
-    // encoders it chatters less than asg-ism-safe (5.4 against 38.6 N m/s at 4096
-    // counts), which the last check of this test pins, so the claim of issue 24 is
-    // stated against the other controllers (docs/effects.md).
+    // Whether asg-ism-safe reaches and chatters strictly least of those that reach.
     let least = |reached: &[(&str, f64)]| {
         let safe = reached.iter().find(|(n, _)| *n == "asg-ism-safe")?.1;
         Some(
             reached
                 .iter()
-                .all(|&(name, chat)| name == "asg-ism-safe" || name == "mppi" || safe < chat),
+                .all(|&(name, chat)| name == "asg-ism-safe" || safe < chat),
         )
     };
-    let mut mppi_below = Vec::new();
     for counts in ["4096", "1024", "500"] {
         let reached = ranking(&[("sensors.encoder.counts", counts)]);
+        // plan-track and mppi reach too: the claim is a comparison.
+        assert!(reached.len() >= 3, "{counts} counts: {reached:?}");
         assert_eq!(least(&reached), Some(true), "{counts} counts: {reached:?}");
-        let chat = |n: &str| reached.iter().find(|(m, _)| *m == n).map(|r| r.1);
-        mppi_below
-            .push(matches!((chat("mppi"), chat("asg-ism-safe")), (Some(m), Some(s)) if m < s));
     }
-    // What the docs say of MPPI: it reaches and chatters less at 4096 counts.
-    assert!(mppi_below[0], "mppi at 4096 counts: {mppi_below:?}");
     // The same check with the estimator bypassed does not hold: the claim rests on it.
     let bypassed = ranking(&[
         ("sensors.encoder.counts", "4096"),

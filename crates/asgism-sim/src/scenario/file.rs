@@ -172,7 +172,8 @@ pub struct EstimatorFile {
     /// `observer` (model-based, with the commanded torque), `levant` (implicit robust
     /// exact differentiator) or `backward-difference`. Default `observer`.
     pub kind: String,
-    /// The observer's bandwidth `ω₀` (rad/s), `0 < ω₀ T_c ≤ 1`. Default 30.
+    /// The observer's bandwidth `ω₀` (rad/s), `0 < ω₀ T_c ≤ 1`. Default 15
+    /// (`asgism_core::RECOMMENDED_BANDWIDTH`).
     pub bandwidth: f64,
     /// Levant's Lipschitz constant `L`, a bound on `|φ̈|` (rad/s²), `> 0`. Default 100.
     pub lipschitz: f64,
@@ -182,7 +183,7 @@ impl Default for EstimatorFile {
     fn default() -> Self {
         EstimatorFile {
             kind: "observer".into(),
-            bandwidth: 30.0,
+            bandwidth: asgism_core::RECOMMENDED_BANDWIDTH,
             lipschitz: 100.0,
         }
     }

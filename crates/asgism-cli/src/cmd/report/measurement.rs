@@ -220,8 +220,9 @@ pub fn section(fast: bool) -> anyhow::Result<String> {
     )?;
     writeln!(
         w,
-        "Every controller of `asgism compare` on the paper scene ({} s, footprint disc {FOOTPRINT} m, the paper's disturbance), measured exactly or through quantised wheel encoders (pose by dead reckoning) and each wheel-rate estimator of `[sensors.estimator]` at its defaults (the observer at 30 rad/s fed the commanded torque, the default with encoders; Levant's differentiator with L = 100 rad/s², implicit; the backward difference). One measurement chain per row group, the same for every controller; asg-ism-safe uses `lambda_encoders` with encoders (`docs/safe-variant.md`, Proposition 1′). The same table for any scene: `asgism compare --measurement`; models and units in [`effects.md`](effects.md).\n",
-        base.sim.duration
+        "Every controller of `asgism compare` on the paper scene ({} s, footprint disc {FOOTPRINT} m, the paper's disturbance), measured exactly or through quantised wheel encoders (pose by dead reckoning) and each wheel-rate estimator of `[sensors.estimator]` at its defaults (the observer at {bw} rad/s fed the commanded torque, the default with encoders; Levant's differentiator with L = 100 rad/s², implicit; the backward difference). One measurement chain per row group, the same for every controller; asg-ism-safe uses `lambda_encoders` with encoders (`docs/safe-variant.md`, Proposition 1′). The same table for any scene: `asgism compare --measurement`; models and units in [`effects.md`](effects.md).\n",
+        base.sim.duration,
+        bw = asgism_core::RECOMMENDED_BANDWIDTH
     )?;
     w.push_str(&table(&g));
     w.push('\n');
