@@ -289,6 +289,42 @@ mod tests {
     /// observer's rate converges without bias, the backward difference is off by the
     /// quantisation, Levant's differentiator converges within its accuracy.
     #[test]
+    fn interval_innovation_does_not_follow_a_count_flipping_at_rest() {
+        // A wheel at rest on a count boundary (the true angle dithers by 10⁻⁶ rad
+        // around 11Δ): the count flips between 10 and 11 every period. The linear
+        // innovation jumps the rate estimate at every flip; the interval innovation
+        // settles on the boundary, where both readings agree, and stays there.
+        let model = DiffDriveParams::default();
+        let delta = core::f64::consts::TAU / 500.0;
+        let h = 1e-3;
+        let quant = |x: f64| libm::floor(x / delta) * delta;
+        let worst = |quantum: f64| {
+            let kind = EstimatorKind::Observer { bandwidth: 15.0 };
+            let mut est = WheelRateEstimator::new(kind, model).with_quantum(quantum);
+            let phi0 = Vector2::repeat(quant(11.0 * delta - 1e-6));
+            est.reset(0.0, &phi0, &Vector2::zeros());
+            let mut worst: f64 = 0.0;
+            for k in 1..=4000 {
+                let t = k as f64 * h;
+                let phi = 11.0 * delta + if k % 2 == 0 { 1e-6 } else { -1e-6 };
+                let r = est.update(t, &Vector2::repeat(quant(phi)), &Vector2::zeros());
+                if t > 2.0 {
+                    worst = worst.max(r.amax());
+                }
+                // The estimate stays within a count of the true angle.
+                assert!((est.angles().x - phi).abs() <= delta, "{quantum}: {t}");
+            }
+            worst
+        };
+        let interval = worst(delta);
+        let linear = worst(0.0);
+        assert!(
+            interval < 1e-2 * linear && linear > 1e-3,
+            "interval {interval}, linear {linear} rad/s"
+        );
+    }
+
+    #[test]
     fn estimators_track_an_accelerating_wheel() {
         let model = DiffDriveParams::default();
         let delta = core::f64::consts::TAU / 4096.0;

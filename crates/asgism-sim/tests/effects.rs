@@ -458,3 +458,71 @@ fn asg_ism_safe_chatters_least_of_the_controllers_that_reach_through_encoders() 
     ]);
     assert_eq!(least(&bypassed), Some(false), "bypassed: {bypassed:?}");
 }
+
+/// The chain dead-reckons the pose on the observer's angles (issue 24): a wheel
+/// resting on a count boundary flips the count every period; the pose the chain
+/// reports then stays put (to 10⁻⁹ m), where the counted odometry jumps by a count's
+/// arc `rΔ/2` and back. In motion the chain's pose follows the truth to within two
+/// counts' arcs. Break-check: without the odometry on the estimate (the counted pose)
+/// the first assertion fails.
+#[test]
+fn the_chain_dead_reckons_on_the_estimated_angles() {
+    use asgism_core::{EstimatorKind, WheelRateEstimator};
+    use asgism_sim::sensing::MeasurementChain;
+    let nominal = asgism_core::DiffDriveParams::default();
+    let spec = EncoderSpec {
+        counts: 500,
+        pose: PoseSource::DeadReckoning,
+    };
+    let d = spec.resolution();
+    let start = State::at_rest(-8.0, -5.0, 0.3);
+    let chain = |start: &State| {
+        MeasurementChain::new(
+            Some(EncoderSensor::new(spec, &nominal, start)),
+            Some(WheelRateEstimator::new(EstimatorKind::RECOMMENDED, nominal).with_quantum(d)),
+            None,
+        )
+    };
+    // At rest on the boundary 11Δ of the right wheel.
+    let mut c = chain(&start);
+    let mut counted = EncoderSensor::new(spec, &nominal, &start);
+    let (mut spread, mut counted_spread) = (0.0f64, 0.0f64);
+    let mut first = None;
+    for k in 0..2000 {
+        let mut x = start;
+        x.q[3] = 11.0 * d + if k % 2 == 0 { 1e-7 } else { -1e-7 };
+        let t = k as f64 * 1e-3;
+        let m = c.measure(t, &x);
+        let n = counted.measure(t, &x);
+        let p = *first.get_or_insert((m.q[0], m.q[1], n.q[0], n.q[1]));
+        if k > 1000 {
+            spread = spread.max((m.q[0] - p.0).hypot(m.q[1] - p.1));
+            counted_spread = counted_spread.max((n.q[0] - p.2).hypot(n.q[1] - p.3));
+        }
+    }
+    assert!(spread < 1e-9, "chain: {spread} m");
+    assert!(
+        counted_spread > 0.4 * nominal.r * d,
+        "counted: {counted_spread} m"
+    );
+    // A straight run at 10 rad/s: the pose within two counts' arcs of the truth.
+    let mut c = chain(&start);
+    for i in 0..=2000 {
+        let t = i as f64 * 1e-3;
+        let phi = 10.0 * t;
+        let mut x = start;
+        x.q[3] = phi;
+        x.q[4] = phi;
+        x.dphi = Vector2::new(10.0, 10.0);
+        let m = c.measure(t, &x);
+        c.command(&Vector2::zeros());
+        let dist = (m.q[0] - start.q[0]).hypot(m.q[1] - start.q[1]);
+        if i > 500 {
+            assert!(
+                (dist - nominal.r * phi).abs() <= 2.0 * nominal.r * d,
+                "{t}: {dist} vs {}",
+                nominal.r * phi
+            );
+        }
+    }
+}
