@@ -38,7 +38,7 @@ impl Scenario {
         if self.encoder.is_none() && self.noise.is_none() {
             return None;
         }
-        Some(MeasurementChain::new(
+        let chain = MeasurementChain::new(
             self.encoder
                 .map(|e| EncoderSensor::new(e, &self.nominal, &self.initial_state())),
             // The encoders report the backward difference themselves (and its rate
@@ -48,13 +48,20 @@ impl Scenario {
                 .map(|k| {
                     let e = WheelRateEstimator::new(k, self.nominal);
                     match self.encoder {
-                        Some(enc) => e.with_quantum(enc.resolution()),
-                        None => e,
+                        Some(enc) if self.chain.interval_innovation => {
+                            e.with_quantum(enc.resolution())
+                        }
+                        _ => e,
                     }
                 }),
             self.noise
                 .map(|(sigma, seed)| NoisySensor::new(seed, sigma)),
-        ))
+        );
+        Some(if self.chain.odometry_on_estimate {
+            chain
+        } else {
+            chain.with_counted_odometry()
+        })
     }
 
     /// The initial state (at rest at the start pose).

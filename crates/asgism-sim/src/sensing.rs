@@ -40,6 +40,8 @@ pub struct MeasurementChain {
     /// The odometry on the estimated wheel angles: the pose and the angles `φ̂` it was
     /// last advanced to (`None` until the first measurement).
     odometry: Option<((f64, f64, f64), Vector2<f64>)>,
+    /// Dead-reckon on the raw counts instead (`odometry = "counts"`).
+    counted_odometry: bool,
 }
 
 impl MeasurementChain {
@@ -55,7 +57,15 @@ impl MeasurementChain {
             noise,
             tau: Vector2::zeros(),
             odometry: None,
+            counted_odometry: false,
         }
+    }
+
+    /// The chain with the pose dead-reckoned on the raw counts (the encoders' own
+    /// odometry) rather than on the estimator's angles.
+    pub fn with_counted_odometry(mut self) -> Self {
+        self.counted_odometry = true;
+        self
     }
 }
 
@@ -75,7 +85,12 @@ impl Sensor for MeasurementChain {
             // counted pose jumps by a count's arc at every flip (a wheel resting on a
             // count boundary flips it back and forth), the estimate does not. The pose
             // noise the reading carried is kept.
-            if let Some(enc) = self.encoder.as_ref().filter(|e| e.dead_reckons()) {
+            let on_estimate = !self.counted_odometry;
+            if let Some(enc) = self
+                .encoder
+                .as_ref()
+                .filter(|e| on_estimate && e.dead_reckons())
+            {
                 let phi = est.angles();
                 let pose = match self.odometry {
                     None => counted,

@@ -249,6 +249,14 @@ fn bad_effect_parameters_are_one_line_errors_naming_field_value_and_range() {
             "sensors.estimator.bandwidth = 1500: must satisfy bandwidth * control_period <= 1",
         ),
         (
+            "[sensors.encoder]\n[sensors.estimator]\ninnovation = \"dead-zone\"\n",
+            "sensors.estimator.innovation = \"dead-zone\": must be one of interval, linear",
+        ),
+        (
+            "[sensors.encoder]\n[sensors.estimator]\nodometry = \"count\"\n",
+            "sensors.estimator.odometry = \"count\": must be one of estimate, counts",
+        ),
+        (
             "[sensors.encoder]\n[sensors.estimator]\nkind = \"levant\"\nlipschitz = -3\n",
             "sensors.estimator.lipschitz = -3: must be positive and finite",
         ),

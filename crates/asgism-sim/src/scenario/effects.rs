@@ -175,9 +175,24 @@ pub fn estimator(
     c: &Check,
     s: &SensorsFile,
     period: f64,
-) -> Result<Option<EstimatorKind>, InputError> {
+) -> Result<(Option<EstimatorKind>, ChainOptions), InputError> {
     let Some(e) = &s.estimator else {
-        return Ok(s.encoder.as_ref().map(|_| EstimatorKind::RECOMMENDED));
+        let kind = s.encoder.as_ref().map(|_| EstimatorKind::RECOMMENDED);
+        return Ok((kind, ChainOptions::default()));
+    };
+    let innovation = c.one_of(
+        "sensors.estimator.innovation",
+        &e.innovation,
+        &["interval", "linear"],
+    )?;
+    let odometry = c.one_of(
+        "sensors.estimator.odometry",
+        &e.odometry,
+        &["estimate", "counts"],
+    )?;
+    let options = ChainOptions {
+        interval_innovation: innovation == "interval",
+        odometry_on_estimate: odometry == "estimate",
     };
     let kind = c.one_of(
         "sensors.estimator.kind",
@@ -203,7 +218,28 @@ pub fn estimator(
     };
     k.validate(period)
         .map_err(|(field, v, msg)| c.fail(&format!("sensors.estimator.{field}"), v, msg))?;
-    Ok(Some(k))
+    Ok((Some(k), options))
+}
+
+/// The two choices of the measurement chain around the estimator
+/// (`[sensors.estimator]`'s `innovation` and `odometry`; `docs/effects.md`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ChainOptions {
+    /// The observer reads a count as the interval `[φ̃, φ̃ + Δ)` (`innovation =
+    /// "interval"`, the default), or as the angle `φ̃` (`"linear"`).
+    pub interval_innovation: bool,
+    /// The pose is dead-reckoned on the estimator's angles (`odometry = "estimate"`,
+    /// the default), or on the raw counts (`"counts"`).
+    pub odometry_on_estimate: bool,
+}
+
+impl Default for ChainOptions {
+    fn default() -> Self {
+        ChainOptions {
+            interval_innovation: true,
+            odometry_on_estimate: true,
+        }
+    }
 }
 
 /// The noise of a parsed `[sensors]` table: `σ` of position, heading, wheel angle and

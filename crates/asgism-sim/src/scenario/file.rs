@@ -177,6 +177,13 @@ pub struct EstimatorFile {
     pub bandwidth: f64,
     /// Levant's Lipschitz constant `L`, a bound on `|φ̈|` (rad/s²), `> 0`. Default 100.
     pub lipschitz: f64,
+    /// The observer's innovation: `interval` (a count read as the interval of angles
+    /// it stands for; no correction inside it) or `linear` (the count itself). Default
+    /// `interval`.
+    pub innovation: String,
+    /// What the pose is dead-reckoned on: `estimate` (the estimator's angles) or
+    /// `counts` (the raw counts). Default `estimate`.
+    pub odometry: String,
 }
 
 impl Default for EstimatorFile {
@@ -185,6 +192,8 @@ impl Default for EstimatorFile {
             kind: "observer".into(),
             bandwidth: asgism_core::RECOMMENDED_BANDWIDTH,
             lipschitz: 100.0,
+            innovation: "interval".into(),
+            odometry: "estimate".into(),
         }
     }
 }

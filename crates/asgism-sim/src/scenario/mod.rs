@@ -47,6 +47,9 @@ pub struct Scenario {
     /// The wheel-rate estimator after the encoders (`[sensors.estimator]`, the
     /// recommended one by default with encoders); `None` without encoders.
     pub estimator: Option<EstimatorKind>,
+    /// The chain's choices around the estimator (`[sensors.estimator]`'s `innovation`
+    /// and `odometry`).
+    pub chain: effects::ChainOptions,
     /// Measurement noise (`[sensors.noise]`): `σ` of position, heading, wheel angle,
     /// wheel rate (m, rad, rad, rad/s) and the seed; `None` = none.
     pub noise: Option<([f64; 4], u64)>,
@@ -665,7 +668,7 @@ pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> 
     let footprint_radius = c.non_negative("simulation.footprint_radius", s.footprint_radius)?;
     let plant_effects = effects::effects(&c, &f, &plant, dt)?;
     let encoder = effects::encoder(&c, &f.sensors)?;
-    let estimator = effects::estimator(&c, &f.sensors, s.control_period)?;
+    let (estimator, chain) = effects::estimator(&c, &f.sensors, s.control_period)?;
     let noise = effects::noise(&c, &f.sensors)?;
 
     let sc = Scenario {
@@ -676,6 +679,7 @@ pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> 
         effects: plant_effects,
         encoder,
         estimator,
+        chain,
         noise,
         scene: Scene {
             name: f.name.clone(),
