@@ -249,6 +249,14 @@ fn bad_effect_parameters_are_one_line_errors_naming_field_value_and_range() {
             "sensors.estimator.bandwidth = 1500: must satisfy bandwidth * control_period <= 1",
         ),
         (
+            "[sensors.encoder]\n[sensors.estimator]\ninnovation = \"dead-zone\"\n",
+            "sensors.estimator.innovation = \"dead-zone\": must be one of interval, linear",
+        ),
+        (
+            "[sensors.encoder]\n[sensors.estimator]\nodometry = \"count\"\n",
+            "sensors.estimator.odometry = \"count\": must be one of estimate, counts",
+        ),
+        (
             "[sensors.encoder]\n[sensors.estimator]\nkind = \"levant\"\nlipschitz = -3\n",
             "sensors.estimator.lipschitz = -3: must be positive and finite",
         ),
@@ -330,7 +338,8 @@ fn bad_effect_parameters_are_one_line_errors_naming_field_value_and_range() {
 /// 60 s at 1 kHz, only the counts changed; then with a 5 ms actuator and wheel-rate
 /// noise): chattering, peak torque, time to goal, collisions, body clearance. With the
 /// estimator bypassed (`kind = "backward-difference"`) the 4096-count chattering is
-/// above 20,000 N m/s: the test fails without the estimator (break-check).
+/// above 1,000 N m/s (measured 8,903; through the estimator 0.9): the test fails
+/// without the estimator (break-check).
 #[test]
 fn asg_ism_safe_meets_the_encoder_targets_through_the_default_estimator() {
     let go = |pairs: &[(&str, &str)]| {
@@ -392,20 +401,21 @@ fn asg_ism_safe_meets_the_encoder_targets_through_the_default_estimator() {
         ("sensors.encoder.counts", "4096"),
         ("sensors.estimator.kind", "backward-difference"),
     ]);
-    assert!(s.chattering > 20_000.0, "bypassed: {}", s.chattering);
+    assert!(s.chattering > 1_000.0, "bypassed: {}", s.chattering);
 }
 
 /// Issue 24: "asg-ism-safe's chattering is the lowest of every controller that reaches
 /// the goal, with the same encoders and estimator" (paper scene, footprint 0.2 m, 60 s at
 /// 1 kHz; every controller of `asgism compare`, each on the scenario's one measurement
-/// chain: 4096, 1024 and 500 counts, the default observer). Measured at this change
-/// (`asgism compare --set simulation.footprint_radius=0.2 --set
-/// sensors.encoder.counts=N`): the others that reach are smc (with a collision) and
-/// plan-track, 186.1 / 290.3 / 232.1 N m/s against asg-ism-safe's 38.6 / 128.8 /
-/// 231.8 (at 500 counts the margin is 0.1 %). With the estimator bypassed
-/// (`sensors.estimator.kind = "backward-difference"`, 4096 counts) asg-ism-safe's
-/// 23,736 N m/s is the highest of the three (plan-track 2,239, smc 2,706): the claim
-/// then fails, and the test checks that it does (a break-check kept in the test).
+/// chain: 4096, 1024 and 500 counts, the default observer with its interval innovation
+/// and the odometry on its angles). Measured at this change (`asgism compare --set
+/// simulation.footprint_radius=0.2 --set sensors.encoder.counts=N`): the others that
+/// reach are plan-track 1.3 / 3.4 / 5.7 N m/s, mppi 3.6 / 3.7 / 3.9 and smc (with a
+/// collision) ~4,150, against asg-ism-safe's 0.9 / 2.2 / 3.8 (at 500 counts the margin
+/// to mppi is 3 %: mppi's own floor, its 30 Hz re-plans, is 3.4 N m/s with exact
+/// states). With the estimator bypassed (`sensors.estimator.kind =
+/// "backward-difference"`, 4096 counts) the claim fails, and the test checks that it
+/// does (a break-check kept in the test).
 #[test]
 fn asg_ism_safe_chatters_least_of_the_controllers_that_reach_through_encoders() {
     let ranking = |extra: &[(&str, &str)]| {
@@ -434,34 +444,93 @@ fn asg_ism_safe_chatters_least_of_the_controllers_that_reach_through_encoders() 
         }
         reached
     };
-    // Whether asg-ism-safe reaches and chatters strictly least of those that reach,
-    // `mppi` apart: the MPPI baseline (issue 28, registered after this claim was made)
-    // re-plans at 30 Hz and tracks through a wheel-rate PI loop; through the same
-    // encoders it chatters less than asg-ism-safe (5.4 against 38.6 N m/s at 4096
-    // counts), which the last check of this test pins, so the claim of issue 24 is
-    // stated against the other controllers (docs/effects.md).
+    // Whether asg-ism-safe reaches and chatters strictly least of those that reach.
     let least = |reached: &[(&str, f64)]| {
         let safe = reached.iter().find(|(n, _)| *n == "asg-ism-safe")?.1;
         Some(
             reached
                 .iter()
-                .all(|&(name, chat)| name == "asg-ism-safe" || name == "mppi" || safe < chat),
+                .all(|&(name, chat)| name == "asg-ism-safe" || safe < chat),
         )
     };
-    let mut mppi_below = Vec::new();
     for counts in ["4096", "1024", "500"] {
         let reached = ranking(&[("sensors.encoder.counts", counts)]);
+        // plan-track and mppi reach too: the claim is a comparison.
+        assert!(reached.len() >= 3, "{counts} counts: {reached:?}");
         assert_eq!(least(&reached), Some(true), "{counts} counts: {reached:?}");
-        let chat = |n: &str| reached.iter().find(|(m, _)| *m == n).map(|r| r.1);
-        mppi_below
-            .push(matches!((chat("mppi"), chat("asg-ism-safe")), (Some(m), Some(s)) if m < s));
     }
-    // What the docs say of MPPI: it reaches and chatters less at 4096 counts.
-    assert!(mppi_below[0], "mppi at 4096 counts: {mppi_below:?}");
     // The same check with the estimator bypassed does not hold: the claim rests on it.
     let bypassed = ranking(&[
         ("sensors.encoder.counts", "4096"),
         ("sensors.estimator.kind", "backward-difference"),
     ]);
     assert_eq!(least(&bypassed), Some(false), "bypassed: {bypassed:?}");
+}
+
+/// The chain dead-reckons the pose on the observer's angles (issue 24): a wheel
+/// resting on a count boundary flips the count every period; the pose the chain
+/// reports then stays put (to 10⁻⁹ m), where the counted odometry jumps by a count's
+/// arc `rΔ/2` and back. In motion the chain's pose follows the truth to within two
+/// counts' arcs. Break-check: without the odometry on the estimate (the counted pose)
+/// the first assertion fails.
+#[test]
+fn the_chain_dead_reckons_on_the_estimated_angles() {
+    use asgism_core::{EstimatorKind, WheelRateEstimator};
+    use asgism_sim::sensing::MeasurementChain;
+    let nominal = asgism_core::DiffDriveParams::default();
+    let spec = EncoderSpec {
+        counts: 500,
+        pose: PoseSource::DeadReckoning,
+    };
+    let d = spec.resolution();
+    let start = State::at_rest(-8.0, -5.0, 0.3);
+    let chain = |start: &State| {
+        MeasurementChain::new(
+            Some(EncoderSensor::new(spec, &nominal, start)),
+            Some(WheelRateEstimator::new(EstimatorKind::RECOMMENDED, nominal).with_quantum(d)),
+            None,
+        )
+    };
+    // At rest on the boundary 11Δ of the right wheel.
+    let mut c = chain(&start);
+    let mut counted = EncoderSensor::new(spec, &nominal, &start);
+    let (mut spread, mut counted_spread) = (0.0f64, 0.0f64);
+    let mut first = None;
+    for k in 0..2000 {
+        let mut x = start;
+        x.q[3] = 11.0 * d + if k % 2 == 0 { 1e-7 } else { -1e-7 };
+        let t = k as f64 * 1e-3;
+        let m = c.measure(t, &x);
+        let n = counted.measure(t, &x);
+        let p = *first.get_or_insert((m.q[0], m.q[1], n.q[0], n.q[1]));
+        if k > 1000 {
+            spread = spread.max((m.q[0] - p.0).hypot(m.q[1] - p.1));
+            counted_spread = counted_spread.max((n.q[0] - p.2).hypot(n.q[1] - p.3));
+        }
+    }
+    assert!(spread < 1e-9, "chain: {spread} m");
+    assert!(
+        counted_spread > 0.4 * nominal.r * d,
+        "counted: {counted_spread} m"
+    );
+    // A straight run at 10 rad/s: the pose within two counts' arcs of the truth.
+    let mut c = chain(&start);
+    for i in 0..=2000 {
+        let t = i as f64 * 1e-3;
+        let phi = 10.0 * t;
+        let mut x = start;
+        x.q[3] = phi;
+        x.q[4] = phi;
+        x.dphi = Vector2::new(10.0, 10.0);
+        let m = c.measure(t, &x);
+        c.command(&Vector2::zeros());
+        let dist = (m.q[0] - start.q[0]).hypot(m.q[1] - start.q[1]);
+        if i > 500 {
+            assert!(
+                (dist - nominal.r * phi).abs() <= 2.0 * nominal.r * d,
+                "{t}: {dist} vs {}",
+                nominal.r * phi
+            );
+        }
+    }
 }

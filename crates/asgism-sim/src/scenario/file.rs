@@ -172,18 +172,28 @@ pub struct EstimatorFile {
     /// `observer` (model-based, with the commanded torque), `levant` (implicit robust
     /// exact differentiator) or `backward-difference`. Default `observer`.
     pub kind: String,
-    /// The observer's bandwidth `ω₀` (rad/s), `0 < ω₀ T_c ≤ 1`. Default 30.
+    /// The observer's bandwidth `ω₀` (rad/s), `0 < ω₀ T_c ≤ 1`. Default 15
+    /// (`asgism_core::RECOMMENDED_BANDWIDTH`).
     pub bandwidth: f64,
     /// Levant's Lipschitz constant `L`, a bound on `|φ̈|` (rad/s²), `> 0`. Default 100.
     pub lipschitz: f64,
+    /// The observer's innovation: `interval` (a count read as the interval of angles
+    /// it stands for; no correction inside it) or `linear` (the count itself). Default
+    /// `interval`.
+    pub innovation: String,
+    /// What the pose is dead-reckoned on: `estimate` (the estimator's angles) or
+    /// `counts` (the raw counts). Default `estimate`.
+    pub odometry: String,
 }
 
 impl Default for EstimatorFile {
     fn default() -> Self {
         EstimatorFile {
             kind: "observer".into(),
-            bandwidth: 30.0,
+            bandwidth: asgism_core::RECOMMENDED_BANDWIDTH,
             lipschitz: 100.0,
+            innovation: "interval".into(),
+            odometry: "estimate".into(),
         }
     }
 }
