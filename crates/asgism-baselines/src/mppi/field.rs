@@ -10,10 +10,59 @@
 //! errs most near corners and near the medial axis between obstacles, where `d` has a
 //! kink. The test `field_error_is_within_the_bound` measures it. Outside the grid the
 //! nearest border node's value is used (the grid covers the scene with a border).
+//!
+//! The rollouts read an `f32` copy of the nodes from grid coordinates
+//! ([`DistanceField::at2_grid`]): the same interpolation, rounded to `f32` (node values
+//! within half an ulp, ≤ 10⁻⁶ m and 10⁻⁵ cost units at the scenes' ranges, the
+//! interpolation within a few ulps).
 
 use asgism_core::control::asg_ism_safe::bounding_circle;
 use asgism_core::Obstacle;
 use nalgebra::Vector2;
+
+/// Most points [`DistanceField::gather`] reads at once.
+pub const GATHER: usize = 64;
+
+/// The nodes of the cells of up to [`GATHER`] points and their fractions in the cell
+/// ([`DistanceField::gather`]), struct of arrays: `[node][channel][point]`, the nodes
+/// in the order `(i, j)`, `(i + 1, j)`, `(i, j + 1)`, `(i + 1, j + 1)`.
+#[derive(Clone, Debug)]
+pub struct Nodes {
+    v: [[[f32; GATHER]; 2]; 4],
+    fx: [f32; GATHER],
+    fy: [f32; GATHER],
+}
+
+impl Default for Nodes {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Nodes {
+    /// Zeroed.
+    pub fn new() -> Self {
+        Nodes {
+            v: [[[0.0; GATHER]; 2]; 4],
+            fx: [0.0; GATHER],
+            fy: [0.0; GATHER],
+        }
+    }
+
+    /// The bilinear interpolants `(d̃, cost)` of point `l` (the arithmetic of
+    /// [`DistanceField::at2_grid`]).
+    #[inline(always)]
+    pub fn lerp(&self, l: usize) -> (f32, f32) {
+        let (fx, fy) = (self.fx[l], self.fy[l]);
+        let v = &self.v;
+        let ch = |c: usize| {
+            let a = v[0][c][l] + (v[1][c][l] - v[0][c][l]) * fx;
+            let b = v[2][c][l] + (v[3][c][l] - v[2][c][l]) * fx;
+            a + (b - a) * fy
+        };
+        (ch(0), ch(1))
+    }
+}
 
 /// A distance field on a regular grid.
 #[derive(Clone, Debug)]
@@ -25,6 +74,8 @@ pub struct DistanceField {
     ny: usize,
     /// Per node: the distance and a cost of it ([`DistanceField::set_cost`]).
     values: Vec<[f64; 2]>,
+    /// `values` rounded to `f32` (the rollouts' copy).
+    values32: Vec<[f32; 2]>,
 }
 
 impl DistanceField {
@@ -61,6 +112,7 @@ impl DistanceField {
                     .fold(f64::INFINITY, f64::min);
             }
         }
+        let values32 = values.iter().map(|v| [v[0] as f32, v[1] as f32]).collect();
         DistanceField {
             origin: lo,
             h,
@@ -68,6 +120,7 @@ impl DistanceField {
             nx,
             ny,
             values,
+            values32,
         }
     }
 
@@ -80,8 +133,78 @@ impl DistanceField {
     /// costmap of the cost critic: Nav2 reads the inflation cost of a cell, here it is
     /// interpolated between the nodes).
     pub fn set_cost(&mut self, cost: impl Fn(f64) -> f64) {
-        for v in &mut self.values {
+        for (v, w) in self.values.iter_mut().zip(&mut self.values32) {
             v[1] = cost(v[0]);
+            w[1] = v[1] as f32;
+        }
+    }
+
+    /// The grid coordinates `((x − x₀)/h, (y − y₀)/h)` of the point `(x, y)` (m).
+    pub fn grid_coords(&self, x: f64, y: f64) -> (f64, f64) {
+        (
+            (x - self.origin.x) * self.inv_h,
+            (y - self.origin.y) * self.inv_h,
+        )
+    }
+
+    /// `1/h` (1/m).
+    pub fn inv_spacing(&self) -> f64 {
+        self.inv_h
+    }
+
+    /// [`DistanceField::at2`] in `f32` from the grid coordinates `(gx, gy)`
+    /// ([`DistanceField::grid_coords`]): the cell index computed once, one bounds
+    /// check per row of the cell.
+    #[inline(always)]
+    pub fn at2_grid(&self, gx: f32, gy: f32) -> (f32, f32) {
+        let gx = gx.clamp(0.0, (self.nx - 1) as f32);
+        let gy = gy.clamp(0.0, (self.ny - 1) as f32);
+        let i = (gx as usize).min(self.nx.saturating_sub(2));
+        let j = (gy as usize).min(self.ny.saturating_sub(2));
+        let (fx, fy) = (gx - i as f32, gy - j as f32);
+        let k = j * self.nx + i;
+        let v = &self.values32;
+        let (low, high) = (&v[k..k + 2], &v[k + self.nx..k + self.nx + 2]);
+        let lerp = |ch: usize| {
+            let a = low[0][ch] + (low[1][ch] - low[0][ch]) * fx;
+            let b = high[0][ch] + (high[1][ch] - high[0][ch]) * fx;
+            a + (b - a) * fy
+        };
+        (lerp(0), lerp(1))
+    }
+
+    /// Reads the cells of the points of grid coordinates `(gx[l], gy[l])` (at most
+    /// [`GATHER`]) into `out`: the clamping and the fractions in a loop the compiler
+    /// vectorises, then the nodes, each cell's index computed once.
+    #[inline(always)]
+    pub fn gather(&self, gx: &[f32], gy: &[f32], out: &mut Nodes) {
+        let m = gx.len().min(gy.len()).min(GATHER);
+        let (hx, hy) = ((self.nx - 1) as f32, (self.ny - 1) as f32);
+        let (ix, iy) = (self.nx.saturating_sub(2) as f32, self.ny.saturating_sub(2) as f32);
+        let mut cell = [0u32; GATHER];
+        let nx32 = self.nx as u32;
+        for l in 0..m {
+            // clamp as max then min; the cell's corner by truncation (≥ 0 here), at
+            // most the last cell.
+            let x = gx[l].max(0.0).min(hx);
+            let y = gy[l].max(0.0).min(hy);
+            let i = (x as i32 as f32).min(ix);
+            let j = (y as i32 as f32).min(iy);
+            out.fx[l] = x - i;
+            out.fy[l] = y - j;
+            cell[l] = j as u32 * nx32 + i as u32;
+        }
+        let v = &self.values32;
+        let nx = self.nx;
+        for l in 0..m {
+            let k = cell[l] as usize;
+            let (low, high) = (&v[k..k + 2], &v[k + nx..k + nx + 2]);
+            for c in 0..2 {
+                out.v[0][c][l] = low[0][c];
+                out.v[1][c][l] = low[1][c];
+                out.v[2][c][l] = high[0][c];
+                out.v[3][c][l] = high[1][c];
+            }
         }
     }
 

@@ -100,7 +100,7 @@ use asgism_core::{ControlError, Controller, Diagnostics, DiffDriveParams, Obstac
 use core::f64::consts::PI;
 use libm::{cos, exp, remainder, sin, sqrt};
 use nalgebra::Vector2;
-use rng::Rng;
+use rng::NormalBatch;
 
 /// Border of the distance grid around the scene (m).
 const GRID_PADDING: f64 = 3.0;
@@ -193,17 +193,40 @@ fn series<const TS: usize, const TC: usize>(d: f64, d2: f64) -> (f64, f64) {
     (c, d * s)
 }
 
-/// The sample buffers, struct of arrays, sample-major (`[k N + t]`).
+/// Samples rolled out together in [`Mppi::optimise`]: a block's state lives in `f32`
+/// arrays of this length, which the compiler vectorises.
+const BLOCK: usize = 64;
+const _: () = assert!(BLOCK <= field::GATHER);
+
+/// No slot (a step whose positions are not kept).
+const NO_SLOT: usize = usize::MAX;
+
+/// The sample buffers, struct of arrays in blocks of [`BLOCK`] samples: the block of
+/// `m` samples from `k0` holds step `t` of its sample `k0 + b` at `k0 N + t m + b`
+/// (positions: `k0 S + slot m + b`, `S` kept steps).
 #[derive(Clone, Debug)]
 struct Batch {
     /// Feasible speeds and yaw rates.
-    v: Vec<f64>,
-    w: Vec<f64>,
-    /// Rolled-out positions.
-    x: Vec<f64>,
-    y: Vec<f64>,
-    /// Standard normal deviates of `LANES` samples (`2 LANES N`).
-    noise: Vec<f64>,
+    v: Vec<f32>,
+    w: Vec<f32>,
+    /// Rolled-out positions relative to the pose, at the kept steps.
+    x: Vec<f32>,
+    y: Vec<f32>,
+    /// The slot of each step's positions, or [`NO_SLOT`]: the first, every
+    /// `path_align_point_step`-th and the last step (the path critics' points).
+    slot: Vec<usize>,
+    /// Number of slots `S`.
+    slots: usize,
+    /// Standard normal deviates of one step of a block (`2 BLOCK`).
+    noise: Vec<f32>,
+    /// The mean sequence in `f32`.
+    mean_v: Vec<f32>,
+    mean_w: Vec<f32>,
+    /// The path's points relative to the pose (the path critics' window).
+    path_x: Vec<f32>,
+    path_y: Vec<f32>,
+    /// Arc length from the vehicle's path point (the path-align window).
+    arc: Vec<f32>,
     /// Costs and weights.
     cost: Vec<f64>,
     weight: Vec<f64>,
@@ -223,7 +246,7 @@ pub struct Mppi {
     /// Arc length from the path's first point (m).
     arc: Vec<f64>,
     progress: usize,
-    rng: Rng,
+    noise: NormalBatch,
     mean_v: Vec<f64>,
     mean_w: Vec<f64>,
     next_v: Vec<f64>,
@@ -254,6 +277,14 @@ impl Mppi {
         let mut field = DistanceField::new(obstacles, &pts, params.grid_step, GRID_PADDING);
         field.set_cost(|d| inflation_cost(&params, d));
         let (k, n) = (params.batch_size, params.time_steps);
+        let mut slot = vec![NO_SLOT; n];
+        let mut slots = 0;
+        for (t, sl) in slot.iter_mut().enumerate() {
+            if t == 0 || t % params.path_align_point_step == 0 || t == n - 1 {
+                *sl = slots;
+                slots += 1;
+            }
+        }
         Mppi {
             params,
             model,
@@ -262,7 +293,7 @@ impl Mppi {
             path: Vec::new(),
             arc: Vec::new(),
             progress: 0,
-            rng: Rng::new(params.seed),
+            noise: NormalBatch::new(params.seed),
             mean_v: vec![0.0; n],
             mean_w: vec![0.0; n],
             next_v: vec![0.0; n],
@@ -270,9 +301,16 @@ impl Mppi {
             batch: Batch {
                 v: vec![0.0; k * n],
                 w: vec![0.0; k * n],
-                x: vec![0.0; k * n],
-                y: vec![0.0; k * n],
-                noise: vec![0.0; 2 * LANES * n],
+                x: vec![0.0; k * slots],
+                y: vec![0.0; k * slots],
+                slot,
+                slots,
+                noise: vec![0.0; 2 * BLOCK],
+                mean_v: vec![0.0; n],
+                mean_w: vec![0.0; n],
+                path_x: Vec::new(),
+                path_y: Vec::new(),
+                arc: Vec::new(),
                 cost: vec![0.0; k],
                 weight: vec![0.0; k],
             },
@@ -298,6 +336,11 @@ impl Mppi {
                 s += (p - path[i - 1]).norm();
             }
             self.arc.push(s);
+        }
+        let b = &mut self.batch;
+        for buf in [&mut b.path_x, &mut b.path_y, &mut b.arc] {
+            buf.clear();
+            buf.resize(path.len(), 0.0);
         }
         self.progress = 0;
     }
@@ -388,60 +431,63 @@ impl Mppi {
         let pr = self.params;
         let (k_n, n) = (pr.batch_size, pr.time_steps);
         let left = self.path_left();
+        let b = &mut self.batch;
+        for t in 0..n {
+            b.mean_v[t] = self.mean_v[t] as f32;
+            b.mean_w[t] = self.mean_w[t] as f32;
+        }
+        let (ox, oy) = self.field.grid_coords(pose.0, pose.1);
         let ctx = Rollout {
             pr,
-            pose,
-            cs0: (cos(pose.2), sin(pose.2)),
-            rates0: (v0, w0),
+            cs0: (cos(pose.2) as f32, sin(pose.2) as f32),
+            th0: pose.2,
+            rates0: (v0 as f32, w0 as f32),
             use_goal: left <= pr.goal_threshold,
             use_goal_angle: left <= pr.goal_angle_threshold && pr.goal_heading.is_some(),
             use_forward: left >= pr.prefer_forward_threshold,
             use_inflation: left >= pr.near_goal_distance,
-            goal: self.goal,
-            mean_v: &self.mean_v[..n],
-            mean_w: &self.mean_w[..n],
+            goal: ((self.goal.x - pose.0) as f32, (self.goal.y - pose.1) as f32),
+            grid0: (ox as f32, oy as f32),
+            mean_v: &b.mean_v,
+            mean_w: &b.mean_w,
+            slot: &b.slot,
             field: &self.field,
         };
-        // Every |ω_t Δ| ≤ ω_max Δ: the short series of `cos_sin_small` for all of them.
+        // Every |ω_t Δ| ≤ ω_max Δ: the short series for all of them.
         let small = pr.wz_max * pr.model_dt <= 0.1;
-        let b = &mut self.batch;
-        let rng = &mut self.rng;
-        let chunks = k_n / LANES;
-        for j in 0..chunks + k_n % LANES {
-            // LANES samples at a time, then the rest one by one.
-            let (k0, m) = if j < chunks {
-                (j * LANES, LANES)
-            } else {
-                (chunks * LANES + (j - chunks), 1)
-            };
-            let span = k0 * n..(k0 + m) * n;
-            let out = Lanes {
-                noise: &mut b.noise[..2 * m * n],
-                v: &mut b.v[span.clone()],
-                w: &mut b.w[span.clone()],
-                x: &mut b.x[span.clone()],
-                y: &mut b.y[span],
+        let s_n = b.slots;
+        for k0 in (0..k_n).step_by(BLOCK) {
+            let m = BLOCK.min(k_n - k0);
+            let out = Block {
+                noise: &mut b.noise[..2 * m],
+                v: &mut b.v[k0 * n..(k0 + m) * n],
+                w: &mut b.w[k0 * n..(k0 + m) * n],
+                x: &mut b.x[k0 * s_n..(k0 + m) * s_n],
+                y: &mut b.y[k0 * s_n..(k0 + m) * s_n],
                 cost: &mut b.cost[k0..k0 + m],
             };
-            match (m, small) {
-                (LANES, true) => ctx.roll::<LANES, true>(rng, out),
-                (LANES, false) => ctx.roll::<LANES, false>(rng, out),
-                (_, true) => ctx.roll::<1, true>(rng, out),
-                (_, false) => ctx.roll::<1, false>(rng, out),
+            if small {
+                ctx.roll::<true>(&mut self.noise, out);
+            } else {
+                ctx.roll::<false>(&mut self.noise, out);
             }
         }
-        self.score_path();
+        self.score_path(pose);
         let b = &mut self.batch;
         let best = b.cost.iter().copied().fold(f64::INFINITY, f64::min);
         softmax(&b.cost, pr.temperature, &mut b.weight);
         self.next_v.fill(0.0);
         self.next_w.fill(0.0);
-        for k in 0..k_n {
-            let wk = b.weight[k];
-            let (bv, bw) = (&b.v[k * n..(k + 1) * n], &b.w[k * n..(k + 1) * n]);
+        for k0 in (0..k_n).step_by(BLOCK) {
+            let m = BLOCK.min(k_n - k0);
+            let wk = &b.weight[k0..k0 + m];
+            if wk.iter().all(|&w| w == 0.0) {
+                continue;
+            }
             for t in 0..n {
-                self.next_v[t] += wk * bv[t];
-                self.next_w[t] += wk * bw[t];
+                let row = k0 * n + t * m..k0 * n + (t + 1) * m;
+                self.next_v[t] += dot(wk, &b.v[row.clone()]);
+                self.next_w[t] += dot(wk, &b.w[row]);
             }
         }
         if pr.smoothing {
@@ -465,8 +511,10 @@ impl Mppi {
         best
     }
 
-    /// The path critics (follow, align), which need the furthest reached path point.
-    fn score_path(&mut self) {
+    /// The path critics (follow, align), which need the furthest reached path point;
+    /// in `f32`, relative to the pose.
+    #[inline(never)]
+    fn score_path(&mut self, pose: (f64, f64, f64)) {
         let pr = self.params;
         let (k_n, n) = (pr.batch_size, pr.time_steps);
         if self.path.len() < 2 {
@@ -485,58 +533,102 @@ impl Mppi {
         while end < self.path.len() && self.arc[end] <= reach {
             end += 1;
         }
-        let path = &self.path[..end];
         let b = &mut self.batch;
-        let mut furthest = start;
-        for k in 0..k_n {
-            let (x, y) = (b.x[k * n + n - 1], b.y[k * n + n - 1]);
-            furthest = furthest.max(nearest(&path[start..], x, y) + start);
+        for i in start..end {
+            b.path_x[i] = (self.path[i].x - pose.0) as f32;
+            b.path_y[i] = (self.path[i].y - pose.1) as f32;
+            b.arc[i] = (self.arc[i] - self.arc[start]) as f32;
         }
+        let s_n = b.slots;
+        let last = b.slot[n - 1];
+        // The furthest path point that is the nearest to some sample's last point
+        // (the first of equals for each sample).
+        let (px, py) = (&b.path_x[start..end], &b.path_y[start..end]);
+        let mut furthest = 0u32;
+        for k0 in (0..k_n).step_by(BLOCK) {
+            let m = BLOCK.min(k_n - k0);
+            let row = k0 * s_n + last * m..k0 * s_n + (last + 1) * m;
+            let (xs, ys) = (&b.x[row.clone()], &b.y[row]);
+            let mut best_d = [f32::INFINITY; BLOCK];
+            let mut best = [0u32; BLOCK];
+            let (best_d, best) = (&mut best_d[..m], &mut best[..m]);
+            for (p, (&qx, &qy)) in px.iter().zip(py).enumerate() {
+                for l in 0..m {
+                    let (ex, ey) = (xs[l] - qx, ys[l] - qy);
+                    let d = ex * ex + ey * ey;
+                    let closer = d < best_d[l];
+                    best_d[l] = if closer { d } else { best_d[l] };
+                    best[l] = if closer { p as u32 } else { best[l] };
+                }
+            }
+            furthest = best.iter().fold(furthest, |a, &i| a.max(i));
+        }
+        let furthest = start + furthest as usize;
         if use_follow {
-            let target = self.path[(furthest + pr.path_follow_offset).min(self.path.len() - 1)];
-            for k in 0..k_n {
-                let (x, y) = (b.x[k * n + n - 1], b.y[k * n + n - 1]);
-                let (ex, ey) = (x - target.x, y - target.y);
-                b.cost[k] += pr.path_follow_weight * sqrt(ex * ex + ey * ey);
+            let target = (furthest + pr.path_follow_offset).min(self.path.len() - 1);
+            let tx = (self.path[target].x - pose.0) as f32;
+            let ty = (self.path[target].y - pose.1) as f32;
+            for k0 in (0..k_n).step_by(BLOCK) {
+                let m = BLOCK.min(k_n - k0);
+                let row = k0 * s_n + last * m..k0 * s_n + (last + 1) * m;
+                let (xs, ys) = (&b.x[row.clone()], &b.y[row]);
+                for (c, (&x, &y)) in b.cost[k0..k0 + m].iter_mut().zip(xs.iter().zip(ys)) {
+                    let (ex, ey) = (x - tx, y - ty);
+                    *c += pr.path_follow_weight * sqrt_f32(ex * ex + ey * ey) as f64;
+                }
             }
         }
         if use_align && furthest - start >= pr.path_align_offset {
-            let arc = &self.arc[start..=furthest];
-            let pts = &self.path[start..=furthest];
-            let s0 = arc[0];
+            let arc = &b.arc[start..=furthest];
+            let (px, py) = (&b.path_x[start..=furthest], &b.path_y[start..=furthest]);
             let step = pr.path_align_point_step;
-            for k in 0..k_n {
-                let xs = &b.x[k * n..(k + 1) * n];
-                let ys = &b.y[k * n..(k + 1) * n];
-                let (mut px, mut py) = (xs[0], ys[0]);
-                let mut along = 0.0;
-                let mut i = 0usize;
-                let mut sum = 0.0;
+            let mut along = [0.0f32; BLOCK];
+            let mut at = [0usize; BLOCK];
+            let mut sum = [0.0f32; BLOCK];
+            for k0 in (0..k_n).step_by(BLOCK) {
+                let m = BLOCK.min(k_n - k0);
+                let base = k0 * s_n;
+                along[..m].fill(0.0);
+                at[..m].fill(0);
+                sum[..m].fill(0.0);
                 let mut count = 0usize;
+                let mut prev = b.slot[0];
                 let mut t = step;
                 while t < n {
-                    let (x, y) = (xs[t], ys[t]);
-                    along += sqrt((x - px) * (x - px) + (y - py) * (y - py));
-                    px = x;
-                    py = y;
-                    // The path point at the same arc length (the nearer of the two
-                    // that bracket it).
-                    while i + 1 < arc.len() && arc[i + 1] - s0 < along {
-                        i += 1;
+                    let sl = b.slot[t];
+                    let (r0, r1) = (base + prev * m, base + sl * m);
+                    let (x0, y0) = (&b.x[r0..r0 + m], &b.y[r0..r0 + m]);
+                    let (x1, y1) = (&b.x[r1..r1 + m], &b.y[r1..r1 + m]);
+                    for l in 0..m {
+                        let (dx, dy) = (x1[l] - x0[l], y1[l] - y0[l]);
+                        along[l] += sqrt_f32(dx * dx + dy * dy);
                     }
-                    let j = if i + 1 < arc.len() && arc[i + 1] - s0 - along < along - (arc[i] - s0)
-                    {
-                        i + 1
-                    } else {
-                        i
-                    };
-                    let p = pts[j];
-                    sum += sqrt((p.x - x) * (p.x - x) + (p.y - y) * (p.y - y));
+                    for l in 0..m {
+                        // The path point at the same arc length (the nearer of the
+                        // two that bracket it).
+                        let a = along[l];
+                        let mut i = at[l];
+                        while i + 1 < arc.len() && arc[i + 1] < a {
+                            i += 1;
+                        }
+                        at[l] = i;
+                        let j = if i + 1 < arc.len() && arc[i + 1] - a < a - arc[i] {
+                            i + 1
+                        } else {
+                            i
+                        };
+                        let (ex, ey) = (px[j] - x1[l], py[j] - y1[l]);
+                        sum[l] += sqrt_f32(ex * ex + ey * ey);
+                    }
                     count += 1;
+                    prev = sl;
                     t += step;
                 }
                 if count > 0 {
-                    b.cost[k] += pr.path_align_weight * sum / count as f64;
+                    let scale = pr.path_align_weight / count as f64;
+                    for (c, &s) in b.cost[k0..k0 + m].iter_mut().zip(&sum[..m]) {
+                        *c += scale * s as f64;
+                    }
                 }
             }
         }
@@ -569,202 +661,233 @@ impl Mppi {
     }
 }
 
-/// The index of the point of `path` nearest to `(x, y)`, the first of equals (0 for an
-/// empty path): four interleaved running minima, merged by (distance, index), so that
-/// the result is that of one pass with a strict `<`.
+/// `Σ_l w_l u_l` in `f64`, four partial sums in a fixed order (vectorised; the same
+/// result on every machine).
 #[inline]
-fn nearest(path: &[Vector2<f64>], x: f64, y: f64) -> usize {
-    const W: usize = 4;
-    let mut best_d = [f64::INFINITY; W];
-    let mut best = [0usize; W];
-    let chunks = path.chunks_exact(W);
-    let rest = chunks.remainder();
-    for (c, ps) in chunks.enumerate() {
-        for l in 0..W {
-            let p = ps[l];
-            let d = (p.x - x) * (p.x - x) + (p.y - y) * (p.y - y);
-            if d < best_d[l] {
-                best_d[l] = d;
-                best[l] = c * W + l;
-            }
+fn dot(w: &[f64], u: &[f32]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (wc, uc) = (w.chunks_exact(4), u.chunks_exact(4));
+    let (wr, ur) = (wc.remainder(), uc.remainder());
+    for (a, b) in wc.zip(uc) {
+        for l in 0..4 {
+            acc[l] += a[l] * b[l] as f64;
         }
     }
-    let base = path.len() - rest.len();
-    for (l, p) in rest.iter().enumerate() {
-        let d = (p.x - x) * (p.x - x) + (p.y - y) * (p.y - y);
-        if d < best_d[l] {
-            best_d[l] = d;
-            best[l] = base + l;
-        }
+    for (l, (a, b)) in wr.iter().zip(ur).enumerate() {
+        acc[l] += a * *b as f64;
     }
-    let mut i = 0;
-    let (mut d, mut j) = (f64::INFINITY, 0usize);
-    while i < W {
-        if best_d[i] < d || (best_d[i] == d && best[i] < j) {
-            d = best_d[i];
-            j = best[i];
-        }
-        i += 1;
-    }
-    j
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
 }
 
-/// Samples rolled out side by side (lanes) in [`Mppi::optimise`].
-const LANES: usize = 4;
+/// `√x` in `f32` (IEEE, correctly rounded: the same on every machine).
+#[inline(always)]
+fn sqrt_f32(x: f32) -> f32 {
+    x.sqrt()
+}
 
-/// What a re-plan's rollouts share (step 2–3 of the law, the critics but the path's).
+/// `max(a, b)` as the instruction computes it (`b` if either is NaN; none is here).
+#[inline(always)]
+fn max32(a: f32, b: f32) -> f32 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+/// `min(a, b)` as the instruction computes it.
+#[inline(always)]
+fn min32(a: f32, b: f32) -> f32 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+/// What a re-plan's rollouts share (steps 2–3 of the law, the critics but the path's);
+/// positions relative to the pose, in `f32`.
 struct Rollout<'a> {
     pr: MppiParams,
-    pose: (f64, f64, f64),
     /// `(cos θ, sin θ)` of the pose.
-    cs0: (f64, f64),
+    cs0: (f32, f32),
+    /// The pose's heading `θ` (rad).
+    th0: f64,
     /// The measured `(v, ω)`.
-    rates0: (f64, f64),
+    rates0: (f32, f32),
     use_goal: bool,
     use_goal_angle: bool,
     use_forward: bool,
     use_inflation: bool,
-    goal: Vector2<f64>,
-    mean_v: &'a [f64],
-    mean_w: &'a [f64],
+    /// The goal relative to the pose.
+    goal: (f32, f32),
+    /// The pose's grid coordinates.
+    grid0: (f32, f32),
+    mean_v: &'a [f32],
+    mean_w: &'a [f32],
+    slot: &'a [usize],
     field: &'a DistanceField,
 }
 
-/// The buffers of `M` consecutive samples (sample-major, `[l N + t]`).
-struct Lanes<'b> {
-    /// Their standard normal deviates, `[2 (l N + t)]` for `v`, `+ 1` for `ω`.
-    noise: &'b mut [f64],
-    v: &'b mut [f64],
-    w: &'b mut [f64],
-    x: &'b mut [f64],
-    y: &'b mut [f64],
+/// The buffers of a block of `m` consecutive samples (see [`Batch`]).
+struct Block<'b> {
+    /// One step's deviates: `m` for `v`, then `m` for `ω`.
+    noise: &'b mut [f32],
+    v: &'b mut [f32],
+    w: &'b mut [f32],
+    x: &'b mut [f32],
+    y: &'b mut [f32],
     cost: &'b mut [f64],
 }
 
 impl Rollout<'_> {
-    /// Draws the noise of `M` samples in the order of one sample after the other (so
-    /// the stream, hence every result, does not depend on `M`), then rolls them out
-    /// side by side and scores them; the operations of each sample are those of one
-    /// rollout alone, in the same order (bit-identical for every `M`). `SMALL`: every
-    /// `|ω Δ| ≤ 0.1`, the short series of [`cos_sin_small`] without its branches.
-    #[inline(always)]
-    fn roll<const M: usize, const SMALL: bool>(&self, rng: &mut Rng, out: Lanes<'_>) {
+    /// Rolls out and scores a block of `m ≤ BLOCK` samples, step by step: at each step
+    /// the deviates of the block are drawn (`m` for `v`, then `m` for `ω`), then every
+    /// sample advances by one step in a loop the compiler vectorises. `SMALL`: every
+    /// `|ω Δ| ≤ 0.1`, the rotation by the series `cos δ ≈ 1 − δ²/2 + δ⁴/24`,
+    /// `sin δ ≈ δ (1 − δ²/6 + δ⁴/120)` (remainders below `1.4·10⁻⁹`, under `f32`'s
+    /// resolution); otherwise [`cos_sin_small`] in `f64`.
+    #[inline(never)]
+    fn roll<const SMALL: bool>(&self, rng: &mut NormalBatch, out: Block<'_>) {
         let pr = &self.pr;
         let n = pr.time_steps;
-        let dt = pr.model_dt;
-        let (dv, dw) = (pr.ax_max * dt, pr.az_max * dt);
-        let gv = pr.gamma / (pr.vx_std * pr.vx_std);
-        let gw = pr.gamma / (pr.wz_std * pr.wz_std);
+        let m = out.cost.len();
+        let s_n = out.x.len() / m;
+        let dt = pr.model_dt as f32;
+        let (dv, dw) = ((pr.ax_max * pr.model_dt) as f32, (pr.az_max * pr.model_dt) as f32);
+        let (v_min, v_max, w_max) = (pr.vx_min as f32, pr.vx_max as f32, pr.wz_max as f32);
+        let (sv, sw) = (pr.vx_std as f32, pr.wz_std as f32);
+        let gv = (pr.gamma / (pr.vx_std * pr.vx_std)) as f32;
+        let gw = (pr.gamma / (pr.wz_std * pr.wz_std)) as f32;
+        let r_in = pr.inscribed_radius as f32;
+        let inv_h = self.field.inv_spacing() as f32;
         let goal_heading = pr.goal_heading.unwrap_or(0.0);
-        let goal = self.goal;
-        for z in out.noise.iter_mut() {
-            *z = rng.normal();
-        }
-        let noise = &*out.noise;
-        let mut x = [self.pose.0; M];
-        let mut y = [self.pose.1; M];
-        let mut c = [self.cs0.0; M];
-        let mut s = [self.cs0.1; M];
-        let mut th = [self.pose.2; M];
-        let mut vp = [self.rates0.0; M];
-        let mut wp = [self.rates0.1; M];
-        let mut score = [0.0; M];
-        let mut constraint = [0.0; M];
-        let mut goal_sum = [0.0; M];
-        let mut angle_sum = [0.0; M];
-        let mut backward = [0.0; M];
-        let mut repulsive = [0.0; M];
-        let mut collided = [false; M];
+        let (gx, gy) = self.goal;
+        let (ox, oy) = self.grid0;
+        let mut x = [0.0f32; BLOCK];
+        let mut y = [0.0f32; BLOCK];
+        let mut c = [self.cs0.0; BLOCK];
+        let mut s = [self.cs0.1; BLOCK];
+        let mut vp = [self.rates0.0; BLOCK];
+        let mut wp = [self.rates0.1; BLOCK];
+        let mut score = [0.0f32; BLOCK];
+        let mut constraint = [0.0f32; BLOCK];
+        let mut backward = [0.0f32; BLOCK];
+        let mut goal_sum = [0.0f32; BLOCK];
+        let mut repulsive = [0.0f32; BLOCK];
+        // 1 until the sample enters the inscribed radius, then 0.
+        let mut alive = [1.0f32; BLOCK];
+        let mut gxs = [0.0f32; BLOCK];
+        let mut gys = [0.0f32; BLOCK];
+        let mut nodes = field::Nodes::new();
+        let mut th = [self.th0; BLOCK];
+        let mut angle_sum = [0.0f64; BLOCK];
+        let (x, y, c, s) = (&mut x[..m], &mut y[..m], &mut c[..m], &mut s[..m]);
+        let (vp, wp, score) = (&mut vp[..m], &mut wp[..m], &mut score[..m]);
+        let (constraint, backward) = (&mut constraint[..m], &mut backward[..m]);
+        let (goal_sum, repulsive) = (&mut goal_sum[..m], &mut repulsive[..m]);
+        let (alive, th, angle_sum) = (&mut alive[..m], &mut th[..m], &mut angle_sum[..m]);
+        let (gxs, gys) = (&mut gxs[..m], &mut gys[..m]);
+        let inflation = if self.use_inflation { 1.0 } else { 0.0 };
         // Steps until the next point of the cost critic (every cost_point_step-th,
         // from the first).
         let mut until_check = 0usize;
         for t in 0..n {
+            rng.fill(out.noise);
+            let (zv, zw) = out.noise.split_at(m);
             let (mv, mw) = (self.mean_v[t], self.mean_w[t]);
-            for l in 0..M {
-                let i = l * n + t;
-                let uv = mv + pr.vx_std * noise[2 * i];
-                let uw = mw + pr.wz_std * noise[2 * i + 1];
-                constraint[l] += (uv - pr.vx_max).max(0.0) + (pr.vx_min - uv).max(0.0);
-                // clamp(lo, hi) as max then min (lo ≤ hi; no NaN here).
-                let v = uv
-                    .max(pr.vx_min)
-                    .min(pr.vx_max)
-                    .max(vp[l] - dv)
-                    .min(vp[l] + dv);
-                let w = uw
-                    .max(-pr.wz_max)
-                    .min(pr.wz_max)
-                    .max(wp[l] - dw)
-                    .min(wp[l] + dw);
+            let (av, aw) = (gv * mv, gw * mw);
+            let row = t * m..(t + 1) * m;
+            let (ov, ow) = (&mut out.v[row.clone()], &mut out.w[row]);
+            for l in 0..m {
+                let uv = mv + sv * zv[l];
+                let uw = mw + sw * zw[l];
+                constraint[l] += max32(uv - v_max, 0.0) + max32(v_min - uv, 0.0);
+                let v = min32(max32(min32(max32(uv, v_min), v_max), vp[l] - dv), vp[l] + dv);
+                let w = min32(max32(min32(max32(uw, -w_max), w_max), wp[l] - dw), wp[l] + dw);
                 vp[l] = v;
                 wp[l] = w;
                 x[l] += v * c[l] * dt;
                 y[l] += v * s[l] * dt;
                 let d = w * dt;
                 let (cd, sd) = if SMALL {
-                    series::<4, 5>(d, d * d)
+                    let d2 = d * d;
+                    (
+                        1.0 - d2 * (0.5 - d2 * (1.0 / 24.0)),
+                        d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0))),
+                    )
                 } else {
-                    cos_sin_small(d)
+                    let (cd, sd) = cos_sin_small(d as f64);
+                    (cd as f32, sd as f32)
                 };
                 let c1 = c[l] * cd - s[l] * sd;
                 s[l] = s[l] * cd + c[l] * sd;
                 c[l] = c1;
-                out.v[i] = v;
-                out.w[i] = w;
-                out.x[i] = x[l];
-                out.y[i] = y[l];
-                score[l] += gv * mv * (v - mv) + gw * mw * (w - mw);
-                backward[l] += (-v).max(0.0);
+                ov[l] = v;
+                ow[l] = w;
+                score[l] += av * (v - mv) + aw * (w - mw);
+                backward[l] += max32(-v, 0.0);
+            }
+            let sl = self.slot[t];
+            if sl != NO_SLOT {
+                let row = sl * m..(sl + 1) * m;
+                out.x[row.clone()].copy_from_slice(x);
+                out.y[row].copy_from_slice(y);
             }
             if self.use_goal {
-                for l in 0..M {
-                    let (ex, ey) = (x[l] - goal.x, y[l] - goal.y);
-                    goal_sum[l] += sqrt(ex * ex + ey * ey);
+                for l in 0..m {
+                    let (ex, ey) = (x[l] - gx, y[l] - gy);
+                    goal_sum[l] += sqrt_f32(ex * ex + ey * ey);
                 }
             }
             if self.use_goal_angle {
-                for l in 0..M {
-                    th[l] += out.w[l * n + t] * dt;
+                for l in 0..m {
+                    th[l] += (ow[l] * dt) as f64;
                     // The angle difference in [−π, π].
                     angle_sum[l] += remainder(th[l] - goal_heading, 2.0 * PI).abs();
                 }
             }
             if until_check == 0 {
                 until_check = pr.cost_point_step;
-                for l in 0..M {
-                    if !collided[l] {
-                        let (d, cost) = self.field.at2(x[l], y[l]);
-                        if d <= pr.inscribed_radius {
-                            collided[l] = true;
-                        } else if self.use_inflation {
-                            repulsive[l] += cost;
-                        }
-                    }
+                // The grid coordinates (vectorised), the cells' nodes (gathered), the
+                // interpolation and the critic (vectorised).
+                for l in 0..m {
+                    gxs[l] = x[l] * inv_h + ox;
+                    gys[l] = y[l] * inv_h + oy;
+                }
+                self.field.gather(gxs, gys, &mut nodes);
+                for l in 0..m {
+                    let (d, cost) = nodes.lerp(l);
+                    let hit = d <= r_in;
+                    alive[l] = if hit { 0.0 } else { alive[l] };
+                    repulsive[l] += alive[l] * cost;
                 }
             }
             until_check -= 1;
         }
+        debug_assert_eq!(s_n * m, out.x.len());
+        let dt = pr.model_dt;
         let inv_n = 1.0 / n as f64;
         let n_cost = (n - 1) / pr.cost_point_step + 1;
         let cost_scale = pr.cost_weight / n_cost as f64;
-        for l in 0..M {
-            let mut score = score[l];
-            score += pr.constraint_weight * constraint[l] * dt;
+        for l in 0..m {
+            let mut sc = score[l] as f64;
+            sc += pr.constraint_weight * constraint[l] as f64 * dt;
             if self.use_forward {
-                score += pr.prefer_forward_weight * backward[l] * dt;
+                sc += pr.prefer_forward_weight * backward[l] as f64 * dt;
             }
             if self.use_goal {
-                score += pr.goal_weight * goal_sum[l] * inv_n;
+                sc += pr.goal_weight * goal_sum[l] as f64 * inv_n;
             }
             if self.use_goal_angle {
-                score += pr.goal_angle_weight * angle_sum[l] * inv_n;
+                sc += pr.goal_angle_weight * angle_sum[l] * inv_n;
             }
-            score += if collided[l] {
+            sc += if alive[l] == 0.0 {
                 pr.collision_cost * cost_scale
             } else {
-                repulsive[l] * cost_scale
+                inflation * repulsive[l] as f64 * cost_scale
             };
-            out.cost[l] = score;
+            out.cost[l] = sc;
         }
     }
 }
@@ -773,7 +896,7 @@ impl Controller for Mppi {
     /// Reseeds the noise, empties the sequence, the command history and the loop's
     /// integral, and restarts at the path's first point.
     fn reset(&mut self, t0: f64, _meas: &State) {
-        self.rng.seed(self.params.seed);
+        self.noise.seed(self.params.seed);
         self.mean_v.fill(0.0);
         self.mean_w.fill(0.0);
         self.history = [(0.0, 0.0); 4];

@@ -1,6 +1,12 @@
 //! The noise source of `mppi`: xoshiro256++ seeded through SplitMix64, and standard
 //! normal deviates by Marsaglia and Tsang's ziggurat.
 //!
+//! [`Rng`] draws one `f64` deviate at a time; [`NormalBatch`], the generator of the
+//! rollouts, fills a buffer with `f32` deviates from four interleaved xoshiro256++
+//! streams, two deviates per 64-bit output (7 bits of layer and a 25-bit signed
+//! uniform each), the ziggurat's rectangle test branch-free on integers, the rare
+//! wedges and the tail (≈ 1.2 % of the draws) finished by an [`Rng`] of its own.
+//!
 //! Integer arithmetic and the pure-Rust `libm` only, so that a seed gives the same
 //! numbers on every machine.
 //!
@@ -114,7 +120,7 @@ impl Rng {
     /// outside the layer's rectangle: the tail or the wedge test, then new draws.
     #[cold]
     #[inline(never)]
-    fn normal_rest(&mut self, mut i: usize, mut u: f64, mut z: f64) -> f64 {
+    pub(crate) fn normal_rest(&mut self, mut i: usize, mut u: f64, mut z: f64) -> f64 {
         loop {
             if i == 0 {
                 // The tail beyond r (Marsaglia 1964).
@@ -137,6 +143,137 @@ impl Rng {
             z = u * self.x[i];
             if z.abs() < self.x[i + 1] {
                 return z;
+            }
+        }
+    }
+}
+
+/// Number of interleaved xoshiro256++ streams of [`NormalBatch`].
+const STREAMS: usize = 4;
+/// Bits of the uniform of a 32-bit word of [`NormalBatch`]: `2^24`.
+const UNIT: f64 = (1u64 << 24) as f64;
+
+/// Standard normal `f32` deviates in batches (the noise of `mppi`'s rollouts).
+///
+/// Each 32-bit half `h` of an output of four interleaved xoshiro256++ streams is one
+/// ziggurat candidate: layer `i = h mod 128`, signed uniform `j = h >> 7` (arithmetic,
+/// `j ∈ [−2²⁴, 2²⁴)`), `z = j x_i / 2²⁴`. It is accepted when `|j| < ⌈2²⁴ x_{i+1}/x_i⌉`
+/// (the exact rectangle test `|z| < x_{i+1}` for an integer `j`), and otherwise the
+/// wedge or the tail of Marsaglia and Tsang's algorithm decides with the uniforms of
+/// an [`Rng`] of its own, which then draws a fresh deviate if the candidate is
+/// rejected (the ziggurat's restart). The distribution is the ziggurat's to the
+/// 24 bits of the uniform (the deviates of the rectangles lie on a lattice of pitch
+/// `x_i / 2²⁴ ≤ 2.2·10⁻⁷`) and to `f32` rounding.
+#[derive(Clone, Debug)]
+pub struct NormalBatch {
+    /// The four streams' states, word-major (`s[word][stream]`).
+    s: [[u64; STREAMS]; 4],
+    /// The wedges and tail.
+    aux: Rng,
+    /// `⌈2²⁴ x_{i+1}/x_i⌉`.
+    k: [u32; LAYERS],
+    /// `x_i / 2²⁴`.
+    w: [f32; LAYERS],
+}
+
+impl NormalBatch {
+    /// A generator seeded from `seed` ([`NormalBatch::seed`]).
+    pub fn new(seed: u64) -> Self {
+        let aux = Rng::new(seed);
+        let mut k = [0u32; LAYERS];
+        let mut w = [0.0f32; LAYERS];
+        for i in 0..LAYERS {
+            k[i] = libm::ceil(UNIT * aux.x[i + 1] / aux.x[i]) as u32;
+            w[i] = (aux.x[i] / UNIT) as f32;
+        }
+        let mut g = NormalBatch {
+            s: [[0; STREAMS]; 4],
+            aux,
+            k,
+            w,
+        };
+        g.seed(seed);
+        g
+    }
+
+    /// Restarts from `seed`: the streams' states are the first 16 SplitMix64 outputs
+    /// of `seed`, the wedges' [`Rng`] is seeded with the 17th (no allocation).
+    pub fn seed(&mut self, seed: u64) {
+        let mut z = seed;
+        for word in 0..4 {
+            for l in 0..STREAMS {
+                self.s[word][l] = splitmix64(&mut z);
+            }
+        }
+        for l in 0..STREAMS {
+            if (0..4).all(|word| self.s[word][l] == 0) {
+                self.s[0][l] = 1;
+            }
+        }
+        self.aux.seed(splitmix64(&mut z));
+    }
+
+    /// One output of each stream (xoshiro256++, side by side).
+    #[inline(always)]
+    fn next(&mut self) -> [u64; STREAMS] {
+        let s = &mut self.s;
+        let mut out = [0u64; STREAMS];
+        for l in 0..STREAMS {
+            out[l] = s[0][l]
+                .wrapping_add(s[3][l])
+                .rotate_left(23)
+                .wrapping_add(s[0][l]);
+            let t = s[1][l] << 17;
+            s[2][l] ^= s[0][l];
+            s[3][l] ^= s[1][l];
+            s[1][l] ^= s[2][l];
+            s[0][l] ^= s[3][l];
+            s[2][l] ^= t;
+            s[3][l] = s[3][l].rotate_left(45);
+        }
+        out
+    }
+
+    /// The deviate of the 32-bit word `h` (see the type's documentation).
+    #[inline(always)]
+    fn deviate(&mut self, h: u32) -> f32 {
+        let i = (h & 0x7F) as usize;
+        let j = (h as i32) >> 7;
+        if j.unsigned_abs() < self.k[i] {
+            return j as f32 * self.w[i];
+        }
+        self.rest(i, j)
+    }
+
+    /// The wedge or the tail of the candidate `(i, j)` (out of line: ≈ 1.2 % of the
+    /// words).
+    #[cold]
+    #[inline(never)]
+    fn rest(&mut self, i: usize, j: i32) -> f32 {
+        let u = j as f64 / UNIT;
+        let z = u * self.aux.x[i];
+        self.aux.normal_rest(i, u, z) as f32
+    }
+
+    /// Fills `out` with standard normal deviates, in order: the words of one output
+    /// of the four streams (stream 0's low half, its high half, stream 1's, …), then
+    /// the next output's; a final partial group discards the words it does not use.
+    #[inline(never)]
+    pub fn fill(&mut self, out: &mut [f32]) {
+        let mut groups = out.chunks_exact_mut(2 * STREAMS);
+        for g in &mut groups {
+            let r = self.next();
+            for l in 0..STREAMS {
+                g[2 * l] = self.deviate(r[l] as u32);
+                g[2 * l + 1] = self.deviate((r[l] >> 32) as u32);
+            }
+        }
+        let rest = groups.into_remainder();
+        if !rest.is_empty() {
+            let r = self.next();
+            for (n, z) in rest.iter_mut().enumerate() {
+                let word = r[n / 2] >> (32 * (n % 2));
+                *z = self.deviate(word as u32);
             }
         }
     }
@@ -181,5 +318,48 @@ mod tests {
         assert!((m4 / nf - 3.0).abs() < 3e-2, "fourth moment {}", m4 / nf);
         // P(|Z| > r) = 5.76e-4: 576 expected, sd 24.
         assert!((tail as f64 - 576.0).abs() < 120.0, "tail {tail}");
+    }
+
+    /// The batched deviates have the moments, the tail mass and the central mass of
+    /// N(0, 1), the wedges' and tail's share of the words is the ziggurat's, and the
+    /// same seed gives the same deviates.
+    #[test]
+    fn batched_ziggurat_is_standard_normal() {
+        let mut g = NormalBatch::new(7);
+        let n = 1_000_000;
+        let mut buf = vec![0.0f32; n];
+        g.fill(&mut buf);
+        let (mut m1, mut m2, mut m4, mut tail, mut centre) = (0.0, 0.0, 0.0, 0usize, 0usize);
+        for &z in &buf {
+            let z = z as f64;
+            m1 += z;
+            m2 += z * z;
+            m4 += z * z * z * z;
+            if z.abs() > R {
+                tail += 1;
+            }
+            if z.abs() < 0.5 {
+                centre += 1;
+            }
+        }
+        let nf = n as f64;
+        assert!((m1 / nf).abs() < 5e-3, "mean {}", m1 / nf);
+        assert!((m2 / nf - 1.0).abs() < 5e-3, "variance {}", m2 / nf);
+        assert!((m4 / nf - 3.0).abs() < 3e-2, "fourth moment {}", m4 / nf);
+        assert!((tail as f64 - 576.0).abs() < 120.0, "tail {tail}");
+        // P(|Z| < 0.5) = 0.382925: sd 486 over 10⁶.
+        assert!((centre as f64 - 382_925.0).abs() < 2_500.0, "centre {centre}");
+        // Every rectangle test is exact: k_i / 2²⁴ brackets x_{i+1}/x_i.
+        for i in 0..LAYERS {
+            let r = g.aux.x[i + 1] / g.aux.x[i] * UNIT;
+            assert!(g.k[i] as f64 >= r && (g.k[i] as f64) < r + 1.0, "layer {i}");
+        }
+        let mut h = NormalBatch::new(7);
+        let mut again = vec![0.0f32; 1003];
+        h.fill(&mut again);
+        assert!(again.iter().zip(&buf).all(|(a, b)| a.to_bits() == b.to_bits()));
+        h.seed(8);
+        h.fill(&mut again);
+        assert!(again.iter().zip(&buf).any(|(a, b)| a != b));
     }
 }
