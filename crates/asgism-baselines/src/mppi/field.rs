@@ -20,6 +20,42 @@ use asgism_core::control::asg_ism_safe::bounding_circle;
 use asgism_core::Obstacle;
 use nalgebra::Vector2;
 
+/// `2²³` and its representation.
+const TWO23: f32 = 8_388_608.0;
+const TWO23_BITS: u32 = 0x4B00_0000;
+
+/// `max(a, b)` as the instruction computes it (`b` if either is NaN).
+#[inline(always)]
+fn max_f(a: f32, b: f32) -> f32 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+/// `min(a, b)` as the instruction computes it (`b` if either is NaN).
+#[inline(always)]
+fn min_f(a: f32, b: f32) -> f32 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+/// `⌊x⌋` for `0 ≤ x < 2²²` without a conversion to an integer (vectorises): `x`
+/// rounded to an integer by adding and removing `2²³`, minus 1 if that rounded up.
+#[inline(always)]
+fn floor_small(x: f32) -> f32 {
+    let r = (x + TWO23) - TWO23;
+    if r > x {
+        r - 1.0
+    } else {
+        r
+    }
+}
+
 /// Most points [`DistanceField::gather`] reads at once.
 pub const GATHER: usize = 64;
 
@@ -62,6 +98,14 @@ impl Nodes {
         };
         (ch(0), ch(1))
     }
+
+    /// The smallest distance among the nodes of point `l`'s cell (m).
+    #[inline(always)]
+    pub fn min_distance(&self, l: usize) -> f32 {
+        let v = &self.v;
+        let min = |a: f32, b: f32| if a < b { a } else { b };
+        min(min(v[0][0][l], v[1][0][l]), min(v[2][0][l], v[3][0][l]))
+    }
 }
 
 /// A distance field on a regular grid.
@@ -102,6 +146,11 @@ impl DistanceField {
         hi += Vector2::new(padding, padding);
         let nx = ((hi.x - lo.x) / h).ceil() as usize + 1;
         let ny = ((hi.y - lo.y) / h).ceil() as usize + 1;
+        // The f32 lookups ([`DistanceField::gather`]) index rows and columns below 2²².
+        assert!(
+            nx < 1 << 22 && ny < 1 << 22,
+            "distance grid of {nx} × {ny} nodes: at most 2²² a side"
+        );
         let mut values = vec![[f64::INFINITY, 0.0]; nx * ny];
         for j in 0..ny {
             for i in 0..nx {
@@ -181,23 +230,26 @@ impl DistanceField {
         let m = gx.len().min(gy.len()).min(GATHER);
         let (hx, hy) = ((self.nx - 1) as f32, (self.ny - 1) as f32);
         let (ix, iy) = (self.nx.saturating_sub(2) as f32, self.ny.saturating_sub(2) as f32);
-        let mut cell = [0u32; GATHER];
-        let nx32 = self.nx as u32;
+        let mut ci = [0u32; GATHER];
+        let mut cj = [0u32; GATHER];
         for l in 0..m {
-            // clamp as max then min; the cell's corner by truncation (≥ 0 here), at
-            // most the last cell.
-            let x = gx[l].max(0.0).min(hx);
-            let y = gy[l].max(0.0).min(hy);
-            let i = (x as i32 as f32).min(ix);
-            let j = (y as i32 as f32).min(iy);
+            // clamp as max then min (a NaN becomes 0); the cell's corner by rounding
+            // (adding and removing 2²³) then stepping down if it rounded up, at most
+            // the last cell: all of it in f32 lanes. An integer-valued f32 below 2²³
+            // plus 2²³ has that integer as the low bits of its representation.
+            let x = min_f(max_f(gx[l], 0.0), hx);
+            let y = min_f(max_f(gy[l], 0.0), hy);
+            let i = min_f(floor_small(x), ix);
+            let j = min_f(floor_small(y), iy);
             out.fx[l] = x - i;
             out.fy[l] = y - j;
-            cell[l] = j as u32 * nx32 + i as u32;
+            ci[l] = (i + TWO23).to_bits() - TWO23_BITS;
+            cj[l] = (j + TWO23).to_bits() - TWO23_BITS;
         }
         let v = &self.values32;
         let nx = self.nx;
         for l in 0..m {
-            let k = cell[l] as usize;
+            let k = cj[l] as usize * nx + ci[l] as usize;
             let (low, high) = (&v[k..k + 2], &v[k + nx..k + nx + 2]);
             for c in 0..2 {
                 out.v[0][c][l] = low[0][c];

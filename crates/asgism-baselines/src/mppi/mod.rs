@@ -254,6 +254,8 @@ pub struct Mppi {
     batch: Batch,
     history: [(f64, f64); 4],
     plan_time: Option<f64>,
+    /// The cost critic's early out (on; off only in the test that it changes nothing).
+    early_out: bool,
     next_plan: f64,
     command: (f64, f64),
     ramp: RateRamp,
@@ -316,6 +318,7 @@ impl Mppi {
             },
             history: [(0.0, 0.0); 4],
             plan_time: None,
+            early_out: true,
             next_plan: 0.0,
             command: (0.0, 0.0),
             ramp: RateRamp::rest(0.0),
@@ -452,6 +455,7 @@ impl Mppi {
             mean_w: &b.mean_w,
             slot: &b.slot,
             field: &self.field,
+            early_out: self.early_out,
         };
         // Every |ω_t Δ| ≤ ω_max Δ: the short series for all of them.
         let small = pr.wz_max * pr.model_dt <= 0.1;
@@ -679,6 +683,23 @@ fn dot(w: &[f64], u: &[f32]) -> f64 {
     (acc[0] + acc[1]) + (acc[2] + acc[3])
 }
 
+/// The smallest of `a` (four running minima; `+∞` for an empty slice).
+#[inline(always)]
+fn min_lanes(a: &[f32]) -> f32 {
+    let mut acc = [f32::INFINITY; 4];
+    let chunks = a.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for l in 0..4 {
+            acc[l] = min32(acc[l], c[l]);
+        }
+    }
+    for (l, &v) in rest.iter().enumerate() {
+        acc[l] = min32(acc[l], v);
+    }
+    min32(min32(acc[0], acc[1]), min32(acc[2], acc[3]))
+}
+
 /// `√x` in `f32` (IEEE, correctly rounded: the same on every machine).
 #[inline(always)]
 fn sqrt_f32(x: f32) -> f32 {
@@ -727,6 +748,8 @@ struct Rollout<'a> {
     mean_w: &'a [f32],
     slot: &'a [usize],
     field: &'a DistanceField,
+    /// Skip the cost critic's lookups that are provably clear (the result is the same).
+    early_out: bool,
 }
 
 /// The buffers of a block of `m` consecutive samples (see [`Batch`]).
@@ -777,6 +800,8 @@ impl Rollout<'_> {
         let mut repulsive = [0.0f32; BLOCK];
         // 1 until the sample enters the inscribed radius, then 0.
         let mut alive = [1.0f32; BLOCK];
+        let mut skip = 0u32;
+        let mut ahead = [0.0f32; BLOCK];
         let mut gxs = [0.0f32; BLOCK];
         let mut gys = [0.0f32; BLOCK];
         let mut nodes = field::Nodes::new();
@@ -787,8 +812,24 @@ impl Rollout<'_> {
         let (constraint, backward) = (&mut constraint[..m], &mut backward[..m]);
         let (goal_sum, repulsive) = (&mut goal_sum[..m], &mut repulsive[..m]);
         let (alive, th, angle_sum) = (&mut alive[..m], &mut th[..m], &mut angle_sum[..m]);
-        let (gxs, gys) = (&mut gxs[..m], &mut gys[..m]);
+        let (gxs, gys, ahead) = (&mut gxs[..m], &mut gys[..m], &mut ahead[..m]);
         let inflation = if self.use_inflation { 1.0 } else { 0.0 };
+        // The early out's bound: a point of the cost critic is provably clear (cost 0,
+        // no collision) when every node of its cell is farther than `thr` (the
+        // inflation radius, or the inscribed radius without inflation). From one
+        // point to the next a sample moves at most `reach`, nodes are within h√2 of
+        // their point and the exact distance is 1-Lipschitz: `j` points after a
+        // lookup whose cell's nodes are at least `D` away, the nodes are at least
+        // `D − j reach − 2√2 h` away. `1e-3` m covers the `f32` rounding.
+        let thr = if self.use_inflation {
+            pr.inflation_radius
+        } else {
+            pr.inscribed_radius
+        };
+        let h = self.field.spacing();
+        let clear = (thr + 2.0 * core::f64::consts::SQRT_2 * h + 1e-3) as f32;
+        let reach = pr.vx_max.max(-pr.vx_min) * pr.model_dt * pr.cost_point_step as f64;
+        let inv_reach = (1.0 / (reach * (1.0 + 1e-4))) as f32;
         // Steps until the next point of the cost critic (every cost_point_step-th,
         // from the first).
         let mut until_check = 0usize;
@@ -849,18 +890,34 @@ impl Rollout<'_> {
             }
             if until_check == 0 {
                 until_check = pr.cost_point_step;
-                // The grid coordinates (vectorised), the cells' nodes (gathered), the
-                // interpolation and the critic (vectorised).
-                for l in 0..m {
-                    gxs[l] = x[l] * inv_h + ox;
-                    gys[l] = y[l] * inv_h + oy;
-                }
-                self.field.gather(gxs, gys, &mut nodes);
-                for l in 0..m {
-                    let (d, cost) = nodes.lerp(l);
-                    let hit = d <= r_in;
-                    alive[l] = if hit { 0.0 } else { alive[l] };
-                    repulsive[l] += alive[l] * cost;
+                if skip > 0 {
+                    // Early out: every alive sample of the block is provably clear.
+                    skip -= 1;
+                } else {
+                    // The grid coordinates (vectorised), the cells' nodes (gathered),
+                    // the interpolation and the critic (vectorised).
+                    for l in 0..m {
+                        gxs[l] = x[l] * inv_h + ox;
+                        gys[l] = y[l] * inv_h + oy;
+                    }
+                    self.field.gather(gxs, gys, &mut nodes);
+                    for l in 0..m {
+                        let (d, cost) = nodes.lerp(l);
+                        let hit = d <= r_in;
+                        alive[l] = if hit { 0.0 } else { alive[l] };
+                        repulsive[l] += alive[l] * cost;
+                        // How many of the next points of the cost critic are
+                        // provably clear for this sample (any number if it is out).
+                        ahead[l] = if alive[l] != 0.0 {
+                            (nodes.min_distance(l) - clear) * inv_reach
+                        } else {
+                            f32::INFINITY
+                        };
+                    }
+                    if self.early_out {
+                        let a = min_lanes(ahead);
+                        skip = if a > 0.0 { a as u32 } else { 0 };
+                    }
                 }
             }
             until_check -= 1;

@@ -213,70 +213,72 @@ impl NormalBatch {
         self.aux.seed(splitmix64(&mut z));
     }
 
-    /// One output of each stream (xoshiro256++, side by side).
-    #[inline(always)]
-    fn next(&mut self) -> [u64; STREAMS] {
-        let s = &mut self.s;
-        let mut out = [0u64; STREAMS];
-        for l in 0..STREAMS {
-            out[l] = s[0][l]
-                .wrapping_add(s[3][l])
-                .rotate_left(23)
-                .wrapping_add(s[0][l]);
-            let t = s[1][l] << 17;
-            s[2][l] ^= s[0][l];
-            s[3][l] ^= s[1][l];
-            s[1][l] ^= s[2][l];
-            s[0][l] ^= s[3][l];
-            s[2][l] ^= t;
-            s[3][l] = s[3][l].rotate_left(45);
-        }
-        out
-    }
-
-    /// The deviate of the 32-bit word `h` (see the type's documentation).
-    #[inline(always)]
-    fn deviate(&mut self, h: u32) -> f32 {
-        let i = (h & 0x7F) as usize;
-        let j = (h as i32) >> 7;
-        if j.unsigned_abs() < self.k[i] {
-            return j as f32 * self.w[i];
-        }
-        self.rest(i, j)
-    }
-
-    /// The wedge or the tail of the candidate `(i, j)` (out of line: ≈ 1.2 % of the
-    /// words).
-    #[cold]
-    #[inline(never)]
-    fn rest(&mut self, i: usize, j: i32) -> f32 {
-        let u = j as f64 / UNIT;
-        let z = u * self.aux.x[i];
-        self.aux.normal_rest(i, u, z) as f32
-    }
-
     /// Fills `out` with standard normal deviates, in order: the words of one output
     /// of the four streams (stream 0's low half, its high half, stream 1's, …), then
     /// the next output's; a final partial group discards the words it does not use.
     #[inline(never)]
     pub fn fill(&mut self, out: &mut [f32]) {
         let mut groups = out.chunks_exact_mut(2 * STREAMS);
+        let mut s = self.s;
         for g in &mut groups {
-            let r = self.next();
+            let r = next(&mut s);
             for l in 0..STREAMS {
-                g[2 * l] = self.deviate(r[l] as u32);
-                g[2 * l + 1] = self.deviate((r[l] >> 32) as u32);
+                g[2 * l] = deviate(&self.k, &self.w, &mut self.aux, r[l] as u32);
+                g[2 * l + 1] = deviate(&self.k, &self.w, &mut self.aux, (r[l] >> 32) as u32);
             }
         }
-        let rest = groups.into_remainder();
-        if !rest.is_empty() {
-            let r = self.next();
-            for (n, z) in rest.iter_mut().enumerate() {
+        let tail = groups.into_remainder();
+        if !tail.is_empty() {
+            let r = next(&mut s);
+            for (n, z) in tail.iter_mut().enumerate() {
                 let word = r[n / 2] >> (32 * (n % 2));
-                *z = self.deviate(word as u32);
+                *z = deviate(&self.k, &self.w, &mut self.aux, word as u32);
             }
         }
+        self.s = s;
     }
+}
+
+/// One output of each of the streams `s` (xoshiro256++, side by side).
+#[inline(always)]
+fn next(s: &mut [[u64; STREAMS]; 4]) -> [u64; STREAMS] {
+    let mut out = [0u64; STREAMS];
+    for l in 0..STREAMS {
+        out[l] = s[0][l]
+            .wrapping_add(s[3][l])
+            .rotate_left(23)
+            .wrapping_add(s[0][l]);
+        let t = s[1][l] << 17;
+        s[2][l] ^= s[0][l];
+        s[3][l] ^= s[1][l];
+        s[1][l] ^= s[2][l];
+        s[0][l] ^= s[3][l];
+        s[2][l] ^= t;
+        s[3][l] = s[3][l].rotate_left(45);
+    }
+    out
+}
+
+/// The deviate of the 32-bit word `h` of [`NormalBatch`] with its tables `k`, `w`
+/// (see the type's documentation), the wedges and the tail decided by `aux`.
+#[inline(always)]
+fn deviate(k: &[u32; LAYERS], w: &[f32; LAYERS], aux: &mut Rng, h: u32) -> f32 {
+    let i = (h & 0x7F) as usize;
+    let j = (h as i32) >> 7;
+    if j.unsigned_abs() < k[i] {
+        return j as f32 * w[i];
+    }
+    rest(aux, i, j)
+}
+
+/// The wedge or the tail of the candidate `(i, j)` (out of line: ≈ 1.2 % of the
+/// words).
+#[cold]
+#[inline(never)]
+fn rest(aux: &mut Rng, i: usize, j: i32) -> f32 {
+    let u = j as f64 / UNIT;
+    let z = u * aux.x[i];
+    aux.normal_rest(i, u, z) as f32
 }
 
 #[cfg(test)]
