@@ -227,6 +227,8 @@ struct Batch {
     path_y: Vec<f32>,
     /// Arc length from the vehicle's path point (the path-align window).
     arc: Vec<f32>,
+    /// The path-align critic's bins of the arc length.
+    bins: Vec<u32>,
     /// Costs and weights.
     cost: Vec<f64>,
     weight: Vec<f64>,
@@ -313,6 +315,7 @@ impl Mppi {
                 path_x: Vec::new(),
                 path_y: Vec::new(),
                 arc: Vec::new(),
+                bins: Vec::new(),
                 cost: vec![0.0; k],
                 weight: vec![0.0; k],
             },
@@ -345,6 +348,8 @@ impl Mppi {
             buf.clear();
             buf.resize(path.len(), 0.0);
         }
+        b.bins.clear();
+        b.bins.resize(path.len(), 0);
         self.progress = 0;
     }
 
@@ -554,18 +559,21 @@ impl Mppi {
             let row = k0 * s_n + last * m..k0 * s_n + (last + 1) * m;
             let (xs, ys) = (&b.x[row.clone()], &b.y[row]);
             let mut best_d = [f32::INFINITY; BLOCK];
-            let mut best = [0u32; BLOCK];
+            // The index as an f32 (exact below 2²⁴), blended arithmetically so that the
+            // loop vectorises.
+            let mut best = [0.0f32; BLOCK];
             let (best_d, best) = (&mut best_d[..m], &mut best[..m]);
             for (p, (&qx, &qy)) in px.iter().zip(py).enumerate() {
+                let pf = p as f32;
                 for l in 0..m {
                     let (ex, ey) = (xs[l] - qx, ys[l] - qy);
                     let d = ex * ex + ey * ey;
-                    let closer = d < best_d[l];
-                    best_d[l] = if closer { d } else { best_d[l] };
-                    best[l] = if closer { p as u32 } else { best[l] };
+                    let closer = if d < best_d[l] { 1.0 } else { 0.0 };
+                    best_d[l] = min32(d, best_d[l]);
+                    best[l] += closer * (pf - best[l]);
                 }
             }
-            furthest = best.iter().fold(furthest, |a, &i| a.max(i));
+            furthest = best.iter().fold(furthest, |a, &i| a.max(i as u32));
         }
         let furthest = start + furthest as usize;
         if use_follow {
@@ -585,16 +593,33 @@ impl Mppi {
         if use_align && furthest - start >= pr.path_align_offset {
             let arc = &b.arc[start..=furthest];
             let (px, py) = (&b.path_x[start..=furthest], &b.path_y[start..=furthest]);
+            // The bins of the arc length: `first[q]` path points after the first lie
+            // before `q δ` (δ the mean spacing), so that the path point at an arc
+            // length `a` is found from bin ⌊a/δ⌋ − 1 in a step or two.
+            let len = arc.len();
+            let spacing = arc[len - 1] / (len - 1) as f32;
+            let inv_spacing = if spacing > 0.0 { 1.0 / spacing } else { 0.0 };
+            let first = &mut b.bins[..len];
+            let mut i = 0usize;
+            for (q, f) in first.iter_mut().enumerate() {
+                let edge = q as f32 * spacing;
+                while i + 1 < len && arc[i + 1] < edge {
+                    i += 1;
+                }
+                *f = i as u32;
+            }
             let step = pr.path_align_point_step;
             let mut along = [0.0f32; BLOCK];
-            let mut at = [0usize; BLOCK];
             let mut sum = [0.0f32; BLOCK];
+            let mut qx = [0.0f32; BLOCK];
+            let mut qy = [0.0f32; BLOCK];
             for k0 in (0..k_n).step_by(BLOCK) {
                 let m = BLOCK.min(k_n - k0);
                 let base = k0 * s_n;
-                along[..m].fill(0.0);
-                at[..m].fill(0);
-                sum[..m].fill(0.0);
+                let (along, sum) = (&mut along[..m], &mut sum[..m]);
+                let (qx, qy) = (&mut qx[..m], &mut qy[..m]);
+                along.fill(0.0);
+                sum.fill(0.0);
                 let mut count = 0usize;
                 let mut prev = b.slot[0];
                 let mut t = step;
@@ -609,19 +634,23 @@ impl Mppi {
                     }
                     for l in 0..m {
                         // The path point at the same arc length (the nearer of the
-                        // two that bracket it).
+                        // two that bracket it): the last with arc[i] < a, or the first.
                         let a = along[l];
-                        let mut i = at[l];
-                        while i + 1 < arc.len() && arc[i + 1] < a {
+                        let q = ((a * inv_spacing) as usize).saturating_sub(1).min(len - 1);
+                        let mut i = first[q] as usize;
+                        while i + 1 < len && arc[i + 1] < a {
                             i += 1;
                         }
-                        at[l] = i;
-                        let j = if i + 1 < arc.len() && arc[i + 1] - a < a - arc[i] {
+                        let j = if i + 1 < len && arc[i + 1] - a < a - arc[i] {
                             i + 1
                         } else {
                             i
                         };
-                        let (ex, ey) = (px[j] - x1[l], py[j] - y1[l]);
+                        qx[l] = px[j];
+                        qy[l] = py[j];
+                    }
+                    for l in 0..m {
+                        let (ex, ey) = (qx[l] - x1[l], qy[l] - y1[l]);
                         sum[l] += sqrt_f32(ex * ex + ey * ey);
                     }
                     count += 1;
@@ -630,7 +659,7 @@ impl Mppi {
                 }
                 if count > 0 {
                     let scale = pr.path_align_weight / count as f64;
-                    for (c, &s) in b.cost[k0..k0 + m].iter_mut().zip(&sum[..m]) {
+                    for (c, &s) in b.cost[k0..k0 + m].iter_mut().zip(sum.iter()) {
                         *c += scale * s as f64;
                     }
                 }
@@ -894,6 +923,8 @@ impl Rollout<'_> {
                     // Early out: every alive sample of the block is provably clear.
                     skip -= 1;
                 } else {
+                    #[cfg(test)]
+                    tests::LOOKUPS.fetch_add(1, core::sync::atomic::Ordering::Relaxed);
                     // The grid coordinates (vectorised), the cells' nodes (gathered),
                     // the interpolation and the critic (vectorised).
                     for l in 0..m {
@@ -1008,6 +1039,174 @@ impl Controller for Mppi {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use core::sync::atomic::{AtomicUsize, Ordering};
+
+    /// Block lookups of the cost critic (the early out's test counts them).
+    pub(super) static LOOKUPS: AtomicUsize = AtomicUsize::new(0);
+
+    /// Two circles, a straight path along `y = 0` from the origin to `(10, 0)`.
+    fn scene(params: MppiParams) -> Mppi {
+        let obs: Vec<Obstacle> = [(4.0, 0.9), (7.0, -1.2)]
+            .iter()
+            .map(|&(x, y)| Obstacle::Circle {
+                center: Vector2::new(x, y),
+                radius: 0.4,
+                chi: 0.0,
+            })
+            .collect();
+        let goal = Vector2::new(10.0, 0.0);
+        let path: Vec<Vector2<f64>> = (0..=200)
+            .map(|i| Vector2::new(i as f64 * 0.05, 0.0))
+            .collect();
+        let mut c = Mppi::new(params, DiffDriveParams::default(), &obs, goal, &[Vector2::zeros()]);
+        c.set_path(&path);
+        c
+    }
+
+    /// The `f32` rollouts against an `f64` reference of the same samples (the same
+    /// deviates, `libm`'s `cos`/`sin` of the accumulated heading, the `f64` grid
+    /// interpolation): positions within 2·10⁻⁵ m, every sample's cost within 10⁻⁵
+    /// relative (path critics off: their weights 0), the same collisions. The
+    /// message gives the measured worst errors (`docs/mppi.md`).
+    #[test]
+    fn f32_rollouts_match_an_f64_reference() {
+        let params = MppiParams {
+            batch_size: 300,
+            path_follow_weight: 0.0,
+            path_align_weight: 0.0,
+            ..MppiParams::default()
+        };
+        let pr = params;
+        let mut c = scene(params);
+        c.mean_v.fill(0.6);
+        for (t, w) in c.mean_w.iter_mut().enumerate() {
+            *w = 0.3 * sin(t as f64 * 0.2);
+        }
+        let (mean_v, mean_w) = (c.mean_v.clone(), c.mean_w.clone());
+        let pose = (2.2, 0.05, 0.05);
+        let (v0, w0) = (0.5, 0.1);
+        c.optimise(pose, v0, w0);
+        // The same deviates, block by block and step by step.
+        let (k_n, n, s_n) = (pr.batch_size, pr.time_steps, c.batch.slots);
+        let mut rng = NormalBatch::new(pr.seed);
+        let mut z = vec![0.0f32; 2 * BLOCK];
+        let (mut worst_pos, mut worst_cost) = (0.0f64, 0.0f64);
+        let mut free = 0;
+        let left = c.path_left();
+        let n_cost = (n - 1) / pr.cost_point_step + 1;
+        for k0 in (0..k_n).step_by(BLOCK) {
+            let m = BLOCK.min(k_n - k0);
+            let mut zs = vec![[0.0f64; 2]; m * n];
+            for t in 0..n {
+                rng.fill(&mut z[..2 * m]);
+                for l in 0..m {
+                    zs[l * n + t] = [z[l] as f64, z[m + l] as f64];
+                }
+            }
+            for l in 0..m {
+                let (mut x, mut y, mut th) = pose;
+                let (mut vp, mut wp) = (v0, w0);
+                let (dv, dw) = (pr.ax_max * pr.model_dt, pr.az_max * pr.model_dt);
+                let (gv, gw) = (pr.gamma / (pr.vx_std * pr.vx_std), pr.gamma / (pr.wz_std * pr.wz_std));
+                let (mut score, mut con, mut back, mut rep, mut hit) = (0.0, 0.0, 0.0, 0.0, false);
+                for t in 0..n {
+                    let (mv, mw) = (mean_v[t], mean_w[t]);
+                    let uv = mv + pr.vx_std * zs[l * n + t][0];
+                    let uw = mw + pr.wz_std * zs[l * n + t][1];
+                    con += (uv - pr.vx_max).max(0.0) + (pr.vx_min - uv).max(0.0);
+                    let v = uv.clamp(pr.vx_min, pr.vx_max).clamp(vp - dv, vp + dv);
+                    let w = uw.clamp(-pr.wz_max, pr.wz_max).clamp(wp - dw, wp + dw);
+                    vp = v;
+                    wp = w;
+                    x += v * cos(th) * pr.model_dt;
+                    y += v * sin(th) * pr.model_dt;
+                    th += w * pr.model_dt;
+                    score += gv * mv * (v - mv) + gw * mw * (w - mw);
+                    back += (-v).max(0.0);
+                    let sl = c.batch.slot[t];
+                    if sl != NO_SLOT {
+                        let i = k0 * s_n + sl * m + l;
+                        let ex = (pose.0 + c.batch.x[i] as f64 - x).abs();
+                        let ey = (pose.1 + c.batch.y[i] as f64 - y).abs();
+                        worst_pos = worst_pos.max(ex).max(ey);
+                    }
+                    if t % pr.cost_point_step == 0 && !hit {
+                        let (d, cost) = c.field.at2(x, y);
+                        if d <= pr.inscribed_radius {
+                            hit = true;
+                        } else {
+                            rep += cost;
+                        }
+                    }
+                }
+                let mut sc = score + pr.constraint_weight * con * pr.model_dt;
+                if left >= pr.prefer_forward_threshold {
+                    sc += pr.prefer_forward_weight * back * pr.model_dt;
+                }
+                let scale = pr.cost_weight / n_cost as f64;
+                sc += if hit { pr.collision_cost * scale } else { rep * scale };
+                let got = c.batch.cost[k0 + l];
+                assert_eq!(got > 0.5 * pr.collision_cost * scale, hit, "sample {}", k0 + l);
+                if !hit {
+                    worst_cost = worst_cost.max((got - sc).abs() / sc.abs().max(1.0));
+                    free += 1;
+                }
+            }
+        }
+        eprintln!(
+            "f32 rollouts against f64: positions {worst_pos:.2e} m, costs of the {free} \
+             samples clear of the obstacles {worst_cost:.2e} relative"
+        );
+        assert!(free > k_n / 4, "{free}");
+        assert!(worst_pos < 2e-5, "{worst_pos}");
+        assert!(worst_cost < 1e-5, "{worst_cost}");
+    }
+
+    /// The early out of the cost critic skips lookups and changes no cost: along a
+    /// closed loop, every sample's cost is the same to the bit with and without it.
+    #[test]
+    fn early_out_skips_lookups_and_changes_nothing() {
+        let params = MppiParams {
+            batch_size: 256,
+            ..MppiParams::default()
+        };
+        let mut on = scene(params);
+        let mut off = scene(params);
+        off.early_out = false;
+        let (mut looked_on, mut looked_off) = (0, 0);
+        let mut pose = (1.0, 0.0, 0.0);
+        let mut rates = (0.8, 0.0);
+        on.mean_v.fill(0.8);
+        off.mean_v.fill(0.8);
+        for _ in 0..90 {
+            let before = LOOKUPS.load(Ordering::Relaxed);
+            on.optimise(pose, rates.0, rates.1);
+            let mid = LOOKUPS.load(Ordering::Relaxed);
+            off.optimise(pose, rates.0, rates.1);
+            looked_on += mid - before;
+            looked_off += LOOKUPS.load(Ordering::Relaxed) - mid;
+            for (a, b) in on.batch.cost.iter().zip(&off.batch.cost) {
+                assert_eq!(a.to_bits(), b.to_bits());
+            }
+            // Follow the command for one period (kinematics).
+            rates = (on.mean_v[0], on.mean_w[0]);
+            let dt = params.period;
+            pose.0 += rates.0 * cos(pose.2) * dt;
+            pose.1 += rates.0 * sin(pose.2) * dt;
+            pose.2 += rates.1 * dt;
+            on.shift(dt);
+            off.shift(dt);
+            let p = Vector2::new(pose.0, pose.1);
+            on.advance(&p);
+            off.advance(&p);
+        }
+        eprintln!("early out: {looked_on} of {looked_off} block lookups, moved to {pose:?}");
+        assert!(pose.0 > 1.2, "moved {pose:?}");
+        assert!(
+            (looked_on as f64) < 0.8 * looked_off as f64,
+            "{looked_on} of {looked_off} block lookups"
+        );
+    }
 
     /// The series agrees with `libm` to a few ulps over `|δ| ≤ 0.5`.
     #[test]

@@ -2,7 +2,7 @@
 //! normal deviates by Marsaglia and Tsang's ziggurat.
 //!
 //! [`Rng`] draws one `f64` deviate at a time; [`NormalBatch`], the generator of the
-//! rollouts, fills a buffer with `f32` deviates from four interleaved xoshiro256++
+//! rollouts, fills a buffer with `f32` deviates from two interleaved xoshiro256++
 //! streams, two deviates per 64-bit output (7 bits of layer and a 25-bit signed
 //! uniform each), the ziggurat's rectangle test branch-free on integers, the rare
 //! wedges and the tail (≈ 1.2 % of the draws) finished by an [`Rng`] of its own.
@@ -149,13 +149,13 @@ impl Rng {
 }
 
 /// Number of interleaved xoshiro256++ streams of [`NormalBatch`].
-const STREAMS: usize = 4;
+const STREAMS: usize = 2;
 /// Bits of the uniform of a 32-bit word of [`NormalBatch`]: `2^24`.
 const UNIT: f64 = (1u64 << 24) as f64;
 
 /// Standard normal `f32` deviates in batches (the noise of `mppi`'s rollouts).
 ///
-/// Each 32-bit half `h` of an output of four interleaved xoshiro256++ streams is one
+/// Each 32-bit half `h` of an output of two interleaved xoshiro256++ streams is one
 /// ziggurat candidate: layer `i = h mod 128`, signed uniform `j = h >> 7` (arithmetic,
 /// `j ∈ [−2²⁴, 2²⁴)`), `z = j x_i / 2²⁴`. It is accepted when `|j| < ⌈2²⁴ x_{i+1}/x_i⌉`
 /// (the exact rectangle test `|z| < x_{i+1}` for an integer `j`), and otherwise the
@@ -166,7 +166,7 @@ const UNIT: f64 = (1u64 << 24) as f64;
 /// `x_i / 2²⁴ ≤ 2.2·10⁻⁷`) and to `f32` rounding.
 #[derive(Clone, Debug)]
 pub struct NormalBatch {
-    /// The four streams' states, word-major (`s[word][stream]`).
+    /// The streams' states, word-major (`s[word][stream]`).
     s: [[u64; STREAMS]; 4],
     /// The wedges and tail.
     aux: Rng,
@@ -196,8 +196,8 @@ impl NormalBatch {
         g
     }
 
-    /// Restarts from `seed`: the streams' states are the first 16 SplitMix64 outputs
-    /// of `seed`, the wedges' [`Rng`] is seeded with the 17th (no allocation).
+    /// Restarts from `seed`: the streams' states are the first 8 SplitMix64 outputs
+    /// of `seed`, the wedges' [`Rng`] is seeded with the 9th (no allocation).
     pub fn seed(&mut self, seed: u64) {
         let mut z = seed;
         for word in 0..4 {
@@ -214,7 +214,7 @@ impl NormalBatch {
     }
 
     /// Fills `out` with standard normal deviates, in order: the words of one output
-    /// of the four streams (stream 0's low half, its high half, stream 1's, …), then
+    /// of the two streams (stream 0's low half, its high half, stream 1's, …), then
     /// the next output's; a final partial group discards the words it does not use.
     #[inline(never)]
     pub fn fill(&mut self, out: &mut [f32]) {
