@@ -11,14 +11,15 @@
 //!    of `Δ` = `model_dt`), shifted by the time elapsed since it was computed (linear
 //!    interpolation, the last value held; Nav2 shifts by one element when `T = Δ`).
 //! 2. **Samples.** `K` = `batch_size` sequences `u_{k,t} = ū_t + (σ_v ε, σ_ω ε')`,
-//!    `ε, ε'` standard normal (xoshiro256++ and a ziggurat, [`rng`]), each made feasible
-//!    — clamped to `[v_min, v_max] × [−ω_max, ω_max]` and to a change of at most
-//!    `a Δ`, `α Δ` per step from the measured `(v, ω)` — and rolled out on the
-//!    unicycle model of the axle midpoint, `x_t = x_{t−1} + v_t cos θ_{t−1} Δ`,
+//!    `ε, ε'` standard normal (two xoshiro256++ streams and a ziggurat,
+//!    [`rng::NormalBatch`]), each made feasible — clamped to
+//!    `[v_min, v_max] × [−ω_max, ω_max]` and to a change of at most `a Δ`, `α Δ` per
+//!    step from the measured `(v, ω)` — and rolled out on the unicycle model of the
+//!    axle midpoint, `x_t = x_{t−1} + v_t cos θ_{t−1} Δ`,
 //!    `y_t = y_{t−1} + v_t sin θ_{t−1} Δ`, `θ_t = θ_{t−1} + ω_t Δ` (as Nav2's
 //!    `integrateStateVelocities`; the rotation by `ω_t Δ` is applied to
-//!    `(cos θ, sin θ)` from its Taylor series, exact to rounding for `|ω Δ| ≤ 0.5`, and
-//!    by `libm` beyond).
+//!    `(cos θ, sin θ)` from its Taylor series to `δ⁴` when `ω_max Δ ≤ 0.1`, exact to
+//!    `f32` rounding, and from the `f64` series of `cos_sin_small` (`libm` beyond 0.5)).
 //! 3. **Critics** (Nav2's, power 1), summed into the cost `S_k` of each sample, with
 //!    `L` the path length left from the vehicle's path point to the goal:
 //!    * cost (obstacles): at every `cost_point_step`-th point the distance `d̃` to the
@@ -56,6 +57,22 @@
 //!    that of the command over one period `T` and is held (as `dwa`); the torque is
 //!    the computed-torque PI loop [`WheelRateLoop`] on the nominal model,
 //!    `τ = D (φ̈_ref + k_p (φ̇_ref − φ̇) + k_i ∫ (φ̇_ref − φ̇) dt) + V̄ φ̇`.
+//!
+//! # Arithmetic
+//! Steps 2–3 run in `f32`, in blocks of 64 samples whose state lies in arrays that the
+//! compiler vectorises (SSE2 lanes of four), the positions relative to the pose; the
+//! sum of each sample's critics, the weights, the average and steps 1, 5 and 6 are in
+//! `f64`. Against an `f64` reference of the same samples (`libm`'s `cos`/`sin` of the
+//! accumulated heading, the `f64` grid) the positions agree within `10⁻⁶` m and the
+//! costs within `2·10⁻⁶` relative (test `f32_rollouts_match_an_f64_reference`).
+//! The cost critic skips the lookups of a block while every alive sample is provably
+//! clear: `j` points after a lookup whose cell's nodes are at least `D` from the
+//! obstacles, a sample has moved at most `j s` (`s = max(v_max, −v_min) Δ`
+//! `cost_point_step`), so the nodes of its cell are at least `D − j s − 2√2 h` away
+//! (the distance is 1-Lipschitz, nodes are within `h√2` of their point); while that
+//! exceeds the inflation radius (the inscribed one without inflation) plus `10⁻³` m
+//! the point's cost is 0 and it does not collide, as the lookup would give (test
+//! `early_out_skips_lookups_and_changes_nothing`: the same costs to the bit).
 //!
 //! The diagnostics report the smallest sample cost `min_k S_k` as the cost; there is no
 //! sliding variable (`n = 0`). With an empty path the law reports
@@ -227,7 +244,8 @@ struct Batch {
     path_y: Vec<f32>,
     /// Arc length from the vehicle's path point (the path-align window).
     arc: Vec<f32>,
-    /// The path-align critic's bins of the arc length.
+    /// The path-align critic's midpoints of the arc length and its bins.
+    mid: Vec<f32>,
     bins: Vec<u32>,
     /// Costs and weights.
     cost: Vec<f64>,
@@ -315,6 +333,7 @@ impl Mppi {
                 path_x: Vec::new(),
                 path_y: Vec::new(),
                 arc: Vec::new(),
+                mid: Vec::new(),
                 bins: Vec::new(),
                 cost: vec![0.0; k],
                 weight: vec![0.0; k],
@@ -348,8 +367,10 @@ impl Mppi {
             buf.clear();
             buf.resize(path.len(), 0.0);
         }
+        b.mid.clear();
+        b.mid.resize(path.len(), 0.0);
         b.bins.clear();
-        b.bins.resize(path.len(), 0);
+        b.bins.resize(2 * path.len(), 0);
         self.progress = 0;
     }
 
@@ -593,21 +614,29 @@ impl Mppi {
         if use_align && furthest - start >= pr.path_align_offset {
             let arc = &b.arc[start..=furthest];
             let (px, py) = (&b.path_x[start..=furthest], &b.path_y[start..=furthest]);
-            // The bins of the arc length: `first[q]` path points after the first lie
-            // before `q δ` (δ the mean spacing), so that the path point at an arc
-            // length `a` is found from bin ⌊a/δ⌋ − 1 in a step or two.
+            // The path point at an arc length `a` (the nearer of the two that bracket
+            // it) is the number of midpoints `(arc[i] + arc[i+1])/2` below `a`; the
+            // bins of half the mean spacing δ hold how many lie below `q δ`, so that
+            // from bin ⌊a/δ⌋ − 1 two branch-free steps (rarely more) finish the count.
             let len = arc.len();
-            let spacing = arc[len - 1] / (len - 1) as f32;
-            let inv_spacing = if spacing > 0.0 { 1.0 / spacing } else { 0.0 };
-            let first = &mut b.bins[..len];
+            let mid = &mut b.mid[..len];
+            for i in 0..len - 1 {
+                mid[i] = 0.5 * (arc[i] + arc[i + 1]);
+            }
+            mid[len - 1] = f32::INFINITY;
+            let n_bins = 2 * len;
+            let delta = arc[len - 1] / n_bins as f32;
+            let inv_delta = if delta > 0.0 { 1.0 / delta } else { 0.0 };
+            let first = &mut b.bins[..n_bins];
             let mut i = 0usize;
             for (q, f) in first.iter_mut().enumerate() {
-                let edge = q as f32 * spacing;
-                while i + 1 < len && arc[i + 1] < edge {
+                let edge = q as f32 * delta;
+                while mid[i] < edge {
                     i += 1;
                 }
                 *f = i as u32;
             }
+            let (mid, first) = (&*mid, &*first);
             let step = pr.path_align_point_step;
             let mut along = [0.0f32; BLOCK];
             let mut sum = [0.0f32; BLOCK];
@@ -633,19 +662,14 @@ impl Mppi {
                         along[l] += sqrt_f32(dx * dx + dy * dy);
                     }
                     for l in 0..m {
-                        // The path point at the same arc length (the nearer of the
-                        // two that bracket it): the last with arc[i] < a, or the first.
                         let a = along[l];
-                        let q = ((a * inv_spacing) as usize).saturating_sub(1).min(len - 1);
-                        let mut i = first[q] as usize;
-                        while i + 1 < len && arc[i + 1] < a {
-                            i += 1;
+                        let q = ((a * inv_delta) as usize).saturating_sub(1).min(n_bins - 1);
+                        let mut j = first[q] as usize;
+                        j += (mid[j] < a) as usize;
+                        j += (mid[j] < a) as usize;
+                        while mid[j] < a {
+                            j += 1;
                         }
-                        let j = if i + 1 < len && arc[i + 1] - a < a - arc[i] {
-                            i + 1
-                        } else {
-                            i
-                        };
                         qx[l] = px[j];
                         qy[l] = py[j];
                     }
