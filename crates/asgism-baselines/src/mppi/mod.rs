@@ -614,29 +614,10 @@ impl Mppi {
         if use_align && furthest - start >= pr.path_align_offset {
             let arc = &b.arc[start..=furthest];
             let (px, py) = (&b.path_x[start..=furthest], &b.path_y[start..=furthest]);
-            // The path point at an arc length `a` (the nearer of the two that bracket
-            // it) is the number of midpoints `(arc[i] + arc[i+1])/2` below `a`; the
-            // bins of half the mean spacing δ hold how many lie below `q δ`, so that
-            // from bin ⌊a/δ⌋ − 1 two branch-free steps (rarely more) finish the count.
             let len = arc.len();
-            let mid = &mut b.mid[..len];
-            for i in 0..len - 1 {
-                mid[i] = 0.5 * (arc[i] + arc[i + 1]);
-            }
-            mid[len - 1] = f32::INFINITY;
             let n_bins = 2 * len;
-            let delta = arc[len - 1] / n_bins as f32;
-            let inv_delta = if delta > 0.0 { 1.0 / delta } else { 0.0 };
-            let first = &mut b.bins[..n_bins];
-            let mut i = 0usize;
-            for (q, f) in first.iter_mut().enumerate() {
-                let edge = q as f32 * delta;
-                while mid[i] < edge {
-                    i += 1;
-                }
-                *f = i as u32;
-            }
-            let (mid, first) = (&*mid, &*first);
+            let inv_delta = arc_bins(arc, &mut b.mid[..len], &mut b.bins[..n_bins]);
+            let (mid, first) = (&b.mid[..len], &b.bins[..n_bins]);
             let step = pr.path_align_point_step;
             let mut along = [0.0f32; BLOCK];
             let mut sum = [0.0f32; BLOCK];
@@ -662,14 +643,7 @@ impl Mppi {
                         along[l] += sqrt_f32(dx * dx + dy * dy);
                     }
                     for l in 0..m {
-                        let a = along[l];
-                        let q = ((a * inv_delta) as usize).saturating_sub(1).min(n_bins - 1);
-                        let mut j = first[q] as usize;
-                        j += (mid[j] < a) as usize;
-                        j += (mid[j] < a) as usize;
-                        while mid[j] < a {
-                            j += 1;
-                        }
+                        let j = arc_point(along[l], mid, first, inv_delta);
                         qx[l] = px[j];
                         qy[l] = py[j];
                     }
@@ -716,6 +690,49 @@ impl Mppi {
         self.next_v.copy_from_slice(&self.mean_v);
         self.next_w.copy_from_slice(&self.mean_w);
     }
+}
+
+/// The path-align critic's index of the arc lengths `arc` (non-decreasing, from 0):
+/// the path point at an arc length `a`, the nearer of the two that bracket it (the
+/// first point below 0, the last beyond the end), is the number of midpoints
+/// `(arc[i] + arc[i+1])/2` below `a`. Writes the midpoints (and `+∞` last) to `mid`
+/// and to `bins[q]` how many lie below `q δ`, `δ` = `arc`'s end over `bins.len()`;
+/// returns `1/δ` (0 for a path of length 0). [`arc_point`] reads it.
+fn arc_bins(arc: &[f32], mid: &mut [f32], bins: &mut [u32]) -> f32 {
+    let len = arc.len();
+    for i in 0..len - 1 {
+        mid[i] = 0.5 * (arc[i] + arc[i + 1]);
+    }
+    mid[len - 1] = f32::INFINITY;
+    let delta = arc[len - 1] / bins.len() as f32;
+    let mut i = 0usize;
+    for (q, f) in bins.iter_mut().enumerate() {
+        let edge = q as f32 * delta;
+        while mid[i] < edge {
+            i += 1;
+        }
+        *f = i as u32;
+    }
+    if delta > 0.0 {
+        1.0 / delta
+    } else {
+        0.0
+    }
+}
+
+/// The index of the path point at the arc length `a` ([`arc_bins`]): from bin
+/// `⌊a/δ⌋ − 1`, two branch-free steps over the midpoints (rarely more; the bins are
+/// half the mean spacing).
+#[inline(always)]
+fn arc_point(a: f32, mid: &[f32], bins: &[u32], inv_delta: f32) -> usize {
+    let q = ((a * inv_delta) as usize).saturating_sub(1).min(bins.len() - 1);
+    let mut j = bins[q] as usize;
+    j += (mid[j] < a) as usize;
+    j += (mid[j] < a) as usize;
+    while mid[j] < a {
+        j += 1;
+    }
+    j
 }
 
 /// `Σ_l w_l u_l` in `f64`, four partial sums in a fixed order (vectorised; the same
@@ -1184,6 +1201,44 @@ mod tests {
         assert!(free > k_n / 4, "{free}");
         assert!(worst_pos < 2e-5, "{worst_pos}");
         assert!(worst_cost < 1e-5, "{worst_cost}");
+    }
+
+    /// The arc-length index gives the path point of the original walk: the last
+    /// point with `arc[i] < a` (or the first), then the nearer of it and the next.
+    #[test]
+    fn arc_index_matches_the_walk() {
+        let mut x = 0.377_f64;
+        let mut next = || {
+            x = (x * 997.0 + 0.31).fract();
+            x
+        };
+        for len in [1usize, 2, 3, 17, 80] {
+            let mut arc = vec![0.0f32; len];
+            for i in 1..len {
+                // Uneven steps, some of them 0 (repeated points).
+                let r = next();
+                arc[i] = arc[i - 1] + if r < 0.1 { 0.0 } else { (0.1 * r) as f32 };
+            }
+            let mut mid = vec![0.0f32; len];
+            let mut bins = vec![0u32; 2 * len];
+            let inv = arc_bins(&arc, &mut mid, &mut bins);
+            for _ in 0..2000 {
+                let a = ((next() * 1.2 - 0.1) * arc[len - 1].max(0.1) as f64) as f32;
+                let mut i = 0;
+                while i + 1 < len && arc[i + 1] < a {
+                    i += 1;
+                }
+                let want = if i + 1 < len && arc[i + 1] - a < a - arc[i] {
+                    i + 1
+                } else {
+                    i
+                };
+                let got = arc_point(a, &mid, &bins, inv);
+                // Equal, but for a within rounding of a midpoint.
+                let tie = i + 1 < len && (a - mid[i]).abs() <= 1e-6;
+                assert!(got == want || tie, "len {len}, a {a}: {got} vs {want}");
+            }
+        }
     }
 
     /// The early out of the cost critic skips lookups and changes no cost: along a
