@@ -229,7 +229,10 @@ impl DistanceField {
     pub fn gather(&self, gx: &[f32], gy: &[f32], out: &mut Nodes) {
         let m = gx.len().min(gy.len()).min(GATHER);
         let (hx, hy) = ((self.nx - 1) as f32, (self.ny - 1) as f32);
-        let (ix, iy) = (self.nx.saturating_sub(2) as f32, self.ny.saturating_sub(2) as f32);
+        let (ix, iy) = (
+            self.nx.saturating_sub(2) as f32,
+            self.ny.saturating_sub(2) as f32,
+        );
         let mut ci = [0u32; GATHER];
         let mut cj = [0u32; GATHER];
         for l in 0..m {

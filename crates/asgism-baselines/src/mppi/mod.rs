@@ -725,7 +725,9 @@ fn arc_bins(arc: &[f32], mid: &mut [f32], bins: &mut [u32]) -> f32 {
 /// half the mean spacing).
 #[inline(always)]
 fn arc_point(a: f32, mid: &[f32], bins: &[u32], inv_delta: f32) -> usize {
-    let q = ((a * inv_delta) as usize).saturating_sub(1).min(bins.len() - 1);
+    let q = ((a * inv_delta) as usize)
+        .saturating_sub(1)
+        .min(bins.len() - 1);
     let mut j = bins[q] as usize;
     j += (mid[j] < a) as usize;
     j += (mid[j] < a) as usize;
@@ -847,7 +849,10 @@ impl Rollout<'_> {
         let m = out.cost.len();
         let s_n = out.x.len() / m;
         let dt = pr.model_dt as f32;
-        let (dv, dw) = ((pr.ax_max * pr.model_dt) as f32, (pr.az_max * pr.model_dt) as f32);
+        let (dv, dw) = (
+            (pr.ax_max * pr.model_dt) as f32,
+            (pr.az_max * pr.model_dt) as f32,
+        );
         let (v_min, v_max, w_max) = (pr.vx_min as f32, pr.vx_max as f32, pr.wz_max as f32);
         let (sv, sw) = (pr.vx_std as f32, pr.wz_std as f32);
         let gv = (pr.gamma / (pr.vx_std * pr.vx_std)) as f32;
@@ -914,8 +919,14 @@ impl Rollout<'_> {
                 let uv = mv + sv * zv[l];
                 let uw = mw + sw * zw[l];
                 constraint[l] += max32(uv - v_max, 0.0) + max32(v_min - uv, 0.0);
-                let v = min32(max32(min32(max32(uv, v_min), v_max), vp[l] - dv), vp[l] + dv);
-                let w = min32(max32(min32(max32(uw, -w_max), w_max), wp[l] - dw), wp[l] + dw);
+                let v = min32(
+                    max32(min32(max32(uv, v_min), v_max), vp[l] - dv),
+                    vp[l] + dv,
+                );
+                let w = min32(
+                    max32(min32(max32(uw, -w_max), w_max), wp[l] - dw),
+                    wp[l] + dw,
+                );
                 vp[l] = v;
                 wp[l] = w;
                 x[l] += v * c[l] * dt;
@@ -1099,7 +1110,13 @@ mod tests {
         let path: Vec<Vector2<f64>> = (0..=200)
             .map(|i| Vector2::new(i as f64 * 0.05, 0.0))
             .collect();
-        let mut c = Mppi::new(params, DiffDriveParams::default(), &obs, goal, &[Vector2::zeros()]);
+        let mut c = Mppi::new(
+            params,
+            DiffDriveParams::default(),
+            &obs,
+            goal,
+            &[Vector2::zeros()],
+        );
         c.set_path(&path);
         c
     }
@@ -1148,7 +1165,10 @@ mod tests {
                 let (mut x, mut y, mut th) = pose;
                 let (mut vp, mut wp) = (v0, w0);
                 let (dv, dw) = (pr.ax_max * pr.model_dt, pr.az_max * pr.model_dt);
-                let (gv, gw) = (pr.gamma / (pr.vx_std * pr.vx_std), pr.gamma / (pr.wz_std * pr.wz_std));
+                let (gv, gw) = (
+                    pr.gamma / (pr.vx_std * pr.vx_std),
+                    pr.gamma / (pr.wz_std * pr.wz_std),
+                );
                 let (mut score, mut con, mut back, mut rep, mut hit) = (0.0, 0.0, 0.0, 0.0, false);
                 for t in 0..n {
                     let (mv, mw) = (mean_v[t], mean_w[t]);
@@ -1185,9 +1205,18 @@ mod tests {
                     sc += pr.prefer_forward_weight * back * pr.model_dt;
                 }
                 let scale = pr.cost_weight / n_cost as f64;
-                sc += if hit { pr.collision_cost * scale } else { rep * scale };
+                sc += if hit {
+                    pr.collision_cost * scale
+                } else {
+                    rep * scale
+                };
                 let got = c.batch.cost[k0 + l];
-                assert_eq!(got > 0.5 * pr.collision_cost * scale, hit, "sample {}", k0 + l);
+                assert_eq!(
+                    got > 0.5 * pr.collision_cost * scale,
+                    hit,
+                    "sample {}",
+                    k0 + l
+                );
                 if !hit {
                     worst_cost = worst_cost.max((got - sc).abs() / sc.abs().max(1.0));
                     free += 1;

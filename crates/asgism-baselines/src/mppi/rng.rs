@@ -134,7 +134,7 @@ impl Rng {
             }
             // The wedge between the layer's rectangle and the curve.
             let y = self.f[i] + self.open_unit() * (self.f[i + 1] - self.f[i]);
-            if y < exp(-0.5 * z * z) {
+            if self.below_curve(i, z.abs(), y) {
                 return z;
             }
             let b = self.next_u64();
@@ -281,6 +281,37 @@ fn rest(aux: &mut Rng, i: usize, j: i32) -> f32 {
     aux.normal_rest(i, u, z) as f32
 }
 
+impl Rng {
+    /// `y < f(a) = exp(−a²/2)` for `a` in layer `i`'s wedge, `x_{i+1} ≤ a ≤ x_i`: first
+    /// by the squeeze of `f` between its chord over the layer and its tangent at an
+    /// edge (`f` is convex for `a ≥ 1`: below the chord, above the tangent at `x_i`;
+    /// concave for `a ≤ 1`: above the chord, below the tangent at `x_{i+1}`), which
+    /// decides most wedge points without `exp`; otherwise, and in the layer across
+    /// `a = 1`, by `exp`. The same decision as `exp` alone but where `y` is within
+    /// rounding of a bound that `f` touches (the layer's edges).
+    #[inline]
+    fn below_curve(&self, i: usize, a: f64, y: f64) -> bool {
+        let (x0, x1, f0, f1) = (self.x[i], self.x[i + 1], self.f[i], self.f[i + 1]);
+        let chord = f1 + (f0 - f1) * ((a - x1) / (x0 - x1));
+        if x1 >= 1.0 {
+            if y >= chord {
+                return false;
+            }
+            if y < f0 * (1.0 + x0 * (x0 - a)) {
+                return true;
+            }
+        } else if x0 <= 1.0 {
+            if y < chord {
+                return true;
+            }
+            if y >= f1 * (1.0 - x1 * (a - x1)) {
+                return false;
+            }
+        }
+        y < exp(-0.5 * a * a)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -322,6 +353,26 @@ mod tests {
         assert!((tail as f64 - 576.0).abs() < 120.0, "tail {tail}");
     }
 
+    /// The squeeze decides as `exp` does on every layer's wedge (a grid of points).
+    #[test]
+    fn wedge_squeeze_agrees_with_exp() {
+        let r = Rng::new(0);
+        let mut decided = 0usize;
+        for i in 1..LAYERS {
+            let (x0, x1, f0, f1) = (r.x[i], r.x[i + 1], r.f[i], r.f[i + 1]);
+            for p in 1..50 {
+                let a = x1 + (x0 - x1) * p as f64 / 50.0;
+                for q in 1..50 {
+                    let y = f0 + (f1 - f0) * q as f64 / 50.0;
+                    let want = y < exp(-0.5 * a * a);
+                    assert_eq!(r.below_curve(i, a, y), want, "layer {i}, a {a}, y {y}");
+                    decided += 1;
+                }
+            }
+        }
+        assert!(decided > 100_000);
+    }
+
     /// The batched deviates have the moments, the tail mass and the central mass of
     /// N(0, 1), the wedges' and tail's share of the words is the ziggurat's, and the
     /// same seed gives the same deviates.
@@ -350,7 +401,10 @@ mod tests {
         assert!((m4 / nf - 3.0).abs() < 3e-2, "fourth moment {}", m4 / nf);
         assert!((tail as f64 - 576.0).abs() < 120.0, "tail {tail}");
         // P(|Z| < 0.5) = 0.382925: sd 486 over 10⁶.
-        assert!((centre as f64 - 382_925.0).abs() < 2_500.0, "centre {centre}");
+        assert!(
+            (centre as f64 - 382_925.0).abs() < 2_500.0,
+            "centre {centre}"
+        );
         // Every rectangle test is exact: k_i / 2²⁴ brackets x_{i+1}/x_i.
         for i in 0..LAYERS {
             let r = g.aux.x[i + 1] / g.aux.x[i] * UNIT;
@@ -359,7 +413,10 @@ mod tests {
         let mut h = NormalBatch::new(7);
         let mut again = vec![0.0f32; 1003];
         h.fill(&mut again);
-        assert!(again.iter().zip(&buf).all(|(a, b)| a.to_bits() == b.to_bits()));
+        assert!(again
+            .iter()
+            .zip(&buf)
+            .all(|(a, b)| a.to_bits() == b.to_bits()));
         h.seed(8);
         h.fill(&mut again);
         assert!(again.iter().zip(&buf).any(|(a, b)| a != b));
