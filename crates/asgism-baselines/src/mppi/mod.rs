@@ -127,13 +127,15 @@ const SGF: [f64; 9] = [-21.0, 14.0, 39.0, 54.0, 59.0, 54.0, 39.0, 14.0, -21.0];
 
 /// Normalised weights `w_k = exp(−(S_k − min S)/λ) / Σ_j exp(−(S_j − min S)/λ)` of the
 /// costs `S` at temperature `λ`, written to `out` (step 4 of the law; Williams et al.
-/// 2018, eq. (30)).
+/// 2018, eq. (30)). A weight below `e^{−50}` before the normalisation (≈ 2·10⁻²², a
+/// share of the sum `≥ 1` below `f64`'s resolution) is set to 0 without `exp`.
 pub fn softmax(costs: &[f64], temperature: f64, out: &mut [f64]) {
     let min = costs.iter().copied().fold(f64::INFINITY, f64::min);
     let inv = 1.0 / temperature;
     let mut sum = 0.0;
     for (w, &s) in out.iter_mut().zip(costs) {
-        *w = exp(-(s - min) * inv);
+        let x = (s - min) * inv;
+        *w = if x > 50.0 { 0.0 } else { exp(-x) };
         sum += *w;
     }
     let inv_sum = 1.0 / sum;
@@ -847,6 +849,8 @@ impl Rollout<'_> {
         let pr = &self.pr;
         let n = pr.time_steps;
         let m = out.cost.len();
+        // (Lets the compiler drop the bounds checks of the fixed-size lanes.)
+        assert!(m <= BLOCK);
         let s_n = out.x.len() / m;
         let dt = pr.model_dt as f32;
         let (dv, dw) = (
@@ -984,18 +988,18 @@ impl Rollout<'_> {
                         gys[l] = y[l] * inv_h + oy;
                     }
                     self.field.gather(gxs, gys, &mut nodes);
+                    // Branch-free (selects of constants and products with the 0/1
+                    // flag), so that the loop vectorises.
                     for l in 0..m {
                         let (d, cost) = nodes.lerp(l);
-                        let hit = d <= r_in;
-                        alive[l] = if hit { 0.0 } else { alive[l] };
-                        repulsive[l] += alive[l] * cost;
+                        let keep = if d <= r_in { 0.0 } else { 1.0 };
+                        let a = alive[l] * keep;
+                        alive[l] = a;
+                        repulsive[l] += a * cost;
                         // How many of the next points of the cost critic are
-                        // provably clear for this sample (any number if it is out).
-                        ahead[l] = if alive[l] != 0.0 {
-                            (nodes.min_distance(l) - clear) * inv_reach
-                        } else {
-                            f32::INFINITY
-                        };
+                        // provably clear for this sample (10³⁰ if it is out).
+                        let clear_for = (min32(nodes.min_distance(l), 1e30) - clear) * inv_reach;
+                        ahead[l] = a * clear_for + (1.0 - a) * 1e30;
                     }
                     if self.early_out {
                         let a = min_lanes(ahead);
