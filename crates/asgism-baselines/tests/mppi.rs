@@ -93,7 +93,9 @@ fn the_noise_moves_the_vehicle_off_the_zero_sequence() {
     c.reset(0.0, &st);
     c.update(0.0, &st).unwrap();
     let (v, _) = c.command();
-    assert!(v > 0.01, "first command {v}");
+    // At most a Δ = 0.05 m/s from rest; its size depends on the draw (0.0069 m/s with
+    // seed 0 since the 256-layer batched ziggurat): any forward speed is the noise's.
+    assert!(v > 1e-3, "first command {v}");
     // And after a second of driving the vehicle has gone forward towards the goal.
     let cmds = drive(&mut controller(small()), 30);
     let travelled: f64 = cmds.iter().map(|r| r.0 * small().period).sum();

@@ -3,9 +3,9 @@
 //!
 //! [`Rng`] draws one `f64` deviate at a time; [`NormalBatch`], the generator of the
 //! rollouts, fills a buffer with `f32` deviates from two interleaved xoshiro256++
-//! streams, two deviates per 64-bit output (7 bits of layer and a 25-bit signed
+//! streams, two deviates per 64-bit output (8 bits of layer and a 24-bit signed
 //! uniform each), the ziggurat's rectangle test branch-free on integers, the rare
-//! wedges and the tail (≈ 1.2 % of the draws) finished by an [`Rng`] of its own.
+//! wedges and the tail (≈ 1.5 % of the draws) finished by an [`Rng`] of its own.
 //!
 //! Integer arithmetic and the pure-Rust `libm` only, so that a seed gives the same
 //! numbers on every machine.
@@ -14,8 +14,8 @@
 //! D. Blackman, S. Vigna, "Scrambled linear pseudorandom number generators", ACM
 //! Transactions on Mathematical Software 47(4), 2021 (xoshiro256++; SplitMix64 for the
 //! seeding, as the authors recommend). G. Marsaglia, W. W. Tsang, "The ziggurat method
-//! for generating random variables", Journal of Statistical Software 5(8), 2000 (128
-//! layers, `r = 3.442619855899`, `v = 9.91256303526217e-3`).
+//! for generating random variables", Journal of Statistical Software 5(8), 2000 (256
+//! layers, `r = 3.6541528853610088`, `v = 4.92867323399e-3`).
 
 use libm::{exp, log, sqrt};
 
@@ -30,17 +30,17 @@ fn splitmix64(x: &mut u64) -> u64 {
 }
 
 /// Number of ziggurat layers.
-const LAYERS: usize = 128;
+const LAYERS: usize = 256;
 /// Start of the tail, `r`.
-const R: f64 = 3.442_619_855_899;
+const R: f64 = 3.654_152_885_361_008_8;
 /// Area of each layer, `v`.
-const V: f64 = 9.912_563_035_262_17e-3;
+const V: f64 = 4.928_673_233_99e-3;
 
 /// xoshiro256++ with a ziggurat for normal deviates.
 #[derive(Clone, Debug)]
 pub struct Rng {
     s: [u64; 4],
-    /// Layer edges `x_0 = v/f(r) > x_1 = r > … > x_128 = 0`.
+    /// Layer edges `x_0 = v/f(r) > x_1 = r > … > x_256 = 0`.
     x: [f64; LAYERS + 1],
     /// `f(x_i) = exp(−x_i²/2)`.
     f: [f64; LAYERS + 1],
@@ -106,7 +106,7 @@ impl Rng {
     #[inline(always)]
     pub fn normal(&mut self) -> f64 {
         let b = self.next_u64();
-        let i = (b & 0x7F) as usize;
+        let i = (b & 0xFF) as usize;
         // Uniform on [−1, 1) from the top 53 bits.
         let u = (b >> 11) as f64 * (2.0 / (1u64 << 53) as f64) - 1.0;
         let z = u * self.x[i];
@@ -138,7 +138,7 @@ impl Rng {
                 return z;
             }
             let b = self.next_u64();
-            i = (b & 0x7F) as usize;
+            i = (b & 0xFF) as usize;
             u = (b >> 11) as f64 * (2.0 / (1u64 << 53) as f64) - 1.0;
             z = u * self.x[i];
             if z.abs() < self.x[i + 1] {
@@ -150,29 +150,29 @@ impl Rng {
 
 /// Number of interleaved xoshiro256++ streams of [`NormalBatch`].
 const STREAMS: usize = 2;
-/// Bits of the uniform of a 32-bit word of [`NormalBatch`]: `2^24`.
-const UNIT: f64 = (1u64 << 24) as f64;
+/// Scale of the uniform of a 32-bit word of [`NormalBatch`]: `2^23`.
+const UNIT: f64 = (1u64 << 23) as f64;
 
 /// Standard normal `f32` deviates in batches (the noise of `mppi`'s rollouts).
 ///
 /// Each 32-bit half `h` of an output of two interleaved xoshiro256++ streams is one
-/// ziggurat candidate: layer `i = h mod 128`, signed uniform `j = h >> 7` (arithmetic,
-/// `j ∈ [−2²⁴, 2²⁴)`), `z = j x_i / 2²⁴`. It is accepted when `|j| < ⌈2²⁴ x_{i+1}/x_i⌉`
+/// ziggurat candidate: layer `i = h mod 256`, signed uniform `j = h >> 8` (arithmetic,
+/// `j ∈ [−2²³, 2²³)`), `z = j x_i / 2²³`. It is accepted when `|j| < ⌈2²³ x_{i+1}/x_i⌉`
 /// (the exact rectangle test `|z| < x_{i+1}` for an integer `j`), and otherwise the
 /// wedge or the tail of Marsaglia and Tsang's algorithm decides with the uniforms of
 /// an [`Rng`] of its own, which then draws a fresh deviate if the candidate is
 /// rejected (the ziggurat's restart). The distribution is the ziggurat's to the
-/// 24 bits of the uniform (the deviates of the rectangles lie on a lattice of pitch
-/// `x_i / 2²⁴ ≤ 2.2·10⁻⁷`) and to `f32` rounding.
+/// 23 bits and the sign of the uniform (the deviates of the rectangles lie on a
+/// lattice of pitch `x_i / 2²³ ≤ 4.7·10⁻⁷`) and to `f32` rounding.
 #[derive(Clone, Debug)]
 pub struct NormalBatch {
     /// The streams' states, word-major (`s[word][stream]`).
     s: [[u64; STREAMS]; 4],
     /// The wedges and tail.
     aux: Rng,
-    /// `⌈2²⁴ x_{i+1}/x_i⌉`.
+    /// `⌈2²³ x_{i+1}/x_i⌉`.
     k: [u32; LAYERS],
-    /// `x_i / 2²⁴`.
+    /// `x_i / 2²³`.
     w: [f32; LAYERS],
 }
 
@@ -263,15 +263,15 @@ fn next(s: &mut [[u64; STREAMS]; 4]) -> [u64; STREAMS] {
 /// (see the type's documentation), the wedges and the tail decided by `aux`.
 #[inline(always)]
 fn deviate(k: &[u32; LAYERS], w: &[f32; LAYERS], aux: &mut Rng, h: u32) -> f32 {
-    let i = (h & 0x7F) as usize;
-    let j = (h as i32) >> 7;
+    let i = (h & 0xFF) as usize;
+    let j = (h as i32) >> 8;
     if j.unsigned_abs() < k[i] {
         return j as f32 * w[i];
     }
     rest(aux, i, j)
 }
 
-/// The wedge or the tail of the candidate `(i, j)` (out of line: ≈ 1.2 % of the
+/// The wedge or the tail of the candidate `(i, j)` (out of line: ≈ 1.5 % of the
 /// words).
 #[cold]
 #[inline(never)]
@@ -330,7 +330,7 @@ mod tests {
     #[test]
     fn ziggurat_is_standard_normal() {
         let r = Rng::new(1);
-        // The recursion's last edge before x_128 = 0: its layer reaches f = 1.
+        // The recursion's last edge before x_256 = 0: its layer reaches f = 1.
         let top = V / r.x[LAYERS - 1] + r.f[LAYERS - 1];
         assert!((top - 1.0).abs() < 1e-9, "{top}");
         let mut r = Rng::new(7);
@@ -349,8 +349,8 @@ mod tests {
         assert!((m1 / nf).abs() < 5e-3, "mean {}", m1 / nf);
         assert!((m2 / nf - 1.0).abs() < 5e-3, "variance {}", m2 / nf);
         assert!((m4 / nf - 3.0).abs() < 3e-2, "fourth moment {}", m4 / nf);
-        // P(|Z| > r) = 5.76e-4: 576 expected, sd 24.
-        assert!((tail as f64 - 576.0).abs() < 120.0, "tail {tail}");
+        // P(|Z| > r) = 2.58e-4: 258 expected, sd 16.
+        assert!((tail as f64 - 258.0).abs() < 80.0, "tail {tail}");
     }
 
     /// The squeeze decides as `exp` does on every layer's wedge (a grid of points).
@@ -399,13 +399,13 @@ mod tests {
         assert!((m1 / nf).abs() < 5e-3, "mean {}", m1 / nf);
         assert!((m2 / nf - 1.0).abs() < 5e-3, "variance {}", m2 / nf);
         assert!((m4 / nf - 3.0).abs() < 3e-2, "fourth moment {}", m4 / nf);
-        assert!((tail as f64 - 576.0).abs() < 120.0, "tail {tail}");
+        assert!((tail as f64 - 258.0).abs() < 80.0, "tail {tail}");
         // P(|Z| < 0.5) = 0.382925: sd 486 over 10⁶.
         assert!(
             (centre as f64 - 382_925.0).abs() < 2_500.0,
             "centre {centre}"
         );
-        // Every rectangle test is exact: k_i / 2²⁴ brackets x_{i+1}/x_i.
+        // Every rectangle test is exact: k_i / 2²³ brackets x_{i+1}/x_i.
         for i in 0..LAYERS {
             let r = g.aux.x[i + 1] / g.aux.x[i] * UNIT;
             assert!(g.k[i] as f64 >= r && (g.k[i] as f64) < r + 1.0, "layer {i}");
