@@ -24,9 +24,10 @@ use nalgebra::Vector2;
 const TWO23: f32 = 8_388_608.0;
 const TWO23_BITS: u32 = 0x4B00_0000;
 
-/// `max(a, b)` as the instruction computes it (`b` if either is NaN).
+/// `max(a, b)` as the instruction computes it (`b` if either is NaN); it vectorises
+/// as `maxps` (`f32::max` does not: it handles NaN).
 #[inline(always)]
-fn max_f(a: f32, b: f32) -> f32 {
+pub(crate) fn max_f(a: f32, b: f32) -> f32 {
     if a > b {
         a
     } else {
@@ -36,7 +37,7 @@ fn max_f(a: f32, b: f32) -> f32 {
 
 /// `min(a, b)` as the instruction computes it (`b` if either is NaN).
 #[inline(always)]
-fn min_f(a: f32, b: f32) -> f32 {
+pub(crate) fn min_f(a: f32, b: f32) -> f32 {
     if a < b {
         a
     } else {

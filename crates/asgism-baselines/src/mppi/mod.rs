@@ -110,6 +110,7 @@ mod params;
 pub mod rng;
 
 pub use field::DistanceField;
+use field::{max_f as max32, min_f as min32};
 pub use params::MppiParams;
 
 use asgism_core::control::dwa::{wheel_rates, RateRamp, WheelRateLoop};
@@ -778,26 +779,6 @@ fn min_lanes(a: &[f32]) -> f32 {
 #[inline(always)]
 fn sqrt_f32(x: f32) -> f32 {
     x.sqrt()
-}
-
-/// `max(a, b)` as the instruction computes it (`b` if either is NaN; none is here).
-#[inline(always)]
-fn max32(a: f32, b: f32) -> f32 {
-    if a > b {
-        a
-    } else {
-        b
-    }
-}
-
-/// `min(a, b)` as the instruction computes it.
-#[inline(always)]
-fn min32(a: f32, b: f32) -> f32 {
-    if a < b {
-        a
-    } else {
-        b
-    }
 }
 
 /// What a re-plan's rollouts share (steps 2–3 of the law, the critics but the path's);

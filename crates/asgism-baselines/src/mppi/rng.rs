@@ -32,7 +32,7 @@ fn splitmix64(x: &mut u64) -> u64 {
 /// Number of ziggurat layers.
 const LAYERS: usize = 256;
 /// Start of the tail, `r`.
-const R: f64 = 3.654_152_885_361_008_8;
+const R: f64 = 3.654_152_885_361_009;
 /// Area of each layer, `v`.
 const V: f64 = 4.928_673_233_99e-3;
 
