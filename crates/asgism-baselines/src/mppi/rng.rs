@@ -1,6 +1,12 @@
 //! The noise source of `mppi`: xoshiro256++ seeded through SplitMix64, and standard
 //! normal deviates by Marsaglia and Tsang's ziggurat.
 //!
+//! [`Rng`] draws one `f64` deviate at a time; [`NormalBatch`], the generator of the
+//! rollouts, fills a buffer with `f32` deviates from two interleaved xoshiro256++
+//! streams, two deviates per 64-bit output (8 bits of layer and a 24-bit signed
+//! uniform each), the ziggurat's rectangle test branch-free on integers, the rare
+//! wedges and the tail (≈ 1.5 % of the draws) finished by an [`Rng`] of its own.
+//!
 //! Integer arithmetic and the pure-Rust `libm` only, so that a seed gives the same
 //! numbers on every machine.
 //!
@@ -8,8 +14,8 @@
 //! D. Blackman, S. Vigna, "Scrambled linear pseudorandom number generators", ACM
 //! Transactions on Mathematical Software 47(4), 2021 (xoshiro256++; SplitMix64 for the
 //! seeding, as the authors recommend). G. Marsaglia, W. W. Tsang, "The ziggurat method
-//! for generating random variables", Journal of Statistical Software 5(8), 2000 (128
-//! layers, `r = 3.442619855899`, `v = 9.91256303526217e-3`).
+//! for generating random variables", Journal of Statistical Software 5(8), 2000 (256
+//! layers, `r = 3.6541528853610088`, `v = 4.92867323399e-3`).
 
 use libm::{exp, log, sqrt};
 
@@ -24,17 +30,17 @@ fn splitmix64(x: &mut u64) -> u64 {
 }
 
 /// Number of ziggurat layers.
-const LAYERS: usize = 128;
+const LAYERS: usize = 256;
 /// Start of the tail, `r`.
-const R: f64 = 3.442_619_855_899;
+const R: f64 = 3.654_152_885_361_009;
 /// Area of each layer, `v`.
-const V: f64 = 9.912_563_035_262_17e-3;
+const V: f64 = 4.928_673_233_99e-3;
 
 /// xoshiro256++ with a ziggurat for normal deviates.
 #[derive(Clone, Debug)]
 pub struct Rng {
     s: [u64; 4],
-    /// Layer edges `x_0 = v/f(r) > x_1 = r > … > x_128 = 0`.
+    /// Layer edges `x_0 = v/f(r) > x_1 = r > … > x_256 = 0`.
     x: [f64; LAYERS + 1],
     /// `f(x_i) = exp(−x_i²/2)`.
     f: [f64; LAYERS + 1],
@@ -100,7 +106,7 @@ impl Rng {
     #[inline(always)]
     pub fn normal(&mut self) -> f64 {
         let b = self.next_u64();
-        let i = (b & 0x7F) as usize;
+        let i = (b & 0xFF) as usize;
         // Uniform on [−1, 1) from the top 53 bits.
         let u = (b >> 11) as f64 * (2.0 / (1u64 << 53) as f64) - 1.0;
         let z = u * self.x[i];
@@ -114,7 +120,7 @@ impl Rng {
     /// outside the layer's rectangle: the tail or the wedge test, then new draws.
     #[cold]
     #[inline(never)]
-    fn normal_rest(&mut self, mut i: usize, mut u: f64, mut z: f64) -> f64 {
+    pub(crate) fn normal_rest(&mut self, mut i: usize, mut u: f64, mut z: f64) -> f64 {
         loop {
             if i == 0 {
                 // The tail beyond r (Marsaglia 1964).
@@ -128,17 +134,181 @@ impl Rng {
             }
             // The wedge between the layer's rectangle and the curve.
             let y = self.f[i] + self.open_unit() * (self.f[i + 1] - self.f[i]);
-            if y < exp(-0.5 * z * z) {
+            if self.below_curve(i, z.abs(), y) {
                 return z;
             }
             let b = self.next_u64();
-            i = (b & 0x7F) as usize;
+            i = (b & 0xFF) as usize;
             u = (b >> 11) as f64 * (2.0 / (1u64 << 53) as f64) - 1.0;
             z = u * self.x[i];
             if z.abs() < self.x[i + 1] {
                 return z;
             }
         }
+    }
+}
+
+/// Number of interleaved xoshiro256++ streams of [`NormalBatch`].
+const STREAMS: usize = 2;
+/// Scale of the uniform of a 32-bit word of [`NormalBatch`]: `2^23`.
+const UNIT: f64 = (1u64 << 23) as f64;
+
+/// Standard normal `f32` deviates in batches (the noise of `mppi`'s rollouts).
+///
+/// Each 32-bit half `h` of an output of two interleaved xoshiro256++ streams is one
+/// ziggurat candidate: layer `i = h mod 256`, signed uniform `j = h >> 8` (arithmetic,
+/// `j ∈ [−2²³, 2²³)`), `z = j x_i / 2²³`. It is accepted when `|j| < ⌈2²³ x_{i+1}/x_i⌉`
+/// (the exact rectangle test `|z| < x_{i+1}` for an integer `j`), and otherwise the
+/// wedge or the tail of Marsaglia and Tsang's algorithm decides with the uniforms of
+/// an [`Rng`] of its own, which then draws a fresh deviate if the candidate is
+/// rejected (the ziggurat's restart). The distribution is the ziggurat's to the
+/// 23 bits and the sign of the uniform (the deviates of the rectangles lie on a
+/// lattice of pitch `x_i / 2²³ ≤ 4.7·10⁻⁷`) and to `f32` rounding.
+#[derive(Clone, Debug)]
+pub struct NormalBatch {
+    /// The streams' states, word-major (`s[word][stream]`).
+    s: [[u64; STREAMS]; 4],
+    /// The wedges and tail.
+    aux: Rng,
+    /// `⌈2²³ x_{i+1}/x_i⌉`.
+    k: [u32; LAYERS],
+    /// `x_i / 2²³`.
+    w: [f32; LAYERS],
+}
+
+impl NormalBatch {
+    /// A generator seeded from `seed` ([`NormalBatch::seed`]).
+    pub fn new(seed: u64) -> Self {
+        let aux = Rng::new(seed);
+        let mut k = [0u32; LAYERS];
+        let mut w = [0.0f32; LAYERS];
+        for i in 0..LAYERS {
+            k[i] = libm::ceil(UNIT * aux.x[i + 1] / aux.x[i]) as u32;
+            w[i] = (aux.x[i] / UNIT) as f32;
+        }
+        let mut g = NormalBatch {
+            s: [[0; STREAMS]; 4],
+            aux,
+            k,
+            w,
+        };
+        g.seed(seed);
+        g
+    }
+
+    /// Restarts from `seed`: the streams' states are the first 8 SplitMix64 outputs
+    /// of `seed`, the wedges' [`Rng`] is seeded with the 9th (no allocation).
+    pub fn seed(&mut self, seed: u64) {
+        let mut z = seed;
+        for word in 0..4 {
+            for l in 0..STREAMS {
+                self.s[word][l] = splitmix64(&mut z);
+            }
+        }
+        for l in 0..STREAMS {
+            if (0..4).all(|word| self.s[word][l] == 0) {
+                self.s[0][l] = 1;
+            }
+        }
+        self.aux.seed(splitmix64(&mut z));
+    }
+
+    /// Fills `out` with standard normal deviates, in order: the words of one output
+    /// of the two streams (stream 0's low half, its high half, stream 1's, …), then
+    /// the next output's; a final partial group discards the words it does not use.
+    #[inline(never)]
+    pub fn fill(&mut self, out: &mut [f32]) {
+        let mut groups = out.chunks_exact_mut(2 * STREAMS);
+        let mut s = self.s;
+        for g in &mut groups {
+            let r = next(&mut s);
+            for l in 0..STREAMS {
+                g[2 * l] = deviate(&self.k, &self.w, &mut self.aux, r[l] as u32);
+                g[2 * l + 1] = deviate(&self.k, &self.w, &mut self.aux, (r[l] >> 32) as u32);
+            }
+        }
+        let tail = groups.into_remainder();
+        if !tail.is_empty() {
+            let r = next(&mut s);
+            for (n, z) in tail.iter_mut().enumerate() {
+                let word = r[n / 2] >> (32 * (n % 2));
+                *z = deviate(&self.k, &self.w, &mut self.aux, word as u32);
+            }
+        }
+        self.s = s;
+    }
+}
+
+/// One output of each of the streams `s` (xoshiro256++, side by side).
+#[inline(always)]
+fn next(s: &mut [[u64; STREAMS]; 4]) -> [u64; STREAMS] {
+    let mut out = [0u64; STREAMS];
+    for l in 0..STREAMS {
+        out[l] = s[0][l]
+            .wrapping_add(s[3][l])
+            .rotate_left(23)
+            .wrapping_add(s[0][l]);
+        let t = s[1][l] << 17;
+        s[2][l] ^= s[0][l];
+        s[3][l] ^= s[1][l];
+        s[1][l] ^= s[2][l];
+        s[0][l] ^= s[3][l];
+        s[2][l] ^= t;
+        s[3][l] = s[3][l].rotate_left(45);
+    }
+    out
+}
+
+/// The deviate of the 32-bit word `h` of [`NormalBatch`] with its tables `k`, `w`
+/// (see the type's documentation), the wedges and the tail decided by `aux`.
+#[inline(always)]
+fn deviate(k: &[u32; LAYERS], w: &[f32; LAYERS], aux: &mut Rng, h: u32) -> f32 {
+    let i = (h & 0xFF) as usize;
+    let j = (h as i32) >> 8;
+    if j.unsigned_abs() < k[i] {
+        return j as f32 * w[i];
+    }
+    rest(aux, i, j)
+}
+
+/// The wedge or the tail of the candidate `(i, j)` (out of line: ≈ 1.5 % of the
+/// words).
+#[cold]
+#[inline(never)]
+fn rest(aux: &mut Rng, i: usize, j: i32) -> f32 {
+    let u = j as f64 / UNIT;
+    let z = u * aux.x[i];
+    aux.normal_rest(i, u, z) as f32
+}
+
+impl Rng {
+    /// `y < f(a) = exp(−a²/2)` for `a` in layer `i`'s wedge, `x_{i+1} ≤ a ≤ x_i`: first
+    /// by the squeeze of `f` between its chord over the layer and its tangent at an
+    /// edge (`f` is convex for `a ≥ 1`: below the chord, above the tangent at `x_i`;
+    /// concave for `a ≤ 1`: above the chord, below the tangent at `x_{i+1}`), which
+    /// decides most wedge points without `exp`; otherwise, and in the layer across
+    /// `a = 1`, by `exp`. The same decision as `exp` alone but where `y` is within
+    /// rounding of a bound that `f` touches (the layer's edges).
+    #[inline]
+    fn below_curve(&self, i: usize, a: f64, y: f64) -> bool {
+        let (x0, x1, f0, f1) = (self.x[i], self.x[i + 1], self.f[i], self.f[i + 1]);
+        let chord = f1 + (f0 - f1) * ((a - x1) / (x0 - x1));
+        if x1 >= 1.0 {
+            if y >= chord {
+                return false;
+            }
+            if y < f0 * (1.0 + x0 * (x0 - a)) {
+                return true;
+            }
+        } else if x0 <= 1.0 {
+            if y < chord {
+                return true;
+            }
+            if y >= f1 * (1.0 - x1 * (a - x1)) {
+                return false;
+            }
+        }
+        y < exp(-0.5 * a * a)
     }
 }
 
@@ -160,7 +330,7 @@ mod tests {
     #[test]
     fn ziggurat_is_standard_normal() {
         let r = Rng::new(1);
-        // The recursion's last edge before x_128 = 0: its layer reaches f = 1.
+        // The recursion's last edge before x_256 = 0: its layer reaches f = 1.
         let top = V / r.x[LAYERS - 1] + r.f[LAYERS - 1];
         assert!((top - 1.0).abs() < 1e-9, "{top}");
         let mut r = Rng::new(7);
@@ -179,7 +349,76 @@ mod tests {
         assert!((m1 / nf).abs() < 5e-3, "mean {}", m1 / nf);
         assert!((m2 / nf - 1.0).abs() < 5e-3, "variance {}", m2 / nf);
         assert!((m4 / nf - 3.0).abs() < 3e-2, "fourth moment {}", m4 / nf);
-        // P(|Z| > r) = 5.76e-4: 576 expected, sd 24.
-        assert!((tail as f64 - 576.0).abs() < 120.0, "tail {tail}");
+        // P(|Z| > r) = 2.58e-4: 258 expected, sd 16.
+        assert!((tail as f64 - 258.0).abs() < 80.0, "tail {tail}");
+    }
+
+    /// The squeeze decides as `exp` does on every layer's wedge (a grid of points).
+    #[test]
+    fn wedge_squeeze_agrees_with_exp() {
+        let r = Rng::new(0);
+        let mut decided = 0usize;
+        for i in 1..LAYERS {
+            let (x0, x1, f0, f1) = (r.x[i], r.x[i + 1], r.f[i], r.f[i + 1]);
+            for p in 1..50 {
+                let a = x1 + (x0 - x1) * p as f64 / 50.0;
+                for q in 1..50 {
+                    let y = f0 + (f1 - f0) * q as f64 / 50.0;
+                    let want = y < exp(-0.5 * a * a);
+                    assert_eq!(r.below_curve(i, a, y), want, "layer {i}, a {a}, y {y}");
+                    decided += 1;
+                }
+            }
+        }
+        assert!(decided > 100_000);
+    }
+
+    /// The batched deviates have the moments, the tail mass and the central mass of
+    /// N(0, 1), the wedges' and tail's share of the words is the ziggurat's, and the
+    /// same seed gives the same deviates.
+    #[test]
+    fn batched_ziggurat_is_standard_normal() {
+        let mut g = NormalBatch::new(7);
+        let n = 1_000_000;
+        let mut buf = vec![0.0f32; n];
+        g.fill(&mut buf);
+        let (mut m1, mut m2, mut m4, mut tail, mut centre) = (0.0, 0.0, 0.0, 0usize, 0usize);
+        for &z in &buf {
+            let z = z as f64;
+            m1 += z;
+            m2 += z * z;
+            m4 += z * z * z * z;
+            if z.abs() > R {
+                tail += 1;
+            }
+            if z.abs() < 0.5 {
+                centre += 1;
+            }
+        }
+        let nf = n as f64;
+        assert!((m1 / nf).abs() < 5e-3, "mean {}", m1 / nf);
+        assert!((m2 / nf - 1.0).abs() < 5e-3, "variance {}", m2 / nf);
+        assert!((m4 / nf - 3.0).abs() < 3e-2, "fourth moment {}", m4 / nf);
+        assert!((tail as f64 - 258.0).abs() < 80.0, "tail {tail}");
+        // P(|Z| < 0.5) = 0.382925: sd 486 over 10⁶.
+        assert!(
+            (centre as f64 - 382_925.0).abs() < 2_500.0,
+            "centre {centre}"
+        );
+        // Every rectangle test is exact: k_i / 2²³ brackets x_{i+1}/x_i.
+        for i in 0..LAYERS {
+            let r = g.aux.x[i + 1] / g.aux.x[i] * UNIT;
+            assert!(g.k[i] as f64 >= r && (g.k[i] as f64) < r + 1.0, "layer {i}");
+        }
+        let mut h = NormalBatch::new(7);
+        let mut again = vec![0.0f32; 1003];
+        h.fill(&mut again);
+        assert!(again
+            .iter()
+            .zip(&buf)
+            .all(|(a, b)| a.to_bits() == b.to_bits()));
+        h.seed(8);
+        h.fill(&mut again);
+        assert!(again.iter().zip(&buf).any(|(a, b)| a != b));
     }
 }
