@@ -338,7 +338,7 @@ fn bad_effect_parameters_are_one_line_errors_naming_field_value_and_range() {
 /// 60 s at 1 kHz, only the counts changed; then with a 5 ms actuator and wheel-rate
 /// noise): chattering, peak torque, time to goal, collisions, body clearance. With the
 /// estimator bypassed (`kind = "backward-difference"`) the 4096-count chattering is
-/// above 1,000 N m/s (measured 8,903; through the estimator 0.9): the test fails
+/// above 1,000 N m/s (measured 7,588; through the estimator 0.8): the test fails
 /// without the estimator (break-check).
 #[test]
 fn asg_ism_safe_meets_the_encoder_targets_through_the_default_estimator() {
@@ -410,9 +410,9 @@ fn asg_ism_safe_meets_the_encoder_targets_through_the_default_estimator() {
 /// chain: 4096, 1024 and 500 counts, the default observer with its interval innovation
 /// and the odometry on its angles). Measured at this change (`asgism compare --set
 /// simulation.footprint_radius=0.2 --set sensors.encoder.counts=N`): the others that
-/// reach are plan-track 1.3 / 3.4 / 5.7 N m/s, mppi 3.6 / 3.7 / 3.9 and smc (with a
-/// collision) ~4,150, against asg-ism-safe's 0.9 / 2.2 / 3.8 (at 500 counts the margin
-/// to mppi is 3 %: mppi's own floor, its 30 Hz re-plans, is 3.4 N m/s with exact
+/// reach are plan-track 1.3 / 3.4 / 5.7 N m/s, mppi 3.3 / 3.5 / 3.8 and smc (with a
+/// collision) ~4,150, against asg-ism-safe's 0.8 / 1.9 / 3.5 (at 500 counts the margin
+/// to mppi is 8 %: mppi's own floor, its 30 Hz re-plans, is 3.4 N m/s with exact
 /// states). With the estimator bypassed (`sensors.estimator.kind =
 /// "backward-difference"`, 4096 counts) the claim fails, and the test checks that it
 /// does (a break-check kept in the test).

@@ -61,9 +61,9 @@ pub struct AsgIsmSafeFile {
     /// Boundary-layer ratio `λ` in (0, 1]: `φ = k_t · control_period / λ`. Default 0.5.
     pub lambda: f64,
     /// Boundary-layer ratio used instead of `lambda` when the scenario measures through
-    /// encoders (`[sensors.encoder]`), in (0, 1]: a layer gain `λ/T_c` of 50 s⁻¹ rather
+    /// encoders (`[sensors.encoder]`), in (0, 1]: a layer gain `λ/T_c` of 40 s⁻¹ rather
     /// than 500 s⁻¹, so the estimator's error is not amplified into the torque
-    /// (`docs/safe-variant.md`, Proposition 1′). Default 0.05.
+    /// (`docs/safe-variant.md`, Proposition 1′). Default 0.04.
     pub lambda_encoders: f64,
     /// Anti-windup of the integral sliding variable under `simulation.torque_limit`
     /// (see `AsgIsmSafeParams::anti_windup`). Default true.
@@ -77,7 +77,7 @@ pub struct AsgIsmSafeFile {
 }
 
 /// Default boundary-layer ratio with encoders.
-pub const LAMBDA_ENCODERS: f64 = 0.05;
+pub const LAMBDA_ENCODERS: f64 = 0.04;
 
 /// Default plan margin (m).
 pub const PLAN_MARGIN: f64 = 0.2;
