@@ -101,7 +101,7 @@ const CBF_MAX_OBSTACLES: usize = 100;
 /// The campaign of the section (the committed one, with fewer samples).
 const CAMPAIGN: &str = include_str!("../../../../../campaigns/paper-robustness.toml");
 
-fn f3(v: f64) -> String {
+pub(super) fn f3(v: f64) -> String {
     super::f3(v)
 }
 
@@ -315,25 +315,55 @@ pub fn section(dir: &Path, fast: bool) -> anyhow::Result<String> {
     w.push('\n');
 
     hard_scenes(&mut w, fast)?;
+    super::maps::section(&mut w, fast)?;
     Ok(w)
 }
 
 /// Section 8.4: every controller on the hard scenes of issue #23.
 fn hard_scenes(w: &mut String, fast: bool) -> anyhow::Result<()> {
-    let names = controllers::compare_default();
     let horizon = if fast { 10.0 } else { HARD_HORIZON };
-    let cases: Vec<(usize, &str)> = (0..HARD.len())
+    let scenes: Vec<(&str, Scenario)> = HARD
+        .iter()
+        .map(|&(name, src)| {
+            let mut s = scene(src, name);
+            s.sim.duration = s.sim.duration.min(horizon);
+            (name, s)
+        })
+        .collect();
+    writeln!(
+        w,
+        "### 8.4 The hard scenes of issue #23, every controller
+"
+    )?;
+    writeln!(w, "`scenarios/hard/`: a 0.9 m gap in a large scene, a 0.8 m channel mouth after a wide turn, 279 touching cylinders of 0.075 m, a 0.65 m door, a 0.7 m door behind a 5 ms actuator with a 100 N m/s rate limit, a goal 0.4 m from a wall, a 5 × 5 maze of 1 m corridors, the paper scene with a 3 N m torque limit and with the disturbance doubled at 5 N m, a square spiral of 1 m corridors, a 2 cm × 60 m wall. Each cell: reached (time to goal, s) or the status; min body clearance (m); collisions. Horizon: the scene's, at most {horizon} s, stopping at the goal. plan-track plans for its own disc (0.2 m + 0.15 m), wider than either door of 0.65–0.7 m.\n")?;
+    every_controller_table(w, &scenes)?;
+    writeln!(
+        w,
+        "\nNot run: cbf on scenes of more than {CBF_MAX_OBSTACLES} obstacles (the 279 cylinders): its exact QP enumerates active sets over one constraint per obstacle, minutes of CPU per run with the 0.2 m footprint; `asgism run scenarios/hard/cylinder-field.toml --set controller.kind=cbf --set simulation.footprint_radius=0.2` runs it."
+    )?;
+    w.push('\n');
+    Ok(())
+}
+
+/// The table of every controller of `compare` on `scenes` (each run stopping at its
+/// goal, over the scene's own duration): one row per scene, a cell per controller,
+/// "reached (time to goal) or the status; min body clearance; collisions". cbf is not
+/// run on scenes of more than [`CBF_MAX_OBSTACLES`] obstacles ("not run").
+pub(super) fn every_controller_table(
+    w: &mut String,
+    scenes: &[(&str, Scenario)],
+) -> anyhow::Result<()> {
+    let names = controllers::compare_default();
+    let cases: Vec<(usize, &str)> = (0..scenes.len())
         .flat_map(|k| names.iter().map(move |c| (k, *c)))
         .collect();
     let results: Vec<Option<asgism_sim::Summary>> = cases
         .par_iter()
         .map(|&(k, c)| {
-            let (name, src) = HARD[k];
-            let mut s = scene(src, name).with_controller(c).expect("registered");
+            let mut s = scenes[k].1.with_controller(c).expect("registered");
             if c == "cbf" && s.scene.obstacles().count() > CBF_MAX_OBSTACLES {
                 return None;
             }
-            s.sim.duration = s.sim.duration.min(horizon);
             s.stop_at_goal = true;
             Some(
                 run(
@@ -347,12 +377,6 @@ fn hard_scenes(w: &mut String, fast: bool) -> anyhow::Result<()> {
             )
         })
         .collect();
-    writeln!(
-        w,
-        "### 8.4 The hard scenes of issue #23, every controller
-"
-    )?;
-    writeln!(w, "`scenarios/hard/`: a 0.9 m gap in a large scene, a 0.8 m channel mouth after a wide turn, 279 touching cylinders of 0.075 m, a 0.65 m door, a 0.7 m door behind a 5 ms actuator with a 100 N m/s rate limit, a goal 0.4 m from a wall, a 5 × 5 maze of 1 m corridors, the paper scene with a 3 N m torque limit and with the disturbance doubled at 5 N m, a square spiral of 1 m corridors, a 2 cm × 60 m wall. Each cell: reached (time to goal, s) or the status; min body clearance (m); collisions. Horizon: the scene's, at most {horizon} s, stopping at the goal. plan-track plans for its own disc (0.2 m + 0.15 m), wider than either door of 0.65–0.7 m.\n")?;
     write!(w, "| scene |")?;
     for c in &names {
         write!(w, " {c} |")?;
@@ -363,7 +387,7 @@ fn hard_scenes(w: &mut String, fast: bool) -> anyhow::Result<()> {
         write!(w, "---|")?;
     }
     writeln!(w)?;
-    for (k, (name, _)) in HARD.iter().enumerate() {
+    for (k, (name, _)) in scenes.iter().enumerate() {
         write!(w, "| {name} |")?;
         for (j, _) in names.iter().enumerate() {
             let Some(m) = &results[k * names.len() + j] else {
@@ -378,10 +402,5 @@ fn hard_scenes(w: &mut String, fast: bool) -> anyhow::Result<()> {
         }
         writeln!(w)?;
     }
-    writeln!(
-        w,
-        "\nNot run: cbf on scenes of more than {CBF_MAX_OBSTACLES} obstacles (the 279 cylinders): its exact QP enumerates active sets over one constraint per obstacle, minutes of CPU per run with the 0.2 m footprint; `asgism run scenarios/hard/cylinder-field.toml --set controller.kind=cbf --set simulation.footprint_radius=0.2` runs it."
-    )?;
-    w.push('\n');
     Ok(())
 }

@@ -12,6 +12,7 @@ mod beyond;
 mod cases;
 mod effects;
 mod figures;
+mod maps;
 mod markdown;
 pub(crate) mod measurement;
 mod mujoco;
