@@ -148,28 +148,28 @@ def test_short_cosimulation_of_each_controller(controller):
 
 
 def test_cosimulation_reads_the_vehicle_through_the_encoders():
-    """Issue #24: MuJoCo's wheel joint angles quantised by 4,096-count encoders, the pose
-    dead-reckoned, the wheel rates of the recommended observer (asgism.Sensor): the
-    first 10 s of asg-ism-safe on the paper scene (footprint 0.2 m) stay within 10 cm of
-    the Rust plant read through the same chain, with the torque as smooth as there
-    (chattering within 25 %: measured 0.1 %), and far smoother than the raw backward
-    difference of the counts, on MuJoCo too (the chain is in the loop)."""
+    """Issue #24: MuJoCo's wheel joint angles quantised by 500-count encoders, the pose
+    dead-reckoned on the observer's angles, the wheel rates of the recommended observer
+    (asgism.Sensor): the first 10 s of asg-ism-safe on the paper scene (footprint 0.2 m)
+    stay within 10 cm of the Rust plant read through the same chain, with the chattering
+    within 10 % of it (measured 4.34 against 4.40 N m/s: the chain is in the loop, exact
+    states give 1.37 on either plant), and the chain's two new parts matter on MuJoCo too
+    (the linear innovation on the counted odometry: 112.9 N m/s)."""
     base = {"controller.kind": "asg-ism-safe", "simulation.footprint_radius": 0.2,
-            "simulation.duration": 10, "sensors.encoder.counts": 4096}
+            "simulation.duration": 10, "sensors.encoder.counts": 500}
     sc = asgism.load_scenario(None, base)
     m, r = am.cosimulate(sc), asgism.run(sc)
     assert m.status == r.status == "completed" and not m.summary["collided"]
     assert path_diff(m, r) < 0.10
     c_m, c_r = m.summary["chattering"], r.summary["chattering"]
-    assert abs(c_m - c_r) <= 0.25 * c_r, (c_m, c_r)
+    assert abs(c_m - c_r) <= 0.10 * c_r, (c_m, c_r)
     assert c_m <= 100, c_m
     exact = am.cosimulate(asgism.load_scenario(
         None, {k: v for k, v in base.items() if not k.startswith("sensors.")}))
-    raw = am.cosimulate(sc.with_overrides({"sensors.estimator.kind": "backward-difference"}))
-    # The quantisation is felt through the observer (exact: < 1 N m/s), and the raw
-    # difference is what the observer removes.
-    assert exact.summary["chattering"] < 0.2 * c_m, (exact.summary["chattering"], c_m)
-    assert raw.summary["chattering"] > 10 * c_m, (raw.summary["chattering"], c_m)
+    old = am.cosimulate(sc.with_overrides({"sensors.estimator.innovation": "linear",
+                                           "sensors.estimator.odometry": "counts"}))
+    assert exact.summary["chattering"] < 0.5 * c_m, (exact.summary["chattering"], c_m)
+    assert old.summary["chattering"] > 10 * c_m, (old.summary["chattering"], c_m)
 
 
 def test_unstable_or_failed_runs_end_with_a_named_status(tmp_path, monkeypatch):
