@@ -6,7 +6,7 @@
 //! limit is `h λ ≈ 2.785`; 2.5 is used): the friction's slope at rest,
 //! `dt (τ_S/ω_ε + b)/λ_min(D) ≤ 2.5`, and the actuator's `dt/T_a ≤ 2.5`.
 
-use super::file::{ScenarioFile, SensorsFile};
+use super::file::{EstimatorFile, ScenarioFile, SensorsFile};
 use crate::encoder::{EncoderSpec, PoseSource};
 use crate::input::{Check, InputError};
 use asgism_core::EstimatorKind;
@@ -176,10 +176,10 @@ pub fn estimator(
     s: &SensorsFile,
     period: f64,
 ) -> Result<(Option<EstimatorKind>, ChainOptions), InputError> {
-    let Some(e) = &s.estimator else {
-        let kind = s.encoder.as_ref().map(|_| EstimatorKind::RECOMMENDED);
-        return Ok((kind, ChainOptions::default()));
-    };
+    // The chain's options come from the table, or from its defaults when it is absent
+    // (`EstimatorFile::default`, the one place they are defined).
+    let absent = EstimatorFile::default();
+    let e = s.estimator.as_ref().unwrap_or(&absent);
     let innovation = c.one_of(
         "sensors.estimator.innovation",
         &e.innovation,
@@ -194,6 +194,10 @@ pub fn estimator(
         interval_innovation: innovation == "interval",
         odometry_on_estimate: odometry == "estimate",
     };
+    if s.estimator.is_none() {
+        let kind = s.encoder.as_ref().map(|_| EstimatorKind::RECOMMENDED);
+        return Ok((kind, options));
+    }
     let kind = c.one_of(
         "sensors.estimator.kind",
         &e.kind,
@@ -231,15 +235,6 @@ pub struct ChainOptions {
     /// The pose is dead-reckoned on the estimator's angles (`odometry = "estimate"`,
     /// the default), or on the raw counts (`"counts"`).
     pub odometry_on_estimate: bool,
-}
-
-impl Default for ChainOptions {
-    fn default() -> Self {
-        ChainOptions {
-            interval_innovation: true,
-            odometry_on_estimate: true,
-        }
-    }
 }
 
 /// The noise of a parsed `[sensors]` table: `σ` of position, heading, wheel angle and
