@@ -15,4 +15,4 @@ pub mod mppi;
 pub mod qp;
 
 pub use cbf::{Cbf, CbfParams};
-pub use mppi::{Mppi, MppiParams};
+pub use mppi::{InitialRates, Mppi, MppiParams};

@@ -94,6 +94,11 @@ fn bad_tuning_is_a_one_line_error() {
             "3",
             "controller.mppi.time_steps = 56",
         ),
+        (
+            "controller.mppi.initial_rates",
+            "odometry",
+            "unknown variant `odometry`, expected `reference` or `measured` in `controller.mppi.initial_rates`",
+        ),
     ] {
         let e = scenario::from_str(
             scenario::PAPER_TOML,
@@ -108,4 +113,33 @@ fn bad_tuning_is_a_one_line_error() {
         assert!(e.contains(want), "{e}");
         assert!(!e.contains('\n'), "{e}");
     }
+}
+
+/// A yaw torque the controller does not model (±0.5 N m at 1 Hz, opposite on the two
+/// wheels, in place of the paper's viscous force): started from the wheel loop's
+/// reference (`initial_rates = "reference"`, the default) mppi reaches the paper's
+/// goal; started from the measured rates, as Nav2 reads odometry, each re-plan follows
+/// the knocked rates and it does not (final distance 13.2 m when written).
+#[test]
+fn initial_rates_from_the_reference_reject_a_torque_disturbance() {
+    let run_with = |rates: &str| {
+        let sc = scene(
+            "paper",
+            &[
+                ("disturbance.kind", "sinusoidal"),
+                ("disturbance.amplitude", "[0.5, -0.5]"),
+                ("disturbance.frequency", "1.0"),
+                ("controller.mppi.initial_rates", rates),
+            ],
+        );
+        run(&sc, RunOptions::default()).summary
+    };
+    let reference = run_with("reference");
+    let measured = run_with("measured");
+    eprintln!(
+        "reference: reached {} final distance {:.3} m; measured: reached {} final distance {:.3} m",
+        reference.reached, reference.final_distance, measured.reached, measured.final_distance
+    );
+    assert!(reference.reached && reference.collisions == 0);
+    assert!(!measured.reached && measured.final_distance > 5.0);
 }

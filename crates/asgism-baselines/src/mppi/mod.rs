@@ -5,7 +5,9 @@
 //! # Law
 //!
 //! Every `T` seconds (`period`, Nav2's `1/controller_frequency`), from the measured pose
-//! `(x, y, θ)` and body rates `(v, ω)` (rows 1–3 of (24)):
+//! `(x, y, θ)` and the body rates `(v, ω)` of the wheel loop's reference at that time
+//! (`initial_rates`: [`InitialRates::Reference`], the default; or the measured rates,
+//! rows 1–3 of (24), as Nav2 reads its odometry: [`InitialRates::Measured`]):
 //!
 //! 1. **Mean.** The previous optimal sequence `ū_0 … ū_{N−1}` (`N` = `time_steps` steps
 //!    of `Δ` = `model_dt`), shifted by the time elapsed since it was computed (linear
@@ -14,7 +16,7 @@
 //!    `ε, ε'` standard normal (two xoshiro256++ streams and a ziggurat,
 //!    [`rng::NormalBatch`]), each made feasible — clamped to
 //!    `[v_min, v_max] × [−ω_max, ω_max]` and to a change of at most `a Δ`, `α Δ` per
-//!    step from the measured `(v, ω)` — and rolled out on the unicycle model of the
+//!    step from `(v, ω)` — and rolled out on the unicycle model of the
 //!    axle midpoint, `x_t = x_{t−1} + v_t cos θ_{t−1} Δ`,
 //!    `y_t = y_{t−1} + v_t sin θ_{t−1} Δ`, `θ_t = θ_{t−1} + ω_t Δ` (as Nav2's
 //!    `integrateStateVelocities`; the rotation by `ω_t Δ` is applied to
@@ -52,7 +54,7 @@
 //! 5. **Smoothing** (optional, `smoothing`): the 9-point quadratic Savitzky–Golay filter
 //!    `(−21, 14, 39, 54, 59, 54, 39, 14, −21)/231` over the sequence, the four last
 //!    commands before it and its last value repeated after it; then the sequence is
-//!    made feasible again from the measured `(v, ω)`.
+//!    made feasible again from `(v, ω)`.
 //! 6. **Command.** `(v_c, ω_c) = ū_0`. The wheel-rate reference ramps from its value to
 //!    that of the command over one period `T` and is held (as `dwa`); the torque is
 //!    the computed-torque PI loop [`WheelRateLoop`] on the nominal model,
@@ -111,7 +113,7 @@ pub mod rng;
 
 pub use field::DistanceField;
 use field::{max_f as max32, min_f as min32};
-pub use params::MppiParams;
+pub use params::{InitialRates, MppiParams};
 
 use asgism_core::control::dwa::{wheel_rates, RateRamp, WheelRateLoop};
 use asgism_core::{ControlError, Controller, Diagnostics, DiffDriveParams, Obstacle, State};
@@ -526,7 +528,7 @@ impl Mppi {
         if pr.smoothing {
             self.smooth();
         }
-        // Feasible again from the measured rates.
+        // Feasible again from the initial rates.
         let (dv, dw) = (pr.ax_max * pr.model_dt, pr.az_max * pr.model_dt);
         let (mut vp, mut wp) = (v0, w0);
         for t in 0..n {
@@ -789,7 +791,7 @@ struct Rollout<'a> {
     cs0: (f32, f32),
     /// The pose's heading `θ` (rad).
     th0: f64,
-    /// The measured `(v, ω)`.
+    /// The initial `(v, ω)` (`initial_rates`).
     rates0: (f32, f32),
     use_goal: bool,
     use_goal_angle: bool,
@@ -1041,7 +1043,10 @@ impl Controller for Mppi {
         let m = self.model;
         let period = self.params.period;
         if t >= self.next_plan - 1e-9 * period {
-            let (v, w) = m.body_rates(&meas.dphi);
+            let (v, w) = match self.params.initial_rates {
+                InitialRates::Reference => m.body_rates(&self.ramp.at(t, period).0),
+                InitialRates::Measured => m.body_rates(&meas.dphi),
+            };
             if let Some(tp) = self.plan_time {
                 self.shift(t - tp);
             }

@@ -110,6 +110,30 @@ pub struct MppiParams {
     pub kp: f64,
     /// Integral gain `k_i` of the wheel-rate loop (s⁻²), as `dwa`. Default 25.
     pub ki: f64,
+    /// The rates `(v, ω)` a re-plan starts its rollouts and its feasibility from.
+    /// Default [`InitialRates::Reference`].
+    pub initial_rates: InitialRates,
+}
+
+/// Where a re-plan of [`crate::Mppi`] takes the rates `(v, ω)` its sequences start
+/// from (the first step's acceleration bounds are taken from them).
+///
+/// Nav2 takes the odometry's speed (`Optimizer::updateInitialStateVelocities`): on a
+/// real base, whose motor drivers track the commanded speed stiffly, the two are close.
+/// Here the torque-level wheel-rate PI loop is part of the controller, and a torque
+/// disturbance moves the measured rates away from the command; a sequence started
+/// from them follows the disturbance (each re-plan may only move `a Δ`, `α Δ` from the
+/// knocked rates), and the next command with it: measured on `campaigns/paper-robustness.toml`'s
+/// draws (`docs/mppi.md`, "Under the campaign's disturbances"), `Measured` reached 1 of
+/// 20, `Reference` 19 of 20. `Reference` keeps the optimisation on the command level,
+/// where its model is, and leaves the disturbance to the wheel loop.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InitialRates {
+    /// The reference the wheel-rate loop tracks at the re-plan's time (the command's
+    /// ramp): the default.
+    Reference,
+    /// The measured wheel rates (Nav2's odometry speed).
+    Measured,
 }
 
 impl Default for MppiParams {
@@ -155,6 +179,7 @@ impl Default for MppiParams {
             constraint_weight: 4.0,
             kp: 10.0,
             ki: 25.0,
+            initial_rates: InitialRates::Reference,
         }
     }
 }

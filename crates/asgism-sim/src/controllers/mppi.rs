@@ -12,7 +12,7 @@ use super::{plan_track, ControllerConfig, ControllerSpec, Kind};
 use crate::run::BoxedController;
 use crate::scenario::file::ScenarioFile;
 use crate::scenario::{Check, Scenario, ScenarioError};
-use asgism_baselines::{Mppi, MppiParams};
+use asgism_baselines::{InitialRates, Mppi, MppiParams};
 use asgism_core::{ControlError, Controller, Diagnostics, Obstacle, PlanTrackParams, State};
 use asgism_nav::Plan;
 use nalgebra::Vector2;
@@ -99,6 +99,37 @@ pub struct MppiFile {
     pub kp: f64,
     /// Integral gain of the wheel-rate loop (s⁻²), ≥ 0. Default 25.
     pub ki: f64,
+    /// The rates a re-plan starts from: `"reference"` (the wheel loop's reference, the
+    /// default) or `"measured"` (the measured wheel rates, as Nav2 reads odometry).
+    pub initial_rates: InitialRatesFile,
+}
+
+/// `initial_rates` of `[controller.mppi]` ([`InitialRates`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum InitialRatesFile {
+    /// [`InitialRates::Reference`].
+    Reference,
+    /// [`InitialRates::Measured`].
+    Measured,
+}
+
+impl From<InitialRatesFile> for InitialRates {
+    fn from(f: InitialRatesFile) -> Self {
+        match f {
+            InitialRatesFile::Reference => InitialRates::Reference,
+            InitialRatesFile::Measured => InitialRates::Measured,
+        }
+    }
+}
+
+impl From<InitialRates> for InitialRatesFile {
+    fn from(r: InitialRates) -> Self {
+        match r {
+            InitialRates::Reference => InitialRatesFile::Reference,
+            InitialRates::Measured => InitialRatesFile::Measured,
+        }
+    }
 }
 
 impl Default for MppiFile {
@@ -137,6 +168,7 @@ impl Default for MppiFile {
             padding: t.padding,
             kp: p.kp,
             ki: p.ki,
+            initial_rates: p.initial_rates.into(),
         }
     }
 }
@@ -244,6 +276,7 @@ fn validate(c: &Check, f: &ScenarioFile) -> Result<ControllerSpec, ScenarioError
         constraint_weight: d.constraint_weight,
         kp: d.kp,
         ki: d.ki,
+        initial_rates: d.initial_rates.into(),
         ..MppiParams::default()
     };
     params
