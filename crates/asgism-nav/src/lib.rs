@@ -424,30 +424,88 @@ impl Plan {
     }
 
     /// A path from `from` to the goal by descent of `T` with step `step` (m): the
-    /// polyline of the points visited, ending within `step` of the goal, or after
-    /// `max_points` points (a plan-track baseline can follow it).
+    /// polyline of the points visited, ending at the goal, or after `max_points`
+    /// points (a plan-track baseline can follow it).
+    ///
+    /// Each point lowers `T` strictly, so the path cannot loop: a step of length `step`
+    /// along `−∇T` is taken when it lowers the interpolated `T` by at least `step/2`
+    /// (`|∇T| = S ≥ 1` wherever the field is smooth); otherwise (the interpolated
+    /// upwind gradient is not a gradient field, and near a gap between marked nodes it
+    /// can circulate: a path 122 m long that orbited a 0.6 m gap for 110 m was found in
+    /// a cluttered room, `crates/asgism-sim/tests/safe_clutter.rs`) the path moves to the
+    /// grid node of least `T` among the corners of the current point's cell and, at a
+    /// node, its four neighbours, if that is lower. Fast marching gives every node but
+    /// those of the goal's cell a 4-neighbour of smaller `T`, so the node steps reach
+    /// the goal's cell, from which the goal is joined.
     pub fn extract_path(
         &self,
         from: &Vector2<f64>,
         step: f64,
         max_points: usize,
     ) -> Vec<Vector2<f64>> {
+        let d = &*self.0;
+        let s = &d.spec;
         let mut out = vec![*from];
         let mut p = *from;
+        let mut t = self.eval(&p).0;
         while out.len() < max_points {
-            if (p - self.0.goal).norm() <= step {
-                out.push(self.0.goal);
+            if (p - d.goal).norm() <= step {
+                out.push(d.goal);
                 break;
             }
             let (_, g) = self.eval(&p);
             let n = g.norm();
-            if !(n > 0.0) {
-                break;
+            if n > 0.0 {
+                let q = p - g * (step / n);
+                let tq = self.eval(&q).0;
+                if tq <= t - 0.5 * step {
+                    p = q;
+                    t = tq;
+                    out.push(p);
+                    continue;
+                }
             }
-            p -= g * (step / n);
-            out.push(p);
+            match self.lower_node(&p, t) {
+                Some(k) => {
+                    p = s.node_at(k);
+                    t = d.nodes[k][0];
+                    out.push(p);
+                }
+                None => {
+                    if (p - d.goal).norm() <= step + s.h * core::f64::consts::SQRT_2 {
+                        out.push(d.goal);
+                    }
+                    break;
+                }
+            }
         }
         out
+    }
+
+    /// The grid node of least `T` below `t` among the corners of the cell of `p` and,
+    /// when `p` is a node, its four neighbours ([`Plan::extract_path`]).
+    fn lower_node(&self, p: &Vector2<f64>, t: f64) -> Option<usize> {
+        let d = &*self.0;
+        let s = &d.spec;
+        let (i, j, fx, fy) = s.cell(p);
+        let k = j * s.nx + i;
+        let mut cand = [k, k + 1, k + s.nx, k + s.nx + 1, 0, 0, 0, 0];
+        let mut len = 4;
+        let at = |f: f64| f.abs() < 1e-9 || (1.0 - f).abs() < 1e-9;
+        if at(fx) && at(fy) && (s.clamp(p) - p).norm() < 1e-9 {
+            let kn = k + usize::from(fx > 0.5) + s.nx * usize::from(fy > 0.5);
+            for nb in s.neighbours(kn) {
+                if nb != usize::MAX {
+                    cand[len] = nb;
+                    len += 1;
+                }
+            }
+        }
+        cand[..len]
+            .iter()
+            .copied()
+            .filter(|&c| d.nodes[c][0] < t)
+            .min_by(|&a, &b| d.nodes[a][0].total_cmp(&d.nodes[b][0]))
     }
 }
 

@@ -31,8 +31,11 @@
 
 mod safe_common;
 
+use asgism_core::control::asg_ism_safe::NavField;
 use asgism_core::control::asg_ism_safe::{safety_filter, AsgIsmSafeParams};
+use asgism_core::Controller;
 use asgism_core::Obstacle;
+use asgism_sim::controllers::plan_track::{PlanTrackController, Spec};
 use asgism_sim::metrics::{Status, Summary};
 use asgism_sim::run::{run, RunOptions};
 use asgism_sim::scenario;
@@ -41,13 +44,6 @@ use safe_common::Lcg;
 use std::collections::HashMap;
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::fmt::Write;
-
-/// The worlds (by label) in which plan-track is known to collide (not fixed: its
-/// regulated pure pursuit certifies the look-ahead arc, not the torque loop's tracking
-/// error around it; `docs/safe-variant.md`, "Dense clutter"). Any other plan-track
-/// collision fails the test.
-const KNOWN_PLAN_TRACK_COLLISIONS: [&str; 1] =
-    ["rooms 6.82x8.16 walls=2 gaps=[1.172, 0.599, 1.057]"];
 
 /// A circle `(x, y, radius)` (m).
 type Circle = (f64, f64, f64);
@@ -443,7 +439,6 @@ fn campaign(n: usize, seed: u64, min_rate: f64) {
     }
     let rows: Vec<Row> = safe_common::on_two_threads(&worlds, check);
     let mut bad = Vec::new();
-    let mut known = 0;
     let (mut with_path, mut reached, mut marginal, mut marginal_reached) = (0, 0, 0, 0);
     let (mut circles, mut least_safe, mut least_pt) = (0usize, f64::INFINITY, f64::INFINITY);
     for (wd, r) in worlds.iter().zip(&rows) {
@@ -457,14 +452,7 @@ fn campaign(n: usize, seed: u64, min_rate: f64) {
             bad.push(format!("collision: {}", r.line));
         }
         if collided(&r.plan_track) {
-            if KNOWN_PLAN_TRACK_COLLISIONS
-                .iter()
-                .any(|k| wd.label.contains(k))
-            {
-                known += 1;
-            } else {
-                bad.push(format!("plan-track collision: {}", r.line));
-            }
+            bad.push(format!("plan-track collision: {}", r.line));
         }
         if r.path.1 {
             with_path += 1;
@@ -482,8 +470,7 @@ fn campaign(n: usize, seed: u64, min_rate: f64) {
     println!(
         "{} worlds (up to {circles} circles): {with_path} with a path for 0.325 m, asg-ism-safe reached {reached}; \
          {marginal} marginal (a path for 0.3 m only), reached {marginal_reached}; \
-         least body clearance asg-ism-safe {least_safe:.3} m, plan-track {least_pt:.3} m \
-         ({known} known plan-track collision)",
+         least body clearance asg-ism-safe {least_safe:.3} m, plan-track {least_pt:.3} m",
         rows.len()
     );
     if (reached as f64) < min_rate * with_path as f64 {
@@ -501,6 +488,62 @@ fn dense_clutter() {
 #[ignore]
 fn dense_clutter_300() {
     campaign(150, 300, 0.995);
+}
+
+/// The world of the 300 (seed 300) in which plan-track's path orbited a gap: the
+/// descent of the interpolated upwind gradient of `T` circulated near a 0.6 m gap for
+/// 110 m of its 122 m (plan-track then wandered there for 100 s, 0.016 m from a
+/// circle; on an earlier plan 0.019 m inside one). [`asgism_nav::Plan::extract_path`]
+/// now lowers `T` strictly at every point. Premise apart: the path ends at the goal,
+/// `T` falls along it, and it is at most twice as long as `T` at the start says; then
+/// the result: plan-track reaches the goal without collision.
+#[test]
+fn the_orbiting_path_world() {
+    const LABEL: &str = "rooms 6.82x8.16 walls=2 gaps=[1.172, 0.599, 1.057]";
+    let mut rng = Lcg(300);
+    let wd = (0..150)
+        .flat_map(|_| [cellular(&mut rng), rooms(&mut rng)])
+        .find(|w| w.label.starts_with(LABEL))
+        .expect("the world is generated");
+    let sc = scenario::from_str(&toml(&wd, "plan-track"), "clutter", &[]).unwrap();
+    let spec = *sc.controller.get::<Spec>().unwrap();
+    let obs: Vec<Obstacle> = sc.scene.obstacles().copied().collect();
+    let mut c = PlanTrackController::new(
+        spec.params,
+        sc.nominal,
+        &obs,
+        sc.scene.goal,
+        &[sc.scene.start],
+        &spec.plan_params_for(&sc),
+    );
+    c.reset(0.0, &sc.initial_state());
+    let path = c.path();
+    assert_eq!(
+        path.last(),
+        Some(&c.plan().goal()),
+        "the path ends at the goal"
+    );
+    let t: Vec<f64> = path.iter().map(|p| c.plan().eval(p).0).collect();
+    // (The goal, joined last, is not a node: its interpolated `T` need not be below
+    // the node of its cell that the path reached.)
+    let rise = t[..t.len() - 1].windows(2).position(|w| w[1] >= w[0]);
+    assert!(
+        rise.is_none(),
+        "T rises after point {rise:?}: {:?}",
+        rise.map(|i| &t[i..i + 2])
+    );
+    let length: f64 = path.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+    println!(
+        "path {} points, {length:.2} m, T at the start {:.2}",
+        path.len(),
+        t[0]
+    );
+    assert!(length <= 2.0 * t[0], "path {length:.2} m, T {:.2}", t[0]);
+    let r = check(&wd);
+    println!("{}", r.line);
+    assert!(
+        r.plan_track.reached && r.plan_track.collisions == 0 && r.plan_track.min_clearance > 0.0
+    );
 }
 
 /// `(∇d(a)·e, d(a))` by central differences, written here apart from the law.
