@@ -24,24 +24,10 @@ mod safe_common;
 use asgism_sim::run::{run, RunOptions};
 use asgism_sim::scenario::Scenario;
 use rayon::prelude::*;
-use safe_common::sweep_scene;
+use safe_common::{smallest_accepted, sweep_scene, Round, SWEEP_SCENES};
 
-/// The scenes: name and path below the repository (`None`: the built-in paper scene).
-const SCENES: [(&str, Option<&str>); 7] = [
-    ("paper", None),
-    ("narrow-passage", Some("scenarios/narrow-passage.toml")),
-    ("cluttered", Some("scenarios/cluttered.toml")),
-    ("dead-end", Some("scenarios/dead-end.toml")),
-    ("door 0.65 m", Some("scenarios/hard/gap0.65-no-path.toml")),
-    (
-        "door 0.7 m",
-        Some("scenarios/hard/gap0.7-actuator5ms-rate100-collision.toml"),
-    ),
-    (
-        "gap 0.9 m",
-        Some("scenarios/hard/bigscene-gap0.9-no-path.toml"),
-    ),
-];
+/// The scenes: all of the sweeps'.
+const SCENES: [(&str, Option<&str>); 7] = SWEEP_SCENES;
 
 fn load(path: Option<&str>, lag: f64, rate: f64) -> Result<Scenario, String> {
     sweep_scene(
@@ -55,20 +41,8 @@ fn load(path: Option<&str>, lag: f64, rate: f64) -> Result<Scenario, String> {
 
 /// The smallest value in `(lo, hi)` (to 10⁻⁶ relative, rounded up to 4 significant
 /// digits) at which `accepted` holds, by bisection; `accepted` must be monotone.
-fn smallest(accepted: impl Fn(f64) -> bool, mut lo: f64, mut hi: f64) -> f64 {
-    assert!(!accepted(lo) && accepted(hi));
-    while hi - lo > 1e-6 * hi {
-        let mid = 0.5 * (lo + hi);
-        if accepted(mid) {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
-    let scale = 10f64.powi(hi.log10().floor() as i32 - 3);
-    let v = (hi / scale).ceil() * scale;
-    assert!(accepted(v), "{v}");
-    v
+fn smallest(accepted: impl Fn(f64) -> bool, lo: f64, hi: f64) -> f64 {
+    smallest_accepted(accepted, lo, hi, Round::Digits(4))
 }
 
 fn sweep(settings: &[(f64, f64)]) {

@@ -17,20 +17,15 @@ mod safe_common;
 use asgism_sim::run::{run, RunOptions};
 use asgism_sim::scenario::Scenario;
 use rayon::prelude::*;
-use safe_common::sweep_scene;
+use safe_common::{smallest_accepted, sweep_scene, Round, RATE_DOOR, SWEEP_SCENES};
 
-/// The scenes: name and path below the repository (`None`: the built-in paper scene).
-const SCENES: [(&str, Option<&str>); 6] = [
-    ("paper", None),
-    ("narrow-passage", Some("scenarios/narrow-passage.toml")),
-    ("cluttered", Some("scenarios/cluttered.toml")),
-    ("dead-end", Some("scenarios/dead-end.toml")),
-    ("door 0.65 m", Some("scenarios/hard/gap0.65-no-path.toml")),
-    (
-        "gap 0.9 m",
-        Some("scenarios/hard/bigscene-gap0.9-no-path.toml"),
-    ),
-];
+/// The scenes: those of the sweeps but the door that sets its own actuator.
+fn scenes() -> Vec<(&'static str, Option<&'static str>)> {
+    SWEEP_SCENES
+        .into_iter()
+        .filter(|(n, _)| *n != RATE_DOOR)
+        .collect()
+}
 
 fn load(path: Option<&str>, limit: f64) -> Result<Scenario, String> {
     sweep_scene(path, &[("simulation.torque_limit", limit.to_string())])
@@ -38,36 +33,30 @@ fn load(path: Option<&str>, limit: f64) -> Result<Scenario, String> {
 
 /// The smallest torque limit (to 10⁻³ N m, rounded up) the check accepts on every
 /// scene: accepted at the returned value, refused 10⁻³ N m below it.
-fn smallest_accepted() -> f64 {
-    let accepted = |t: f64| SCENES.iter().all(|(_, p)| load(*p, t).is_ok());
-    let (mut lo, mut hi) = (0.001, 100.0);
-    assert!(!accepted(lo) && accepted(hi));
-    while hi - lo > 1e-4 {
-        let mid = 0.5 * (lo + hi);
-        if accepted(mid) {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
-    let t = (hi * 1000.0).ceil() / 1000.0;
-    assert!(accepted(t) && !accepted(t - 1e-3), "{t}");
-    t
+fn smallest_accepted_limit() -> f64 {
+    let scenes = scenes();
+    smallest_accepted(
+        |t| scenes.iter().all(|(_, p)| load(*p, t).is_ok()),
+        0.001,
+        100.0,
+        Round::Decimals(3),
+    )
 }
 
 #[test]
 fn torque_limit_sweep_down_to_the_smallest_accepted() {
-    let t_min = smallest_accepted();
+    let t_min = smallest_accepted_limit();
+    let scenes = scenes();
     println!("smallest accepted torque limit: {t_min} N m");
     let limits = [t_min, 2.5, 3.0, 4.0, 5.0, 8.0, 12.0, 25.0];
     let cases: Vec<(f64, usize)> = limits
         .iter()
-        .flat_map(|&t| (0..SCENES.len()).map(move |k| (t, k)))
+        .flat_map(|&t| (0..scenes.len()).map(move |k| (t, k)))
         .collect();
     let rows: Vec<(f64, usize, bool, String)> = cases
         .par_iter()
         .map(|&(t, k)| {
-            let (name, path) = SCENES[k];
+            let (name, path) = scenes[k];
             let sc = load(path, t).expect("accepted");
             let warnings: Vec<String> = sc
                 .warnings()

@@ -221,6 +221,76 @@ pub fn from_start(sc: &Scenario, (x, y, th): (f64, f64, f64), duration: f64) -> 
     s
 }
 
+/// The scenes of the torque and actuator sweeps: name and path below the repository
+/// (`None`: the built-in paper scene) — the four scenes and the doors of
+/// `scenarios/hard/`. The torque sweep leaves out [`RATE_DOOR`].
+pub const SWEEP_SCENES: [(&str, Option<&str>); 7] = [
+    ("paper", None),
+    ("narrow-passage", Some("scenarios/narrow-passage.toml")),
+    ("cluttered", Some("scenarios/cluttered.toml")),
+    ("dead-end", Some("scenarios/dead-end.toml")),
+    ("door 0.65 m", Some("scenarios/hard/gap0.65-no-path.toml")),
+    (
+        RATE_DOOR,
+        Some("scenarios/hard/gap0.7-actuator5ms-rate100-collision.toml"),
+    ),
+    (
+        "gap 0.9 m",
+        Some("scenarios/hard/bigscene-gap0.9-no-path.toml"),
+    ),
+];
+
+/// The scene of [`SWEEP_SCENES`] that sets its own actuator (a 5 ms lag, 100 N m/s): a
+/// scene of the actuator sweep only.
+pub const RATE_DOOR: &str = "door 0.7 m";
+
+/// How [`smallest_accepted`] rounds the bisection's upper end up.
+#[derive(Clone, Copy, Debug)]
+pub enum Round {
+    /// To `d` decimals (bisected to a tenth of the last one); the value one unit of the
+    /// last decimal below must then be refused.
+    Decimals(i32),
+    /// To `d` significant digits (bisected to 10⁻⁶ relative).
+    Digits(i32),
+}
+
+/// The smallest value in `(lo, hi)` at which `accepted` holds (monotone), by bisection,
+/// rounded up by `round`; asserts that it is accepted (and, with
+/// [`Round::Decimals`], that one unit of the last decimal below is not).
+pub fn smallest_accepted(
+    accepted: impl Fn(f64) -> bool,
+    mut lo: f64,
+    mut hi: f64,
+    round: Round,
+) -> f64 {
+    assert!(!accepted(lo) && accepted(hi));
+    let tol = |hi: f64| match round {
+        Round::Decimals(d) => 0.1 / 10f64.powi(d),
+        Round::Digits(_) => 1e-6 * hi,
+    };
+    while hi - lo > tol(hi) {
+        let mid = 0.5 * (lo + hi);
+        if accepted(mid) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    let v = match round {
+        Round::Decimals(d) => (hi * 10f64.powi(d)).ceil() / 10f64.powi(d),
+        Round::Digits(d) => {
+            let scale = 10f64.powi(hi.log10().floor() as i32 - (d - 1));
+            (hi / scale).ceil() * scale
+        }
+    };
+    assert!(accepted(v), "{v}");
+    if let Round::Decimals(d) = round {
+        let unit = 1.0 / 10f64.powi(d);
+        assert!(!accepted(v - unit), "{v}");
+    }
+    v
+}
+
 /// A scene of the sweeps (`None`: the built-in paper scene; else a path below the
 /// repository) with asg-ism-safe, footprint 0.2 m, stopping at the goal, a 120 s
 /// horizon and the `--set` pairs `extra`; the check's message on refusal.
