@@ -643,3 +643,78 @@ fn many_active_constraints_keep_the_filter_sound_and_bounded() {
     // Not vacuous: many constraints at once, and the second pass exercised.
     assert!(most_clamping >= 5 && second_pass > 0);
 }
+
+/// The reduced-order nominal `ṗ = v` from an axle pose `(x, y, θ)` over `plan` (look-ahead
+/// `ℓ = 0.25 m`, `ȧ = (e·ṗ)e`, `θ̇ = (e⊥·ṗ)/ℓ`, 1 ms Euler steps, no barrier filter),
+/// `v` the law's `v_des` or, with `rate`, its rate-limited reference (`A_ref = 1.5 m/s²`):
+/// the time to within 0.3 m of the goal (`None` in 60 s) and the least body clearance.
+fn reduced_nominal(
+    plan: &asgism_nav::Plan,
+    obs: &[Obstacle],
+    (x, y, th): (f64, f64, f64),
+    rate: bool,
+) -> (Option<f64>, f64) {
+    let p = AsgIsmSafeParams::default();
+    let (dt, mut a, mut th) = (1e-3, Vector2::new(x, y), th);
+    let mut v_ref = Vector2::new(th.cos(), th.sin()) * 0.5;
+    let mut least = f64::INFINITY;
+    for k in 0..60_000 {
+        let (t, g) = plan.eval(&a);
+        let speed = (p.k_goal * t.min(plan.remaining(&a))).min(p.v_max);
+        let v_des = -g / g.norm().max(p.grad_floor) * speed;
+        let dv = v_des - v_ref;
+        let lim = p.ref_accel * dt;
+        v_ref += dv * (lim / dv.norm().max(lim));
+        let v = if rate { v_ref } else { v_des };
+        let (e, en) = (
+            Vector2::new(th.cos(), th.sin()),
+            Vector2::new(-th.sin(), th.cos()),
+        );
+        a += e * e.dot(&v) * dt;
+        th += en.dot(&v) / p.lookahead * dt;
+        let c = obs
+            .iter()
+            .map(|o| o.signed_distance(&a))
+            .fold(f64::INFINITY, f64::min);
+        least = least.min(c - p.body_radius);
+        if (a - plan.goal()).norm() < 0.3 {
+            return (Some(k as f64 * dt), least);
+        }
+    }
+    (None, least)
+}
+
+/// The world of the 300 in which asg-ism-safe circles in front of a gap (not fixed;
+/// `docs/safe-variant.md`, "Dense clutter"): the field is not the cause — its reduced
+/// nominal reaches the goal from the start and from two poses on the cycle — but the
+/// rate-limited reference is: with it the same reduction is more than twice as slow
+/// and its axle leaves the free set (no filter here), since the reference cannot turn
+/// with the field's funnel into the 0.21 m wide free strip of the 0.81 m gap. In
+/// closed loop the filter holds it off the circles, it circles, and reaches late.
+#[test]
+#[ignore]
+fn the_circling_world() {
+    const LABEL: &str = "rooms 6.52x9.85 walls=1 gaps=[0.454]";
+    let mut rng = Lcg(300);
+    let wd = (0..150)
+        .flat_map(|_| [cellular(&mut rng), rooms(&mut rng)])
+        .find(|w| w.label.starts_with(LABEL))
+        .expect("the world is generated");
+    let sc = scenario::from_str(&toml(&wd, "asg-ism-safe"), "clutter", &[]).unwrap();
+    let plan = safe_common::plan(&sc, &[]);
+    let obs = safe_common::obstacles(&sc);
+    // The start, and two poses of the closed loop's cycle (16 s and 10 s into the run).
+    for pose in [wd.start, (3.7, 7.598, 7.55), (3.012, 4.325, 6.05)] {
+        let (free, free_c) = reduced_nominal(&plan, &obs, pose, false);
+        let (rated, rated_c) = reduced_nominal(&plan, &obs, pose, true);
+        println!(
+            "from {pose:?}: v_des {free:?} s, least body clearance {free_c:.3} m; rate-limited {rated:?} s, {rated_c:.3} m"
+        );
+        let free = free.expect("the field's reduced nominal reaches");
+        assert!(free_c > 0.0);
+        assert!(rated.is_none_or(|r| r > 2.0 * free) && rated_c < free_c);
+    }
+    let r = check(&wd);
+    println!("{}", r.line);
+    assert!(r.safe.collisions == 0 && r.safe.min_clearance > 0.0);
+}
