@@ -490,6 +490,15 @@ fn dense_clutter_300() {
     campaign(150, 300, 0.995);
 }
 
+/// The world of [`dense_clutter_300`] whose label starts with `label`.
+fn world_of_the_300(label: &str) -> World {
+    let mut rng = Lcg(300);
+    (0..150)
+        .flat_map(|_| [cellular(&mut rng), rooms(&mut rng)])
+        .find(|w| w.label.starts_with(label))
+        .expect("the world is generated")
+}
+
 /// The world of the 300 (seed 300) in which plan-track's path orbited a gap: the
 /// descent of the interpolated upwind gradient of `T` circulated near a 0.6 m gap for
 /// 110 m of its 122 m (plan-track then wandered there for 100 s, 0.016 m from a
@@ -499,12 +508,7 @@ fn dense_clutter_300() {
 /// the result: plan-track reaches the goal without collision.
 #[test]
 fn the_orbiting_path_world() {
-    const LABEL: &str = "rooms 6.82x8.16 walls=2 gaps=[1.172, 0.599, 1.057]";
-    let mut rng = Lcg(300);
-    let wd = (0..150)
-        .flat_map(|_| [cellular(&mut rng), rooms(&mut rng)])
-        .find(|w| w.label.starts_with(LABEL))
-        .expect("the world is generated");
+    let wd = world_of_the_300("rooms 6.82x8.16 walls=2 gaps=[1.172, 0.599, 1.057]");
     let sc = scenario::from_str(&toml(&wd, "plan-track"), "clutter", &[]).unwrap();
     let spec = *sc.controller.get::<Spec>().unwrap();
     let obs: Vec<Obstacle> = sc.scene.obstacles().copied().collect();
@@ -694,12 +698,7 @@ fn reduced_nominal(
 #[test]
 #[ignore]
 fn the_circling_world() {
-    const LABEL: &str = "rooms 6.52x9.85 walls=1 gaps=[0.454]";
-    let mut rng = Lcg(300);
-    let wd = (0..150)
-        .flat_map(|_| [cellular(&mut rng), rooms(&mut rng)])
-        .find(|w| w.label.starts_with(LABEL))
-        .expect("the world is generated");
+    let wd = world_of_the_300("rooms 6.52x9.85 walls=1 gaps=[0.454]");
     let sc = scenario::from_str(&toml(&wd, "asg-ism-safe"), "clutter", &[]).unwrap();
     let plan = safe_common::plan(&sc, &[]);
     let obs = safe_common::obstacles(&sc);
