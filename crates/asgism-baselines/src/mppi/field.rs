@@ -153,13 +153,25 @@ impl DistanceField {
             "distance grid of {nx} × {ny} nodes: at most 2²² a side"
         );
         let mut values = vec![[f64::INFINITY, 0.0]; nx * ny];
+        // The exact distance to an ellipse, a circle or a polygon is at least the
+        // distance to its bounding disc, `|p − c| − r` (outside the disc the obstacle
+        // is farther; inside, a ray from `p` leaves the obstacle within `r − |p − c|`),
+        // so an obstacle whose bound is not below the nearest distance found cannot
+        // lower the minimum: it is skipped (the nearest bound first), and the minimum
+        // is the same value (test `field_skips_change_no_value`). Maps are always
+        // queried. 10⁻⁹ m covers the bound's rounding.
+        let discs: Vec<Option<(Vector2<f64>, f64)>> = obstacles
+            .iter()
+            .map(|o| match o {
+                Obstacle::Map(_) => None,
+                _ => Some(bounding_circle(o)),
+            })
+            .collect();
+        let mut bound = vec![0.0; obstacles.len()];
         for j in 0..ny {
             for i in 0..nx {
                 let p = lo + Vector2::new(i as f64 * h, j as f64 * h);
-                values[j * nx + i][0] = obstacles
-                    .iter()
-                    .map(|o| o.signed_distance(&p))
-                    .fold(f64::INFINITY, f64::min);
+                values[j * nx + i][0] = nearest(obstacles, &discs, &mut bound, &p);
             }
         }
         let values32 = values.iter().map(|v| [v[0] as f32, v[1] as f32]).collect();
@@ -289,5 +301,111 @@ impl DistanceField {
     #[inline]
     pub fn at(&self, x: f64, y: f64) -> f64 {
         self.at2(x, y).0
+    }
+}
+
+/// `min_j d_j(p)` over `obstacles` with the bounding-disc skip of [`DistanceField::new`]
+/// (`discs[j]`: obstacle `j`'s bounding disc, `None` for a map; `bound`: scratch).
+fn nearest(
+    obstacles: &[Obstacle],
+    discs: &[Option<(Vector2<f64>, f64)>],
+    bound: &mut [f64],
+    p: &Vector2<f64>,
+) -> f64 {
+    let mut best = f64::INFINITY;
+    let mut first = None;
+    for (k, (o, d)) in obstacles.iter().zip(discs).enumerate() {
+        match d {
+            None => {
+                best = best.min(o.signed_distance(p));
+                bound[k] = f64::INFINITY;
+            }
+            Some((c, r)) => {
+                let b = (p - c).norm() - r - 1e-9;
+                bound[k] = b;
+                if first.is_none_or(|f: usize| b < bound[f]) {
+                    first = Some(k);
+                }
+            }
+        }
+    }
+    if let Some(f) = first {
+        best = best.min(obstacles[f].signed_distance(p));
+        bound[f] = f64::INFINITY;
+    }
+    for (k, o) in obstacles.iter().enumerate() {
+        if bound[k] < best {
+            best = best.min(o.signed_distance(p));
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Matrix2;
+
+    /// The bounding-disc skip gives every node the value of the plain minimum over all
+    /// obstacles, to the bit: ellipses (one rotated), circles with and without a
+    /// margin `χ`, a triangle, overlapping and far apart.
+    #[test]
+    fn field_skips_change_no_value() {
+        let tri = asgism_core::Polygon::from_half_planes(
+            &[
+                (Vector2::new(0.0, -1.0), 0.0),
+                (Vector2::new(1.0, 1.0), 4.0),
+                (Vector2::new(-1.0, 1.0), 0.0),
+            ],
+            0.0,
+        )
+        .unwrap();
+        let mut obs = vec![
+            Obstacle::Ellipse {
+                center: Vector2::new(1.0, -2.0),
+                a: Matrix2::new(0.25, 0.0, 0.0, 1.0),
+                chi: 0.0,
+            },
+            Obstacle::Ellipse {
+                center: Vector2::new(-3.0, 3.0),
+                a: Matrix2::new(0.5, 0.3, 0.3, 0.4),
+                chi: 0.01,
+            },
+            Obstacle::Polygon(tri),
+        ];
+        for k in 0..12 {
+            let t = k as f64 * 0.7;
+            obs.push(Obstacle::Circle {
+                center: Vector2::new(5.0 * t.cos(), 4.0 * (1.3 * t).sin()),
+                radius: 0.2 + 0.05 * k as f64,
+                chi: if k % 2 == 0 { 0.0 } else { 0.3 },
+            });
+        }
+        let f = DistanceField::new(&obs, &[Vector2::new(-6.0, -6.0)], 0.1, 1.0);
+        let mut skipped_somewhere = false;
+        for j in 0..f.ny {
+            for i in 0..f.nx {
+                let p = f.origin + Vector2::new(i as f64 * f.h, j as f64 * f.h);
+                let all = obs
+                    .iter()
+                    .map(|o| o.signed_distance(&p))
+                    .fold(f64::INFINITY, f64::min);
+                let got = f.values[j * f.nx + i][0];
+                assert_eq!(
+                    got.to_bits(),
+                    all.to_bits(),
+                    "node ({i}, {j}): {got} against {all}"
+                );
+                let near = obs
+                    .iter()
+                    .filter(|o| {
+                        let (c, r) = bounding_circle(o);
+                        (p - c).norm() - r - 1e-9 < all
+                    })
+                    .count();
+                skipped_somewhere |= near < obs.len();
+            }
+        }
+        assert!(skipped_somewhere);
     }
 }

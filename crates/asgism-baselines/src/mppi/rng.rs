@@ -3,9 +3,9 @@
 //!
 //! [`Rng`] draws one `f64` deviate at a time; [`NormalBatch`], the generator of the
 //! rollouts, fills a buffer with `f32` deviates from two interleaved xoshiro256++
-//! streams, two deviates per 64-bit output (8 bits of layer and a 24-bit signed
-//! uniform each), the ziggurat's rectangle test branch-free on integers, the rare
-//! wedges and the tail (≈ 1.5 % of the draws) finished by an [`Rng`] of its own.
+//! streams, two deviates per 64-bit output (10 bits of layer and a 22-bit signed
+//! uniform each), the ziggurat's rectangle test on integers, the rare wedges and the
+//! tail (≈ 0.4 % of the draws with 1,024 layers) finished by an [`Rng`] of its own.
 //!
 //! Integer arithmetic and the pure-Rust `libm` only, so that a seed gives the same
 //! numbers on every machine.
@@ -14,8 +14,14 @@
 //! D. Blackman, S. Vigna, "Scrambled linear pseudorandom number generators", ACM
 //! Transactions on Mathematical Software 47(4), 2021 (xoshiro256++; SplitMix64 for the
 //! seeding, as the authors recommend). G. Marsaglia, W. W. Tsang, "The ziggurat method
-//! for generating random variables", Journal of Statistical Software 5(8), 2000 (256
-//! layers, `r = 3.6541528853610088`, `v = 4.92867323399e-3`).
+//! for generating random variables", Journal of Statistical Software 5(8), 2000 (the
+//! method; their tables have 128 or 256 layers, `r = 3.6541528853610088`,
+//! `v = 4.92867323399e-3` for 256). Here 1,024 layers: `r` and `v` solve the same
+//! closing condition (the recursion `x_{i+1} = f⁻¹(v/x_i + f(x_i))` from `x_1 = r`
+//! reaches `f = 1` at the last layer, with `v = r f(r) + ∫_r^∞ f`), computed by
+//! bisection in `f64` (it reproduces the 256-layer constants to the last digit); the
+//! test `ziggurat_is_standard_normal` checks the closing to 10⁻⁹. Four times the layers
+//! send a quarter as many draws to the slow wedges and tail (0.4 % instead of 1.5 %).
 
 use libm::{exp, log, sqrt};
 
@@ -30,17 +36,17 @@ fn splitmix64(x: &mut u64) -> u64 {
 }
 
 /// Number of ziggurat layers.
-const LAYERS: usize = 256;
+const LAYERS: usize = 1024;
 /// Start of the tail, `r`.
-const R: f64 = 3.654_152_885_361_009;
+const R: f64 = 4.038_849_846_109_504;
 /// Area of each layer, `v`.
-const V: f64 = 4.928_673_233_99e-3;
+const V: f64 = 1.226_324_646_353_089_3e-3;
 
 /// xoshiro256++ with a ziggurat for normal deviates.
 #[derive(Clone, Debug)]
 pub struct Rng {
     s: [u64; 4],
-    /// Layer edges `x_0 = v/f(r) > x_1 = r > … > x_256 = 0`.
+    /// Layer edges `x_0 = v/f(r) > x_1 = r > … > x_1024 = 0`.
     x: [f64; LAYERS + 1],
     /// `f(x_i) = exp(−x_i²/2)`.
     f: [f64; LAYERS + 1],
@@ -106,7 +112,7 @@ impl Rng {
     #[inline(always)]
     pub fn normal(&mut self) -> f64 {
         let b = self.next_u64();
-        let i = (b & 0xFF) as usize;
+        let i = (b & LAYER_MASK) as usize;
         // Uniform on [−1, 1) from the top 53 bits.
         let u = (b >> 11) as f64 * (2.0 / (1u64 << 53) as f64) - 1.0;
         let z = u * self.x[i];
@@ -138,7 +144,7 @@ impl Rng {
                 return z;
             }
             let b = self.next_u64();
-            i = (b & 0xFF) as usize;
+            i = (b & LAYER_MASK) as usize;
             u = (b >> 11) as f64 * (2.0 / (1u64 << 53) as f64) - 1.0;
             z = u * self.x[i];
             if z.abs() < self.x[i + 1] {
@@ -150,29 +156,34 @@ impl Rng {
 
 /// Number of interleaved xoshiro256++ streams of [`NormalBatch`].
 const STREAMS: usize = 2;
-/// Scale of the uniform of a 32-bit word of [`NormalBatch`]: `2^23`.
-const UNIT: f64 = (1u64 << 23) as f64;
+/// Scale of the uniform of a 32-bit word of [`NormalBatch`]: `2^21`.
+const UNIT: f64 = (1u64 << 21) as f64;
+/// The layer of a draw: its low 10 bits.
+const LAYER_MASK: u64 = (LAYERS - 1) as u64;
+/// Bits of a 32-bit word of [`NormalBatch`] that pick the layer.
+const LAYER_BITS: u32 = LAYERS.trailing_zeros();
 
 /// Standard normal `f32` deviates in batches (the noise of `mppi`'s rollouts).
 ///
 /// Each 32-bit half `h` of an output of two interleaved xoshiro256++ streams is one
-/// ziggurat candidate: layer `i = h mod 256`, signed uniform `j = h >> 8` (arithmetic,
-/// `j ∈ [−2²³, 2²³)`), `z = j x_i / 2²³`. It is accepted when `|j| < ⌈2²³ x_{i+1}/x_i⌉`
+/// ziggurat candidate: layer `i = h mod 1024`, signed uniform `j = h >> 10` (arithmetic,
+/// `j ∈ [−2²¹, 2²¹)`), `z = j x_i / 2²¹`. It is accepted when `|j| < ⌈2²¹ x_{i+1}/x_i⌉`
 /// (the exact rectangle test `|z| < x_{i+1}` for an integer `j`), and otherwise the
 /// wedge or the tail of Marsaglia and Tsang's algorithm decides with the uniforms of
 /// an [`Rng`] of its own, which then draws a fresh deviate if the candidate is
 /// rejected (the ziggurat's restart). The distribution is the ziggurat's to the
-/// 23 bits and the sign of the uniform (the deviates of the rectangles lie on a
-/// lattice of pitch `x_i / 2²³ ≤ 4.7·10⁻⁷`) and to `f32` rounding.
+/// 21 bits and the sign of the uniform (the deviates of the rectangles lie on a
+/// lattice of pitch `x_i / 2²¹ ≤ 2.1·10⁻⁶`, i.e. ≤ 4.1·10⁻⁷ m/s of `mppi`'s speed noise
+/// of σ = 0.2 m/s) and to `f32` rounding.
 #[derive(Clone, Debug)]
 pub struct NormalBatch {
     /// The streams' states, word-major (`s[word][stream]`).
     s: [[u64; STREAMS]; 4],
     /// The wedges and tail.
     aux: Rng,
-    /// `⌈2²³ x_{i+1}/x_i⌉`.
+    /// `⌈2²¹ x_{i+1}/x_i⌉`.
     k: [u32; LAYERS],
-    /// `x_i / 2²³`.
+    /// `x_i / 2²¹`.
     w: [f32; LAYERS],
 }
 
@@ -263,15 +274,15 @@ fn next(s: &mut [[u64; STREAMS]; 4]) -> [u64; STREAMS] {
 /// (see the type's documentation), the wedges and the tail decided by `aux`.
 #[inline(always)]
 fn deviate(k: &[u32; LAYERS], w: &[f32; LAYERS], aux: &mut Rng, h: u32) -> f32 {
-    let i = (h & 0xFF) as usize;
-    let j = (h as i32) >> 8;
+    let i = (h as u64 & LAYER_MASK) as usize;
+    let j = (h as i32) >> LAYER_BITS;
     if j.unsigned_abs() < k[i] {
         return j as f32 * w[i];
     }
     rest(aux, i, j)
 }
 
-/// The wedge or the tail of the candidate `(i, j)` (out of line: ≈ 1.5 % of the
+/// The wedge or the tail of the candidate `(i, j)` (out of line: ≈ 0.4 % of the
 /// words).
 #[cold]
 #[inline(never)]
@@ -316,6 +327,10 @@ impl Rng {
 mod tests {
     use super::*;
 
+    /// A tail threshold of the tests (the 256-layer ziggurat's `r`):
+    /// `P(|Z| > TAIL) = 2.58·10⁻⁴`.
+    const TAIL: f64 = 3.654_152_885_361_009;
+
     /// The first output of xoshiro256++ from the state (1, 2, 3, 4) is
     /// `(1 + 4) rotl 23 + 1` = 41943041.
     #[test]
@@ -330,7 +345,7 @@ mod tests {
     #[test]
     fn ziggurat_is_standard_normal() {
         let r = Rng::new(1);
-        // The recursion's last edge before x_256 = 0: its layer reaches f = 1.
+        // The recursion's last edge before x_1024 = 0: its layer reaches f = 1.
         let top = V / r.x[LAYERS - 1] + r.f[LAYERS - 1];
         assert!((top - 1.0).abs() < 1e-9, "{top}");
         let mut r = Rng::new(7);
@@ -341,7 +356,7 @@ mod tests {
             m1 += z;
             m2 += z * z;
             m4 += z * z * z * z;
-            if z.abs() > R {
+            if z.abs() > TAIL {
                 tail += 1;
             }
         }
@@ -388,7 +403,7 @@ mod tests {
             m1 += z;
             m2 += z * z;
             m4 += z * z * z * z;
-            if z.abs() > R {
+            if z.abs() > TAIL {
                 tail += 1;
             }
             if z.abs() < 0.5 {
@@ -405,11 +420,16 @@ mod tests {
             (centre as f64 - 382_925.0).abs() < 2_500.0,
             "centre {centre}"
         );
-        // Every rectangle test is exact: k_i / 2²³ brackets x_{i+1}/x_i.
+        // Every rectangle test is exact: k_i / 2²¹ brackets x_{i+1}/x_i.
         for i in 0..LAYERS {
             let r = g.aux.x[i + 1] / g.aux.x[i] * UNIT;
             assert!(g.k[i] as f64 >= r && (g.k[i] as f64) < r + 1.0, "layer {i}");
         }
+        // The share of the words that leave the rectangles for the wedges or the tail
+        // (the mean over the equally likely layers of 1 − k_i / 2²¹): 0.4 % with 1,024
+        // layers (1.5 % with 256).
+        let slow = (0..LAYERS).map(|i| 1.0 - g.k[i] as f64 / UNIT).sum::<f64>() / LAYERS as f64;
+        assert!(slow > 0.003 && slow < 0.005, "slow share {slow}");
         let mut h = NormalBatch::new(7);
         let mut again = vec![0.0f32; 1003];
         h.fill(&mut again);
