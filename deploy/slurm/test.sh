@@ -1,12 +1,12 @@
 #!/bin/bash
 # shellcheck disable=SC2015
-# deploy/slurm/test.sh [--full]: the Slurm recipe of the README ("On a cluster"), end
+# deploy/slurm/test.sh [--full]: the Slurm recipe of the user guide ("On a cluster"), end
 # to end, on a private single-node Slurm 22.05 cluster that this script sets up on
 # this machine and tears down again. Run by .ci/run; needs root (or sudo) and Debian's
 # apt; takes about a minute (plus about 20 s to install the packages).
 #
 # 1. Installs slurmctld slurmd slurm-client munge if missing (services not started);
-#    checks that README.md shows deploy/slurm/sweep.sbatch verbatim.
+#    checks that the user guide (docs/guide/cluster.md) includes deploy/slurm/sweep.sbatch.
 # 2. Writes a munge key and a slurm.conf for this machine (its CPUs and memory, no
 #    accounting, proctrack/linuxproc, task/none, NodeName=localhost) into a temporary
 #    directory, starts munged, slurmctld and `slurmd -N localhost` there (no systemd,
@@ -110,11 +110,11 @@ if [ "${#missing[@]}" -gt 0 ]; then
     fi
 fi
 
-# The README shows deploy/slurm/sweep.sbatch verbatim.
-python3 - README.md deploy/slurm/sweep.sbatch <<'PY' || fail "README.md does not show deploy/slurm/sweep.sbatch verbatim"
+# The user guide's "On a cluster" shows deploy/slurm/sweep.sbatch (mdBook includes the file itself).
+python3 - docs/guide/cluster.md <<'PY' || fail "docs/guide/cluster.md does not include deploy/slurm/sweep.sbatch"
 import sys
-readme, script = (open(p, encoding="utf-8").read() for p in sys.argv[1:])
-sys.exit(0 if "```bash\n" + script + "```\n" in readme else 1)
+page = open(sys.argv[1], encoding="utf-8").read()
+sys.exit(0 if "```bash\n{{#include ../../deploy/slurm/sweep.sbatch}}\n```\n" in page else 1)
 PY
 
 # The binary the jobs run: target/release/asgism, built (or found up to date: after the
@@ -179,7 +179,7 @@ for _ in $(seq 150); do
 done
 [ "$(sinfo -h -n localhost -o %t 2>/dev/null)" = idle ] || fail "the node did not become idle"
 
-# The work directory looks like a checkout: the commands below are the README's.
+# The work directory looks like a checkout: the commands below are the user guide's ("On a cluster").
 cd "$T/work"
 ln -s "$repo/deploy" deploy
 mkdir campaigns
