@@ -20,6 +20,7 @@ pub mod scenario;
 pub mod scene;
 pub mod sensing;
 pub mod simulation;
+pub mod status;
 pub mod sweep;
 
 pub use metrics::{Status, Summary};

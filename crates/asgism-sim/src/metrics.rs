@@ -1,7 +1,9 @@
 //! Metrics accumulated at every integration step, and the run summary.
 
 use crate::scene::Scene;
-use crate::simulation::{Observer, RunStatus, Step};
+use crate::simulation::{Observer, Step};
+use crate::status::RunStatus;
+pub use crate::status::{Status, UnknownStatus};
 use asgism_core::obstacle::DistanceHint;
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
@@ -218,116 +220,6 @@ impl Observer for Metrics<'_> {
         } else {
             ControlFlow::Continue(())
         }
-    }
-}
-
-/// How a run ended, as `summary.json`, `samples.csv` and `comparison.csv` name it
-/// (the serialised name is [`Status::as_str`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-#[non_exhaustive]
-pub enum Status {
-    /// Ran to the horizon with every metric finite.
-    Completed,
-    /// Stopped early by request (the goal was reached and the scenario stops there).
-    Stopped,
-    /// The plant state became non-finite.
-    NonFinite,
-    /// A state component exceeded `simulation.divergence_bound`.
-    Diverged,
-    /// The control law met a singular matrix.
-    Singular,
-    /// A CBF quadratic program without a solution.
-    Infeasible,
-    /// No collision-free path to the goal (`asg-ism-safe`, `plan-track`).
-    NoPath,
-    /// Any other failure of the control law (e.g. a non-finite torque).
-    ControlFailed,
-    /// The simulation ended (`completed` or `stopped`) but a metric of the summary is
-    /// not finite (e.g. a distance that overflows for coordinates near `f64::MAX`); its
-    /// [`Summary::failure_time`] is the first step at which one was.
-    NonFiniteMetric,
-}
-
-impl Status {
-    /// Every status, in the order above.
-    pub const ALL: [Status; 9] = [
-        Status::Completed,
-        Status::Stopped,
-        Status::NonFinite,
-        Status::Diverged,
-        Status::Singular,
-        Status::Infeasible,
-        Status::NoPath,
-        Status::ControlFailed,
-        Status::NonFiniteMetric,
-    ];
-
-    /// The name written in `summary.json` and `samples.csv`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Status::Completed => "completed",
-            Status::Stopped => "stopped",
-            Status::NonFinite => "non_finite",
-            Status::Diverged => "diverged",
-            Status::Singular => "singular",
-            Status::Infeasible => "infeasible",
-            Status::NoPath => "no_path",
-            Status::ControlFailed => "control_failed",
-            Status::NonFiniteMetric => "non_finite_metric",
-        }
-    }
-
-    /// Whether the run counts as a failure (every status but `completed` and
-    /// `stopped`); the CLI exits 3 on one.
-    pub fn is_failure(self) -> bool {
-        !matches!(self, Status::Completed | Status::Stopped)
-    }
-}
-
-impl From<&RunStatus> for Status {
-    fn from(s: &RunStatus) -> Status {
-        use asgism_core::ControlError;
-        match s {
-            RunStatus::Completed => Status::Completed,
-            RunStatus::Stopped { .. } => Status::Stopped,
-            RunStatus::NonFinite { .. } => Status::NonFinite,
-            RunStatus::Diverged { .. } => Status::Diverged,
-            RunStatus::ControlFailed {
-                error: ControlError::Singular,
-                ..
-            } => Status::Singular,
-            RunStatus::ControlFailed {
-                error: ControlError::Infeasible,
-                ..
-            } => Status::Infeasible,
-            RunStatus::ControlFailed {
-                error: ControlError::NoPath,
-                ..
-            } => Status::NoPath,
-            RunStatus::ControlFailed { .. } => Status::ControlFailed,
-        }
-    }
-}
-
-impl std::fmt::Display for Status {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
-
-/// A name that is not a [`Status`].
-#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("unknown status {0:?}: must be one of completed, stopped, non_finite, diverged, singular, infeasible, no_path, control_failed, non_finite_metric")]
-pub struct UnknownStatus(pub String);
-
-impl std::str::FromStr for Status {
-    type Err = UnknownStatus;
-    fn from_str(s: &str) -> Result<Status, UnknownStatus> {
-        Status::ALL
-            .into_iter()
-            .find(|st| st.as_str() == s)
-            .ok_or_else(|| UnknownStatus(s.to_string()))
     }
 }
 

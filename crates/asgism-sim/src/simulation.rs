@@ -7,7 +7,8 @@
 //! [`Observer`].
 
 use crate::integrate::Dynamics;
-use asgism_core::{ControlError, Controller, Diagnostics, State};
+pub use crate::status::RunStatus;
+use asgism_core::{Controller, Diagnostics, State};
 use nalgebra::Vector2;
 use std::ops::ControlFlow;
 
@@ -34,57 +35,6 @@ impl SimConfig {
     /// Control period (s).
     pub fn control_period(&self) -> f64 {
         self.dt * self.steps_per_control as f64
-    }
-}
-
-/// How a run ended. Outcomes are data, not errors: a diverged sample is a result.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum RunStatus {
-    /// Ran to the horizon.
-    Completed,
-    /// An observer asked to stop (e.g. the goal was reached and the scenario stops there).
-    Stopped {
-        /// Time of the stop (s).
-        t: f64,
-    },
-    /// The state became non-finite.
-    NonFinite {
-        /// Time (s).
-        t: f64,
-    },
-    /// A state component exceeded the divergence bound.
-    Diverged {
-        /// Time (s).
-        t: f64,
-    },
-    /// The control law failed (singular matrix, non-finite torque, infeasible QP,
-    /// solver failure).
-    ControlFailed {
-        /// Time (s).
-        t: f64,
-        /// What failed.
-        error: ControlError,
-    },
-}
-
-impl RunStatus {
-    /// Short name used in `summary.json` (that of [`crate::metrics::Status`]).
-    pub fn name(&self) -> &'static str {
-        crate::metrics::Status::from(self).as_str()
-    }
-    /// Whether the run ended by a numerical failure.
-    pub fn is_failure(&self) -> bool {
-        !matches!(self, RunStatus::Completed | RunStatus::Stopped { .. })
-    }
-    /// Time of failure or stop, if any.
-    pub fn time(&self) -> Option<f64> {
-        match *self {
-            RunStatus::Completed => None,
-            RunStatus::Stopped { t } | RunStatus::NonFinite { t } | RunStatus::Diverged { t } => {
-                Some(t)
-            }
-            RunStatus::ControlFailed { t, .. } => Some(t),
-        }
     }
 }
 

@@ -5,6 +5,7 @@ pub mod compare;
 pub mod report;
 pub mod ros2;
 pub mod run;
+pub mod run_dir;
 pub mod run_from_sweep;
 pub mod serve;
 pub mod sweep;

@@ -2,7 +2,7 @@
 //! sweep alone, with the same metrics as its row of `DIR/samples.csv`.
 
 use super::common::progress_bar;
-use super::run::{write_run_dir, RunDir};
+use super::run_dir::{write_run_dir, RunDir};
 use super::sweep::{load_dir, slug};
 use crate::{outln, NumericalFailure, UserError};
 use anyhow::{Context, Result};

@@ -315,7 +315,6 @@ pub fn section(dir: &Path, fast: bool) -> anyhow::Result<String> {
     w.push('\n');
 
     hard_scenes(&mut w, fast)?;
-    super::maps::section(&mut w, fast)?;
     Ok(w)
 }
 

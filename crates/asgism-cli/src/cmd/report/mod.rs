@@ -4,7 +4,8 @@
 //!
 //! The pieces: this file (arguments, the runs and checks the report needs), `cases.rs`
 //! (the closed-loop cases, by name), `figures.rs`, `markdown.rs` (sections 1–7) and
-//! `beyond.rs` (section 8, "Beyond the paper: asg-ism-safe"), `effects.rs` (section 9,
+//! `beyond.rs` (section 8, "Beyond the paper: asg-ism-safe", 8.1-8.4), `maps.rs` (8.5,
+//! which uses beyond's table writer), `effects.rs` (section 9,
 //! "Robustness to unmodelled effects") and `mujoco.rs` (section 10, the committed MuJoCo
 //! co-simulation fragment).
 
@@ -227,6 +228,7 @@ fn build(dir: &Path, fast: bool) -> Result<String> {
     figures::draw(&m, dir)?;
     let mut md = markdown::sections(&m)?;
     md.push_str(&beyond::section(dir, fast)?);
+    maps::section(&mut md, fast)?; // section 8.5, after beyond's 8.1-8.4
     md.push_str(&effects::section(fast)?);
     md.push_str(&measurement::section(fast)?);
     md.push_str(&mujoco::section());
