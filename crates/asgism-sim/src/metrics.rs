@@ -25,6 +25,23 @@ pub struct Metrics<'a> {
     scene: &'a Scene,
     /// Stop the run once the goal is reached.
     pub stop_at_goal: bool,
+    /// Stop the run once the vehicle has been inside the goal tolerance for this long
+    /// without a break (s); 0 = never (`[simulation] settle_time`, issue #27). The run
+    /// then ends as `stopped` at the first step `t` with `t − t_enter ≥ settle_time`,
+    /// `t_enter` the time it last entered the tolerance, and every field of the summary
+    /// is that of the horizon `[0, t]`: `duration = t`, `final_distance` at `t`
+    /// (within the tolerance, so `reached`), `time_to_goal = t_enter`, the clearances,
+    /// `control_effort` and `chattering` (total variation over `t`) over `[0, t]`. What
+    /// a full horizon would add is not simulated: a disturbance could still push the
+    /// vehicle out of the tolerance after `t`, so the truncated summary is not a bound
+    /// on the full one; `asgism sweep` compares both on the campaign (`bench/README.md`).
+    pub settle_time: f64,
+    /// Stop the run at the first step with a negative clearance (`[simulation]
+    /// stop_at_collision`). `collided` is monotone in time and a success needs
+    /// `!collided`, so its success as `reached-safe` or `safe` (not `reached`) is the
+    /// same as over the full horizon; the other fields are those of the horizon
+    /// `[0, t_collision]`.
+    pub stop_at_collision: bool,
     /// Evaluate the exact distance of every obstacle at every step, without the
     /// Lipschitz skip (default `false`). The reference that the skipping is tested
     /// against (`crates/asgism-sim/tests/metrics.rs`); slower, same summary.
@@ -66,6 +83,8 @@ impl<'a> Metrics<'a> {
         Metrics {
             scene,
             stop_at_goal: false,
+            settle_time: 0.0,
+            stop_at_collision: false,
             every_step: false,
             warm_start: true,
             last_t: 0.0,
@@ -213,7 +232,13 @@ impl Observer for Metrics<'_> {
         if !finite && self.first_non_finite.is_none() {
             self.first_non_finite = Some(step.t);
         }
-        if self.stop_at_goal && self.entered_goal.is_some() {
+        let settled = match self.entered_goal {
+            Some(t0) => {
+                self.stop_at_goal || (self.settle_time > 0.0 && step.t - t0 >= self.settle_time)
+            }
+            None => false,
+        };
+        if settled || (self.stop_at_collision && clearance < 0.0) {
             ControlFlow::Break(())
         } else {
             ControlFlow::Continue(())

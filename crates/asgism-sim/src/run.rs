@@ -2,7 +2,7 @@
 
 use crate::encoder::EncoderSensor;
 use crate::integrate::PlantWithEffects;
-use crate::metrics::{Metrics, Summary};
+use crate::metrics::Summary;
 use crate::record::{Recorder, Recording};
 use crate::scenario::{ControllerSpec, Scenario};
 use crate::sensing::{MeasurementChain, NoisySensor};
@@ -178,8 +178,7 @@ pub fn run(sc: &Scenario, opts: RunOptions<'_>) -> RunResult {
             n / sc.record_every + 2,
         )
     });
-    let mut metrics = Metrics::new(&sc.scene);
-    metrics.stop_at_goal = sc.stop_at_goal;
+    let mut metrics = sc.metrics();
     let mut obs = (
         (
             (

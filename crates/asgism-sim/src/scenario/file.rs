@@ -418,6 +418,24 @@ pub struct SimulationFile {
     pub footprint_radius: f64,
     /// End the run once the goal tolerance is entered. Default false.
     pub stop_at_goal: bool,
+    /// End the run once the vehicle has stayed inside the goal tolerance for this long
+    /// without a break (s); 0 = never. Default 0. A truncation of the horizon for
+    /// campaigns (issue #27): the summary then covers `[0, stop]` (see
+    /// [`crate::metrics::Metrics::settle_time`]). Written only when set.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub settle_time: f64,
+    /// End the run at the first step with a negative clearance (a collision: `collided`,
+    /// hence no success, is then already decided). Default false. Written only when set.
+    #[serde(skip_serializing_if = "is_false")]
+    pub stop_at_collision: bool,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+
+fn is_false(v: &bool) -> bool {
+    !*v
 }
 
 impl Default for SimulationFile {
@@ -431,6 +449,8 @@ impl Default for SimulationFile {
             torque_limit: 0.0,
             footprint_radius: 0.0,
             stop_at_goal: false,
+            settle_time: 0.0,
+            stop_at_collision: false,
         }
     }
 }

@@ -67,9 +67,23 @@ pub struct Scenario {
     pub record_every: usize,
     /// Stop once the goal is reached.
     pub stop_at_goal: bool,
+    /// Stop once inside the goal tolerance for this long without a break (s); 0 = never.
+    pub settle_time: f64,
+    /// Stop at the first collision.
+    pub stop_at_collision: bool,
 }
 
 impl Scenario {
+    /// The metrics of a run of this scenario, with its stop rules (`[simulation]`'s
+    /// `stop_at_goal`, `settle_time`, `stop_at_collision`).
+    pub fn metrics(&self) -> crate::metrics::Metrics<'_> {
+        let mut m = crate::metrics::Metrics::new(&self.scene);
+        m.stop_at_goal = self.stop_at_goal;
+        m.settle_time = self.settle_time;
+        m.stop_at_collision = self.stop_at_collision;
+        m
+    }
+
     /// The same scenario with another controller, named as in
     /// [`controllers::names`] (`asg-ism/full-state`, `asg-ism/look-ahead`, `apf`, `cbf`,
     /// `smc`, `dwa`): the effective file with that name's selecting keys
@@ -666,6 +680,7 @@ pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> 
     let divergence_bound = c.positive("simulation.divergence_bound", s.divergence_bound)?;
     let limit = c.non_negative("simulation.torque_limit", s.torque_limit)?;
     let footprint_radius = c.non_negative("simulation.footprint_radius", s.footprint_radius)?;
+    let settle_time = c.non_negative("simulation.settle_time", s.settle_time)?;
     let plant_effects = effects::effects(&c, &f, &plant, dt)?;
     let encoder = effects::encoder(&c, &f.sensors)?;
     let (estimator, chain) = effects::estimator(&c, &f.sensors, s.control_period)?;
@@ -702,6 +717,8 @@ pub fn validate(f: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> 
         },
         record_every,
         stop_at_goal: s.stop_at_goal,
+        settle_time,
+        stop_at_collision: s.stop_at_collision,
         file: f,
     };
     sc.controller.check_scenario(&c, &sc)?;

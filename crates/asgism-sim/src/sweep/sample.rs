@@ -4,7 +4,7 @@ use super::campaign::{Campaign, Dist, Field};
 use super::rng::{sample_seed, stream_seed, Rng};
 use crate::encoder::{EncoderSpec, PoseSource};
 use crate::integrate::PlantWithEffects;
-use crate::metrics::{Metrics, Summary};
+use crate::metrics::Summary;
 use crate::record::{Recorder, Recording};
 use crate::scenario::effects::{MAX_COUNTS, RK4_STABLE};
 use crate::scenario::file::{ActuatorFile, EncoderFile, ObstacleFile};
@@ -528,8 +528,7 @@ impl Campaign {
             None => &mut perfect,
         };
         let x0 = sc.initial_state();
-        let mut metrics = Metrics::new(&sc.scene);
-        metrics.stop_at_goal = sc.stop_at_goal;
+        let mut metrics = sc.metrics();
         let (status, recording) = if record {
             let n = sc.sim.n_steps();
             let rec = Recorder::new(
