@@ -18,6 +18,7 @@ use asgism_core::{
 };
 use asgism_nav::reach::{path_exists, Reach};
 use nalgebra::{Vector2, Vector5};
+use std::cell::Cell;
 use std::ops::ControlFlow;
 
 /// Grid spacing of the path-existence check of a sample (m).
@@ -79,16 +80,92 @@ pub struct Sample {
 }
 
 /// The sum of a sample's disturbance components.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SampleDisturbance(pub [Disturbance; 3]);
+///
+/// The time-only components (sinusoidal, piecewise constant) are a pure function of
+/// `t`, and RK4 evaluates the force at `t`, `t + h/2` twice and `t + h` (often the next
+/// step's `t`): their values are kept for the last two distinct times (keyed on the
+/// bits of `t`) and reused. The components are still added in their order, each value
+/// the one `Disturbance::force` gives, so the force is the uncached sum bit for bit
+/// (issue #27; `cached_force_is_the_sum_bit_for_bit` below).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SampleDisturbance {
+    components: [Disturbance; 3],
+    /// Which components depend on `t` only.
+    timed: [bool; 3],
+    /// The two last times (their bits) whose time-only values are kept.
+    keys: [Cell<u64>; 2],
+    /// The time-only components' values at those times.
+    values: [Cell<[Vector2<f64>; 3]>; 2],
+    /// The slot to replace next.
+    next: Cell<usize>,
+}
+
+impl SampleDisturbance {
+    /// The sum of `components` (each `Disturbance::None` is skipped).
+    pub fn new(components: [Disturbance; 3]) -> Self {
+        let timed = components.map(|d| {
+            matches!(
+                d,
+                Disturbance::Sinusoidal { .. } | Disturbance::PiecewiseConstant { .. }
+            )
+        });
+        // NaN bits never match a time the simulator passes (`t` is finite).
+        SampleDisturbance {
+            components,
+            timed,
+            keys: [Cell::new(f64::NAN.to_bits()), Cell::new(f64::NAN.to_bits())],
+            values: [
+                Cell::new([Vector2::zeros(); 3]),
+                Cell::new([Vector2::zeros(); 3]),
+            ],
+            next: Cell::new(0),
+        }
+    }
+
+    /// The components.
+    pub fn components(&self) -> &[Disturbance; 3] {
+        &self.components
+    }
+
+    /// The time-only components' values at `t`, from the cache or computed.
+    #[inline]
+    fn timed_at(&self, t: f64, state: &State, qdot: &Vector5<f64>) -> [Vector2<f64>; 3] {
+        let key = t.to_bits();
+        for s in 0..2 {
+            if self.keys[s].get() == key {
+                return self.values[s].get();
+            }
+        }
+        let mut v = [Vector2::zeros(); 3];
+        for (i, d) in self.components.iter().enumerate() {
+            if self.timed[i] {
+                v[i] = d.force(t, state, qdot);
+            }
+        }
+        let s = self.next.get();
+        self.keys[s].set(key);
+        self.values[s].set(v);
+        self.next.set(1 - s);
+        v
+    }
+}
 
 impl DisturbanceModel for SampleDisturbance {
     #[inline]
     fn force(&self, t: f64, state: &State, qdot: &Vector5<f64>) -> Vector2<f64> {
+        let timed = if self.timed.iter().any(|&b| b) {
+            self.timed_at(t, state, qdot)
+        } else {
+            [Vector2::zeros(); 3]
+        };
         let mut f = Vector2::zeros();
-        for d in &self.0 {
+        for (i, d) in self.components.iter().enumerate() {
             if *d != Disturbance::None {
-                f += d.force(t, state, qdot);
+                f += if self.timed[i] {
+                    timed[i]
+                } else {
+                    d.force(t, state, qdot)
+                };
             }
         }
         f
@@ -512,7 +589,7 @@ impl Campaign {
         let sc = self.scenario_for(sample, controller);
         let plant = Plant {
             params: sc.plant,
-            disturbance: SampleDisturbance(sample.disturbance),
+            disturbance: SampleDisturbance::new(sample.disturbance),
         };
         let mut ctrl = sc.controller();
         // The scenario's chain (encoders, estimator, its own noise); the campaign's
@@ -611,5 +688,65 @@ pub fn is_fixed(d: &Dist) -> bool {
         Dist::Abs(a) => *a == 0.0,
         Dist::Uniform(lo, hi) => lo == hi,
         Dist::Choice(v) => v.iter().all(|x| *x == v[0]),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The uncached sum, in the components' order.
+    fn plain(d: &[Disturbance; 3], t: f64, st: &State, qd: &Vector5<f64>) -> Vector2<f64> {
+        let mut f = Vector2::zeros();
+        for c in d {
+            if *c != Disturbance::None {
+                f += c.force(t, st, qd);
+            }
+        }
+        f
+    }
+
+    /// Over the times RK4 asks for (and a few repeated or out of order), with states
+    /// that change at every call, the cached force is the uncached sum bit for bit.
+    #[test]
+    fn cached_force_is_the_sum_bit_for_bit() {
+        let components = [
+            Disturbance::Viscous {
+                gain: 0.13,
+                theta: asgism_core::disturbance::PAPER_THETA,
+            },
+            Disturbance::PiecewiseConstant {
+                seed: 7,
+                period: 0.25,
+                amplitude: 1.7,
+            },
+            Disturbance::Sinusoidal {
+                amplitude: Vector2::new(0.8, 0.8),
+                frequency: 1.3,
+                phase: Vector2::new(0.4, 2.9),
+            },
+        ];
+        let d = SampleDisturbance::new(components);
+        let (h, mut calls, mut reused) = (0.001, 0, 0);
+        for i in 0..3000usize {
+            let t = i as f64 * h;
+            for (k, tk) in [t, t + 0.5 * h, t + 0.5 * h, t + h, t]
+                .into_iter()
+                .enumerate()
+            {
+                let st = State::at_rest(0.1 * k as f64, -0.2 * i as f64, 0.01 * i as f64);
+                let qd = Vector5::new(0.3, -0.1 * k as f64, 0.2, i as f64 * 1e-3, -0.5);
+                let got = d.force(tk, &st, &qd);
+                let want = plain(&components, tk, &st, &qd);
+                assert_eq!(got.x.to_bits(), want.x.to_bits(), "t = {tk}");
+                assert_eq!(got.y.to_bits(), want.y.to_bits(), "t = {tk}");
+                calls += 1;
+            }
+            reused += d.keys.iter().filter(|k| k.get() == t.to_bits()).count();
+        }
+        assert_eq!(calls, 15000);
+        // The viscous part depends on the state, so it was not taken from the cache:
+        // the states above differ at every call and the sums still match.
+        assert!(reused > 0, "the cache was never used");
     }
 }
