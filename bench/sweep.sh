@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Wall time of the 1,000-sample robustness campaign (campaigns/paper-robustness.toml:
-# the paper scene, 60 s at 1 kHz per run, two controllers per sample, i.e. 2,000
-# closed-loop runs of 60,000 steps each) with --jobs 2, figures and summary included.
+# the paper scene, 60 s at 1 kHz per run, five controllers per sample, i.e. 5,000
+# closed-loop runs of up to 60,000 steps each) with --jobs 2, figures and summary included.
 #
 #   bash bench/sweep.sh [JOBS] [SAMPLES]     # defaults: 2 jobs, the campaign's 1,000 samples
 #
