@@ -34,7 +34,8 @@ pub struct Metrics<'a> {
     /// `control_effort` and `chattering` (total variation over `t`) over `[0, t]`. What
     /// a full horizon would add is not simulated: a disturbance could still push the
     /// vehicle out of the tolerance after `t`, so the truncated summary is not a bound
-    /// on the full one; `asgism sweep` compares both on the campaign (`bench/README.md`).
+    /// on the full one (on the robustness campaign it changed plan-track's success in
+    /// 2 of 100 samples: `bench/README.md`).
     pub settle_time: f64,
     /// Stop the run at the first step with a negative clearance (`[simulation]
     /// stop_at_collision`). `collided` is monotone in time and a success needs
