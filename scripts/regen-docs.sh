@@ -22,6 +22,9 @@ cargo build --release -p asgism-cli
 if [ -x .venv/bin/python ]; then
     bash python/setup.sh
     .venv/bin/python python/examples/cosim.py --all --markdown docs/mujoco-table.md
+    # `asgism report` embeds docs/mujoco-table.md at compile time: rebuild it now, or the
+    # report writes the old table (a CI run failed on exactly that).
+    cargo build --release -p asgism-cli
 else
     echo "scripts/regen-docs.sh: no .venv (python/setup.sh makes it): docs/mujoco-table.md left as it is" >&2
 fi
