@@ -138,6 +138,7 @@ impl Mppi {
 /// `(arc[i] + arc[i+1])/2` below `a`. Writes the midpoints (and `+∞` last) to `mid`
 /// and to `bins[q]` how many lie below `q δ`, `δ` = `arc`'s end over `bins.len()`;
 /// returns `1/δ` (0 for a path of length 0). [`arc_point`] reads it.
+#[inline]
 pub(super) fn arc_bins(arc: &[f32], mid: &mut [f32], bins: &mut [u32]) -> f32 {
     let len = arc.len();
     for i in 0..len - 1 {
