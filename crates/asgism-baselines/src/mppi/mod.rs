@@ -113,11 +113,14 @@ mod path;
 pub mod rng;
 mod rollout;
 mod smooth;
+mod support;
 #[cfg(test)]
 mod tests;
 
 pub use field::DistanceField;
 pub use params::{InitialRates, MppiParams};
+#[doc(hidden)]
+pub use support::straight_path_scene;
 
 use asgism_core::control::dwa::{wheel_rates, RateRamp, WheelRateLoop};
 use asgism_core::{ControlError, Controller, Diagnostics, DiffDriveParams, Obstacle, State};

@@ -11,27 +11,7 @@ pub(super) static LOOKUPS: AtomicUsize = AtomicUsize::new(0);
 
 /// Two circles, a straight path along `y = 0` from the origin to `(10, 0)`.
 fn scene(params: MppiParams) -> Mppi {
-    let obs: Vec<Obstacle> = [(4.0, 0.9), (7.0, -1.2)]
-        .iter()
-        .map(|&(x, y)| Obstacle::Circle {
-            center: Vector2::new(x, y),
-            radius: 0.4,
-            chi: 0.0,
-        })
-        .collect();
-    let goal = Vector2::new(10.0, 0.0);
-    let path: Vec<Vector2<f64>> = (0..=200)
-        .map(|i| Vector2::new(i as f64 * 0.05, 0.0))
-        .collect();
-    let mut c = Mppi::new(
-        params,
-        DiffDriveParams::default(),
-        &obs,
-        goal,
-        &[Vector2::zeros()],
-    );
-    c.set_path(&path);
-    c
+    straight_path_scene(params, &[(4.0, 0.9), (7.0, -1.2)], 10.0)
 }
 
 /// The `f32` rollouts against an `f64` reference of the same samples (the same
