@@ -150,7 +150,7 @@ fn reliability_table_matches_docs() {
             input,
             if wrote { "yes" } else { "no" },
             status.unwrap_or_else(|| "–".into()),
-            errors[0].replace('|', "\\|")
+            errors[0].replace('|', "\\|").replace('<', "&lt;")
         ));
     }
     md.push_str(&round2_input_section());
@@ -426,7 +426,7 @@ fn round2_input_section() -> String {
             "| {} | {} | {code} | no | {} |\n",
             c.what,
             input,
-            lines[0].replace('|', "\\|")
+            lines[0].replace('|', "\\|").replace('<', "&lt;")
         ));
     }
     md.push_str(&format!(

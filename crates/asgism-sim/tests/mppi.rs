@@ -119,7 +119,7 @@ fn bad_tuning_is_a_one_line_error() {
 /// wheels, in place of the paper's viscous force): started from the wheel loop's
 /// reference (`initial_rates = "reference"`, the default) mppi reaches the paper's
 /// goal; started from the measured rates, as Nav2 reads odometry, each re-plan follows
-/// the knocked rates and it does not (final distance 13.2 m when written).
+/// the knocked rates and it does not (final distance 16.1 m when written).
 #[test]
 fn initial_rates_from_the_reference_reject_a_torque_disturbance() {
     let run_with = |rates: &str| {
