@@ -82,7 +82,7 @@ pub enum Status {
     ControlFailed,
     /// The simulation ended (`completed` or `stopped`) but a metric of the summary is
     /// not finite (e.g. a distance that overflows for coordinates near `f64::MAX`); its
-    /// [`Summary::failure_time`] is the first step at which one was.
+    /// [`Summary::failure_time`](crate::metrics::Summary::failure_time) is the first step at which one was.
     NonFiniteMetric,
 }
 

@@ -1,4 +1,4 @@
-//! `asgism run`: one scenario, end to end, written by [`write_run_dir`](super::run_dir::write_run_dir) (`cmd/run_dir.rs`,
+//! `asgism run`: one scenario, end to end, written by [`write_run_dir`] (`cmd/run_dir.rs`,
 //! which `asgism run --from-sweep`, `cmd/run_from_sweep.rs`, shares).
 
 use super::common::{load_scenario, progress_bar};
