@@ -369,6 +369,58 @@ fn run_from_sweep_reproduces_a_samples_metrics() {
     assert_eq!(r.code, Some(2), "{}", r.stderr);
 }
 
+/// A campaign over a map scene (`scenarios/maps/office.toml`, whose `[map]` names
+/// `office.yaml` relative to itself): `run --from-sweep` finds the map through the
+/// base scenario's directory stored in `sweep.json`, not in the sweep directory where
+/// `base-scenario.toml` lies (before, it failed with "cannot read"). The rerun's row is
+/// the sweep's.
+#[test]
+fn run_from_sweep_of_a_map_campaign_finds_the_map() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let office = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/maps/office.toml");
+    std::fs::write(
+        dir.join("map.toml"),
+        format!(
+            "name = \"map\"\nscenario = {:?}\ncontrollers = [\"asg-ism-safe\"]\nsamples = 1\nset = [\"simulation.duration=1\"]\n",
+            office.display().to_string()
+        ),
+    )
+    .unwrap();
+    asgism(
+        dir,
+        &["sweep", "map.toml", "--out", "sw", "--no-figures"],
+        &[],
+    )
+    .ok();
+    let manifest = read(&dir.join("sw/sweep.json"));
+    assert!(manifest.contains("\"base_dir\""), "{manifest}");
+    let r = asgism(
+        dir,
+        &[
+            "run",
+            "--from-sweep",
+            "sw",
+            "--sample",
+            "0",
+            "--out",
+            "rerun",
+            "--no-figures",
+        ],
+        &[],
+    );
+    r.ok();
+    let rows: Vec<String> = read(&dir.join("sw/samples.csv"))
+        .lines()
+        .map(String::from)
+        .collect();
+    let mine: Vec<String> = read(&dir.join("rerun/sample.csv"))
+        .lines()
+        .map(String::from)
+        .collect();
+    assert_eq!(mine, rows);
+}
+
 #[test]
 fn bad_campaigns_exit_2_with_one_line_naming_file_field_and_value_and_write_nothing() {
     let s = setup(4, 1.0);

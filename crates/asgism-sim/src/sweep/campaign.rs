@@ -12,7 +12,7 @@ use crate::scenario::{self, Scenario, ScenarioError, PAPER_TOML};
 use asgism_core::control::asg_ism_safe::bounding_circle;
 use asgism_core::{BoucWen, DiffDriveParams, DryFriction};
 use nalgebra::Vector2;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 mod effects;
 use effects::{effects, friction, hysteresis};
@@ -125,6 +125,11 @@ pub struct Campaign {
     pub base_text: String,
     /// How the base scenario is named in messages.
     pub base_file: String,
+    /// The directory a relative path in the base scenario (its `[map]`'s `yaml`) is
+    /// resolved against: the base scenario file's directory (`None` for `builtin:paper`).
+    /// A sweep stores it (absolute) in `sweep.json`, so that `run --from-sweep` finds the
+    /// map from the sweep directory.
+    pub base_dir: Option<PathBuf>,
     /// The base scenario with the campaign's `set` (and its own controller).
     pub base: Scenario,
     /// Number of samples.
@@ -187,8 +192,20 @@ pub struct SampledEffect<M> {
 pub enum BaseSource<'a> {
     /// Resolve the campaign's `scenario` field (relative to this directory).
     Resolve(&'a Path),
-    /// Use this text, named by this label (a stored sweep's `base-scenario.toml`).
+    /// Use this text, named by this label (a stored sweep's `base-scenario.toml`); a
+    /// relative path in it (a map) is relative to the label's directory.
     Text(&'a str, &'a str),
+    /// A stored sweep's base scenario: its text, its label, and the directory a relative
+    /// path in it (a map) is resolved against ([`Campaign::base_dir`] when the sweep
+    /// ran; `None`: the label's directory).
+    Stored {
+        /// The base scenario's text.
+        text: &'a str,
+        /// How it is named in messages.
+        label: &'a str,
+        /// The directory of its relative paths.
+        dir: Option<&'a Path>,
+    },
 }
 
 /// The `--set` overrides that select controller `name` in a scenario, or `None` if no
@@ -249,19 +266,25 @@ impl Campaign {
             input: input::Check { file },
         };
         // The sections in the order their errors are reported.
-        let (base_text, base_file) = base_text(&f, &c, base)?;
+        let (base_text, base_file, resolve_dir, base_dir) = base_text(&f, &c, base)?;
         let sets = sets(&f, &c)?;
         // A map of the base scenario is relative to the scenario's file.
-        let base_dir = std::path::Path::new(&base_file).parent();
-        let base_sc =
-            scenario::from_str_at(&base_text, &base_file, &sets, base_dir).map_err(|e| {
+        let base_sc = scenario::from_str_at(&base_text, &base_file, &sets, resolve_dir.as_deref())
+            .map_err(|e| {
                 if f.set.is_empty() {
                     c.scenario_err("scenario", &f.scenario, e)
                 } else {
                     c.scenario_err("set", &f.set.join(", "), e)
                 }
             })?;
-        let controllers = controllers(&f, &c, &sets, &base_text, &base_file)?;
+        let controllers = controllers(
+            &f,
+            &c,
+            &sets,
+            &base_text,
+            &base_file,
+            resolve_dir.as_deref(),
+        )?;
         let success = run_settings(&f, &c)?;
         let (plant, uncertainty_bound) = plant(&f, &c, &base_sc)?;
         let (disturbance_scale, piecewise, sinusoidal) = disturbance(&f, &c)?;
@@ -282,6 +305,7 @@ impl Campaign {
             scenario_ref: f.scenario.clone(),
             base_text,
             base_file,
+            base_dir,
             base: base_sc,
             samples: f.samples,
             seed: f.seed,
@@ -329,17 +353,29 @@ impl Check<'_> {
     }
 }
 
-/// `scenario`: the base scenario's text and how it is named in messages.
-fn base_text(
-    f: &CampaignFile,
-    c: &Check,
-    base: BaseSource<'_>,
-) -> Result<(String, String), CampaignError> {
+/// The base scenario's text, how it is named in messages, the directory its relative
+/// paths are resolved against, and the directory kept as [`Campaign::base_dir`].
+type BaseText = (String, String, Option<PathBuf>, Option<PathBuf>);
+
+/// `scenario`: the base scenario ([`BaseText`]).
+fn base_text(f: &CampaignFile, c: &Check, base: BaseSource<'_>) -> Result<BaseText, CampaignError> {
+    let parent = |label: &str| Path::new(label).parent().map(Path::to_path_buf);
     Ok(match base {
-        BaseSource::Text(t, label) => (t.to_string(), label.to_string()),
+        BaseSource::Text(t, label) => (t.to_string(), label.to_string(), parent(label), None),
+        BaseSource::Stored { text, label, dir } => (
+            text.to_string(),
+            label.to_string(),
+            dir.map(Path::to_path_buf).or_else(|| parent(label)),
+            dir.map(Path::to_path_buf),
+        ),
         BaseSource::Resolve(dir) if f.scenario == BUILTIN_PAPER => {
             let _ = dir;
-            (PAPER_TOML.to_string(), BUILTIN_PAPER.to_string())
+            (
+                PAPER_TOML.to_string(),
+                BUILTIN_PAPER.to_string(),
+                None,
+                None,
+            )
         }
         BaseSource::Resolve(dir) => {
             if f.scenario.trim().is_empty() {
@@ -353,7 +389,8 @@ fn base_text(
             let label = p.display().to_string();
             // A regular file only (a FIFO would block, a device never end).
             let t = input::read(&p).map_err(|e| c.scenario_err("scenario", &f.scenario, e))?;
-            (t, label)
+            let d = p.parent().map(Path::to_path_buf);
+            (t, label, d.clone(), d)
         }
     })
 }
@@ -383,6 +420,7 @@ fn controllers(
     sets: &[(String, String)],
     base_text: &str,
     base_file: &str,
+    base_dir: Option<&Path>,
 ) -> Result<Vec<ControllerEntry>, CampaignError> {
     if f.controllers.is_empty() {
         return Err(c.fail("controllers", "[]", "needs at least one controller"));
@@ -412,13 +450,8 @@ fn controllers(
                 &format!("must be base or one of {}", controllers::names().join(", ")),
             )
         })?);
-        let sc = scenario::from_str_at(
-            base_text,
-            base_file,
-            &o,
-            std::path::Path::new(base_file).parent(),
-        )
-        .map_err(|e| c.scenario_err(&field, name, e))?;
+        let sc = scenario::from_str_at(base_text, base_file, &o, base_dir)
+            .map_err(|e| c.scenario_err(&field, name, e))?;
         controllers.push(ControllerEntry {
             name: name.clone(),
             scenario: sc,

@@ -27,6 +27,11 @@ pub struct Manifest {
     pub shard: u64,
     /// Number of shards N (1 = the whole campaign).
     pub shards: u64,
+    /// The absolute directory a relative path of the base scenario (a map) is resolved
+    /// against ([`Campaign::base_dir`]); absent for `builtin:paper` and in sweeps written
+    /// before it existed (then the sweep directory, as before).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_dir: Option<String>,
 }
 
 pub(super) const FORMAT: u32 = 1;
@@ -68,7 +73,11 @@ pub fn load_dir(dir: &Path) -> Result<(Campaign, Manifest), UserError> {
         &text,
         &cpath.display().to_string(),
         &manifest.campaign,
-        BaseSource::Text(&base, &blabel),
+        BaseSource::Stored {
+            text: &base,
+            label: &blabel,
+            dir: manifest.base_dir.as_deref().map(Path::new),
+        },
     )
     .map_err(|e| UserError(e.to_string()))?;
     c.samples = manifest.samples;
@@ -95,6 +104,11 @@ pub(super) fn manifest_of(c: &Campaign, k: u64, n: u64) -> Manifest {
         controllers: c.controller_names().iter().map(|s| s.to_string()).collect(),
         shard: k,
         shards: n,
+        base_dir: c
+            .base_dir
+            .as_ref()
+            .map(|d| std::path::absolute(d).unwrap_or_else(|_| d.clone()))
+            .map(|d| d.display().to_string()),
     }
 }
 

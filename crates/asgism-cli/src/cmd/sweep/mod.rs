@@ -6,7 +6,8 @@
 //!
 //! * `campaign.toml` — the campaign file, verbatim; `base-scenario.toml` — its base
 //!   scenario's text, verbatim (so the directory alone reproduces every sample);
-//! * `sweep.json` — sample count, shard `K` of `N`, controllers;
+//! * `sweep.json` — sample count, shard `K` of `N`, controllers, and for a base scenario
+//!   read from a file the absolute directory its relative paths (a map) resolve against;
 //! * `samples.csv` — one row per (sample, controller). While the sweep runs, rows are
 //!   appended (all rows of a sample in one write) as samples finish; at the end the
 //!   file is rewritten sorted by (index, controller in campaign order), atomically;
